@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.25)
+# C is required: Debian's VTK config references MPI::MPI_C (see docs/ARCHITECTURE.md).
+project(GraspForge VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GRASPFORGE_BUILD_GUI "Build the Qt6 + VTK desktop inspector" ON)
+option(GRASPFORGE_BUILD_TESTS "Build the Qt Test suites" ON)
+option(GRASPFORGE_BUILD_BENCH "Build the benchmark executables" ON)
+option(GRASPFORGE_STRICT "Treat warnings as errors" OFF)
+
+add_compile_options(-Wall -Wextra)
+if(GRASPFORGE_STRICT)
+  add_compile_options(-Werror)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(CGAL REQUIRED)
+find_package(Bullet REQUIRED)
+find_package(assimp REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(OpenEXR REQUIRED)
+find_package(Qhull REQUIRED)
+find_package(PNG REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(core)
+
+# The app always needs Qt (QApplication for the GUI; QCoreApplication-free headless path).
+find_package(Qt6 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Concurrent Test)
+set(CMAKE_AUTOMOC ON)
+if(GRASPFORGE_BUILD_GUI)
+  add_subdirectory(ui)
+endif()
+add_subdirectory(app)
+
+if(GRASPFORGE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GRASPFORGE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,7 @@
+add_executable(graspforge main.cpp HeadlessCli.cpp)
+target_link_libraries(graspforge PRIVATE graspforge_core)
+if(GRASPFORGE_BUILD_GUI)
+  target_link_libraries(graspforge PRIVATE graspforge_ui)
+  target_compile_definitions(graspforge PRIVATE GRASPFORGE_HAVE_GUI=1)
+endif()
+install(TARGETS graspforge RUNTIME DESTINATION bin)

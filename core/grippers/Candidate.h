@@ -1,0 +1,52 @@
+// Grasp candidates and the selection funnel, common to every gripper (DESIGN.md 3.3).
+#pragma once
+
+#include "core/common/Types.h"
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace gf {
+
+/// One grasp in the object frame: g = (p1), (p1, p2) or (p1, p2, p3) by gripper.
+struct GraspCandidate {
+    int id = -1;                  ///< stable index within the object after the cap
+    std::vector<Vec3> contacts;   ///< contact points, metres, object frame
+    std::vector<Vec3> normals;    ///< outward unit surface normals at the contacts
+    std::vector<int> samples;     ///< sample indices of the contacts (-1 when not a sample)
+    Vec3 center = Vec3::Zero();   ///< grasp centre (midpoint of the contacts)
+    Vec3 axis = Vec3::UnitX();    ///< parallel jaw: unit p1 -> p2; vacuum: cup axis
+    Vec3 approach = Vec3::UnitZ();///< unit direction in which the gripper moves onto the object
+    double width = 0;             ///< parallel jaw: |p2 - p1|
+    std::string mode;             ///< parallel jaw: "squeeze" or "expand"
+    std::vector<int> freeApproaches; ///< indices (of approach_count) of collision-free approaches
+    std::map<std::string, double> metrics; ///< by metric name (ordered: deterministic output)
+    std::string status = "kept";  ///< "kept" or "pruned" (review)
+};
+
+/// A rejected pair/tuple, recorded compactly for the GUI: which samples, which filter.
+struct Rejection {
+    int samples[3] = {-1, -1, -1};
+    int filter = -1; ///< index into SelectionResult::funnel
+};
+
+struct FilterStats {
+    std::string name;        ///< e.g. "normal_opposition"
+    std::string description; ///< one line, for the GUI and the dataset
+    long long in = 0;
+    long long out = 0;
+    double seconds = 0;      ///< wall time (reported, never part of the deterministic dataset)
+};
+
+struct SelectionResult {
+    std::string gripper;
+    std::vector<GraspCandidate> candidates; ///< kept, after the cap, ids 0..n-1
+    std::vector<FilterStats> funnel;        ///< in filter order
+    long long survivedBeforeCap = 0;        ///< candidates that passed every filter
+    bool earlyStopped = false;              ///< the search stopped at the early-stop budget
+    std::vector<Rejection> rejected;        ///< only when requested
+    double seconds = 0;
+};
+
+} // namespace gf

@@ -1,0 +1,30 @@
+// Parallel-jaw gripper, g = (p1, p2) (DESIGN.md 3.3). Filters, cheapest first:
+//   pair_search        pairs within max_width whose axis lies in the first contact's cone
+//   width              min_width <= |p1p2| <= max_width
+//   normal_opposition  angle(n1, -n2) <= max_normal_angle, both axis angles <= max_axis_angle,
+//                      and the mode (squeeze / expand) matches the normals' directions
+//   force_closure      both axis angles <= atan(mu) (Nguyen 1988, two frictional point contacts)
+//   approach_collision at least one of approach_count directions lets both fingers and the palm
+//                      sweep from the max-width opening to the contacts without hitting the mesh
+#pragma once
+
+#include "core/grippers/Gripper.h"
+
+namespace gf {
+
+class ParallelJawGripper : public Gripper {
+public:
+    std::string name() const override { return "parallel_jaw"; }
+    int contactCount() const override { return 2; }
+    std::vector<FilterStats> filters() const override;
+    SelectionResult select(const SelectionInput& in, const TaskContext& task) const override;
+
+    /// Run the filter chain on one explicit pair (contacts with outward normals). Returns the
+    /// index of the first filter that rejects it (into filters()), or -1 when it survives; fills
+    /// `out` (axis, width, mode, free approaches, representative approach) when it survives.
+    /// The pair-search filter checks only the distance here.
+    int classifyPair(const Vec3& p1, const Vec3& n1, const Vec3& p2, const Vec3& n2,
+                     const RayScene& scene, const Config& cfg, GraspCandidate* out) const;
+};
+
+} // namespace gf

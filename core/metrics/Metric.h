@@ -1,0 +1,54 @@
+// A metric is a plug-in of the evaluation stage (DESIGN.md 3.4): a name, a one-line definition,
+// a range, the grippers it applies to, and an evaluation of one candidate. New metrics are one
+// class plus one line in MetricRegistry.cpp (and the name in metrics.enabled's choices in
+// core/options/Options.def).
+#pragma once
+
+#include "core/common/Task.h"
+#include "core/grippers/Candidate.h"
+#include "core/mesh/Mesh.h"
+#include "core/options/Config.h"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace gf {
+
+class RayScene;
+
+struct MetricInfo {
+    std::string name;
+    std::string definition;
+    double min = 0, max = 1;
+    bool higherIsBetter = true;
+    std::string unit;
+    std::vector<std::string> grippers; ///< gripper types it applies to
+};
+
+struct MetricContext {
+    const PreparedMesh& mesh;
+    const RayScene& scene;
+    const Config& config;
+    std::uint64_t seed = 0; ///< per-object metric seed; per-candidate streams derive from it
+};
+
+class Metric {
+public:
+    virtual ~Metric() = default;
+    virtual MetricInfo info() const = 0;
+    /// `rng` seed is deriveSeed(ctx.seed, candidate.id) so results never depend on thread count.
+    virtual double evaluate(const GraspCandidate& c, const MetricContext& ctx) const = 0;
+};
+
+/// All registered metrics, in catalogue order.
+const std::vector<std::unique_ptr<Metric>>& metricRegistry();
+const Metric* findMetric(const std::string& name);
+
+/// Evaluate every enabled metric that applies to `gripper` on every candidate (TBB-parallel over
+/// candidates; deterministic). Fills candidate.metrics.
+void evaluateMetrics(std::vector<GraspCandidate>& candidates, const std::string& gripper,
+                     const MetricContext& ctx, const TaskContext& task = noTask());
+
+} // namespace gf

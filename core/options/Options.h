@@ -1,0 +1,70 @@
+// String-keyed access to the options declared in Options.def: validation, JSON load/save, the
+// documented default config, and the JSON schema. The GUI builds its forms from optionTable().
+#pragma once
+
+#include "core/options/Config.h"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace gf {
+
+enum class OptionKind { Number, Integer, Bool, Enum, List };
+
+struct OptionSpec {
+    std::string key;         ///< dotted JSON key, e.g. "gripper.parallel_jaw.max_width"
+    OptionKind kind;
+    nlohmann::json defaultValue;
+    double min = 0, max = 0; ///< Number / Integer only
+    std::string unit;
+    std::string description;
+    std::vector<std::string> choices; ///< Enum / List only
+    std::string group;                ///< dotted key of the enclosing group
+    std::function<nlohmann::json(const Config&)> get;
+    std::function<void(Config&, const nlohmann::json&)> set; ///< value must be validated
+};
+
+struct OptionGroup {
+    std::string key;   ///< e.g. "gripper.parallel_jaw"
+    std::string title; ///< e.g. "Parallel-jaw gripper"
+};
+
+const std::vector<OptionSpec>& optionTable();
+const std::vector<OptionGroup>& optionGroups();
+/// nullptr when the key is not an option.
+const OptionSpec* findOption(const std::string& key);
+
+/// Validate one value for an option; throws ConfigError naming the key, what was expected and
+/// (numbers) the range.
+void validateOption(const OptionSpec& spec, const nlohmann::json& value);
+
+/// Nested JSON of every option ({"gripper": {"parallel_jaw": {"max_width": 0.07, ...}}}).
+nlohmann::json configToJson(const Config& cfg);
+/// Apply a (possibly partial) nested config over `base`. Dotted keys at any level are accepted
+/// too ({"gripper.parallel_jaw.max_width": 0.05}). Unknown keys are errors naming the closest
+/// valid key. Cross-field checks (min <= max) run at the end. `source` prefixes messages.
+Config configFromJson(const nlohmann::json& j, const Config& base = Config(),
+                      const std::string& source = "config");
+/// Parse a config file (JSON; // and /* */ comments allowed). Errors give file:line:column.
+Config loadConfigFile(const std::filesystem::path& file);
+/// Parse config text; `source` names it in errors.
+Config parseConfigText(const std::string& text, const std::string& source);
+/// The full default config as commented JSON that loadConfigFile() reads back.
+std::string documentedConfig(const Config& cfg = Config());
+/// JSON Schema (draft 2020-12) of the config file.
+nlohmann::json configSchema();
+/// Markdown table of all keys (for README).
+std::string configMarkdownTable();
+/// Cross-field checks (ranges that depend on each other); throws ConfigError.
+void checkConsistency(const Config& cfg, const std::string& source = "config");
+/// Stable hash of a config subset (the dotted key prefixes given), for caching and resume.
+std::string configHash(const Config& cfg, const std::vector<std::string>& prefixes = {});
+
+/// Levenshtein distance (for "did you mean").
+std::size_t editDistance(const std::string& a, const std::string& b);
+
+} // namespace gf

@@ -1,0 +1,31 @@
+# Every tests/<label>/<stage>/test_*.cpp (or tests/<label>/test_*.cpp) is one Qt Test executable,
+# registered with CTest and labelled by its top folder (core, render, gui, cli).
+find_package(Qt6 REQUIRED COMPONENTS Test)
+
+set(GF_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+file(GLOB_RECURSE GF_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
+
+add_library(gf_test_support INTERFACE)
+target_include_directories(gf_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(gf_test_support INTERFACE
+  GF_TEST_DATA_DIR="${GF_TEST_DATA_DIR}"
+  GF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  GF_ASSIMP_MODELS="/usr/share/assimp/models")
+
+foreach(src IN LISTS GF_TEST_SOURCES)
+  get_filename_component(name ${src} NAME_WE)
+  file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${src})
+  string(REGEX MATCH "^[^/]+" label ${rel})
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE graspforge_core gf_test_support Qt6::Test)
+  if(label STREQUAL "gui")
+    target_link_libraries(${name} PRIVATE graspforge_ui)
+  endif()
+  if(label STREQUAL "cli")
+    add_dependencies(${name} graspforge)
+    target_compile_definitions(${name} PRIVATE GF_APP_PATH="$<TARGET_FILE:graspforge>")
+  endif()
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 900
+    ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+endforeach()
