@@ -1,1 +1,32 @@
-int main() { return 0; }
+// graspforge: the desktop inspector, or with --headless the batch exporter. The headless path
+// never creates a QApplication: it runs with DISPLAY and QT_QPA_PLATFORM unset.
+#include "app/HeadlessCli.h"
+
+#include "core/common/Error.h"
+
+#include <iostream>
+
+#ifdef GRASPFORGE_HAVE_GUI_APP
+#include "ui/GuiMain.h"
+#endif
+
+int main(int argc, char** argv) {
+    std::vector<std::string> args(argv + 1, argv + argc);
+    gf::cli::Arguments a;
+    try {
+        a = gf::cli::parseArguments(args);
+    } catch (const gf::Error& e) {
+        std::cerr << "graspforge: " << e.what() << "\n\n" << gf::cli::usage();
+        return 2;
+    }
+    if (const int rc = gf::cli::runInfoCommands(a); rc >= 0)
+        return rc;
+    if (a.headless)
+        return gf::cli::runHeadless(a);
+#ifdef GRASPFORGE_HAVE_GUI_APP
+    return gf::ui::runGui(argc, argv, a.positional);
+#else
+    std::cerr << "graspforge: this build has no desktop inspector; use --headless (see --help)\n";
+    return 2;
+#endif
+}

@@ -10,7 +10,7 @@
 
 namespace gf {
 
-void writeFileAtomic(const std::filesystem::path& file, std::string_view bytes) {
+void writeFileAtomic(const std::filesystem::path& file, std::string_view bytes, bool durable) {
     // The temporary name carries the process id, so two processes writing beside each other (or
     // a stale file from a killed run) never collide.
     std::filesystem::path tmp = file;
@@ -19,7 +19,7 @@ void writeFileAtomic(const std::filesystem::path& file, std::string_view bytes) 
     if (!f)
         throw IoError(file.string() + ": cannot write (" + std::strerror(errno) + ")");
     const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() &&
-                    std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
+                    std::fflush(f) == 0 && (!durable || ::fsync(fileno(f)) == 0);
     const int err = errno;
     if (std::fclose(f) != 0 || !ok) {
         std::remove(tmp.c_str());

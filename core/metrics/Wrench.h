@@ -21,6 +21,19 @@ std::vector<Wrench> contactWrenches(const std::vector<Vec3>& contacts,
                                     const std::vector<Vec3>& inwardNormals, double mu, int edges,
                                     const Vec3& com, double length);
 
+/// Soft-finger contact wrenches: the cone-edge wrenches of contactWrenches() plus, per contact,
+/// the two pure torsional wrenches (0, +-torsional * inward / length). `torsional` is the largest
+/// moment about the normal per unit normal force (metres), e.g. pad radius x mu. Two point
+/// contacts can never resist a torque about the line through them, so the Ferrari-Canny quality
+/// of every two-finger grasp is 0 without this term (Dex-Net and GraspIt use soft fingers too).
+std::vector<Wrench> softFingerWrenches(const std::vector<Vec3>& contacts,
+                                       const std::vector<Vec3>& inwardNormals, double mu, int edges,
+                                       const Vec3& com, double length, double torsional);
+
+/// Pad radius of the soft-finger torsional friction model used by the epsilon metric (m):
+/// torsional moment limit = kSoftFingerPadRadius * mu per unit normal force.
+constexpr double kSoftFingerPadRadius = 0.01;
+
 /// Ferrari-Canny L1 quality: radius of the largest ball around the origin inside the convex hull
 /// of the wrenches; 0 when the origin is not strictly inside (no force closure) or the hull is
 /// degenerate (fewer than 6 dimensions).

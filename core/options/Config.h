@@ -15,6 +15,7 @@ std::vector<std::string> splitList(const char* commaSeparated);
 struct Config {
 #define GF_GROUP_BEGIN(path, member, title) struct member##_t {
 #define GF_GROUP_END(member)                                                                       \
+    bool operator==(const member##_t&) const = default;                                            \
     }                                                                                              \
     member;
 #define GF_NUM(path, member, type, def, lo, hi, unit, desc) type member = def;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iomanip>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -155,7 +156,7 @@ std::string joinChoices(const std::vector<std::string>& c) {
 
 std::string fmtNumber(double v) {
     std::ostringstream ss;
-    ss << v;
+    ss << std::setprecision(12) << v;
     return ss.str();
 }
 

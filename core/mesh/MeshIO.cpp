@@ -1,0 +1,184 @@
+// Mesh file loading with assimp (DESIGN.md 3.1): every supported format ends up as one indexed
+// triangle soup in file units; cleaning (weld, degenerate/duplicate faces) is prepareMesh's job.
+#include "core/common/Error.h"
+#include "core/mesh/Mesh.h"
+
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <cmath>
+#include <fstream>
+#include <string>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+namespace gf {
+namespace {
+
+[[noreturn]] void fail(const std::filesystem::path& file, const std::string& what) {
+    throw MeshError(file.string() + ": " + what);
+}
+
+/// Appends the triangles of one assimp mesh, transformed by the node's global matrix.
+/// Returns the number of triangles added.
+std::size_t appendMesh(const aiMesh& m, const aiMatrix4x4& global, TriMesh& out) {
+    if (m.mNumVertices == 0 || m.mVertices == nullptr || m.mFaces == nullptr) {
+        return 0;
+    }
+    // A mirroring transform (negative determinant) reverses the winding; flip the faces back
+    // so the normals keep pointing to the same side of the surface as in the file.
+    const aiMatrix3x3 linear(global);
+    const bool mirrored = linear.Determinant() < 0;
+
+    const int base = static_cast<int>(out.vertices.size());
+    out.vertices.reserve(out.vertices.size() + m.mNumVertices);
+    for (unsigned i = 0; i < m.mNumVertices; ++i) {
+        const aiVector3D p = global * m.mVertices[i];
+        out.vertices.emplace_back(p.x, p.y, p.z);
+    }
+    std::size_t added = 0;
+    for (unsigned f = 0; f < m.mNumFaces; ++f) {
+        const aiFace& face = m.mFaces[f];
+        // Points and lines (1 or 2 indices) carry no surface; polygons were triangulated.
+        if (face.mNumIndices != 3 || face.mIndices == nullptr) {
+            continue;
+        }
+        Face tri{};
+        bool valid = true;
+        for (int k = 0; k < 3; ++k) {
+            const unsigned idx = face.mIndices[k];
+            if (idx >= m.mNumVertices) {
+                valid = false;
+                break;
+            }
+            tri[k] = base + static_cast<int>(idx);
+        }
+        if (!valid) {
+            // assimp validates indices, but a loader bug must not turn into a crash later.
+            continue;
+        }
+        if (mirrored) {
+            std::swap(tri[1], tri[2]);
+        }
+        out.faces.push_back(tri);
+        ++added;
+    }
+    return added;
+}
+
+} // namespace
+
+TriMesh loadMesh(const std::filesystem::path& file) {
+    std::error_code ec;
+    if (!std::filesystem::exists(file, ec)) {
+        fail(file, "file not found");
+    }
+    if (std::filesystem::is_directory(file, ec)) {
+        fail(file, "is a directory, expected a mesh file");
+    }
+    {
+        std::ifstream probe(file, std::ios::binary);
+        if (!probe) {
+            fail(file, "cannot open the file for reading (permissions?)");
+        }
+    }
+    const auto size = std::filesystem::file_size(file, ec);
+    if (!ec && size == 0) {
+        fail(file, "the file is empty");
+    }
+
+    // No DefaultLogger is created, so assimp logs into its NullLogger and prints nothing.
+    Assimp::Importer importer;
+    // Post-processing: only what turns the file into triangles. Deliberately NOT used:
+    // GenNormals/FixInfacingNormals/FindDegenerates/OptimizeMeshes etc., which would invent or
+    // alter geometry and hide problems the prepare stage must report.
+    // ValidateDataStructure is left out too: it rejects whole files for one empty sub-mesh or a
+    // point cloud, with less helpful messages; appendMesh() checks indices itself.
+    const unsigned flags =
+        aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType;
+    const aiScene* scene = nullptr;
+    try {
+        scene = importer.ReadFile(file.string(), flags);
+    } catch (const std::exception& e) {
+        // assimp catches its own errors, but allocation failures on corrupt headers can escape.
+        fail(file, std::string("assimp failed: ") + e.what());
+    } catch (...) {
+        fail(file, "assimp failed with an unknown error");
+    }
+    if (scene == nullptr) {
+        std::string err = importer.GetErrorString();
+        if (err.empty()) {
+            err = "unknown error";
+        }
+        fail(file, "assimp could not read the file: " + err);
+    }
+    if ((scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0 || scene->mNumMeshes == 0 ||
+        scene->mMeshes == nullptr) {
+        fail(file, "the scene contains no meshes (empty scene)");
+    }
+
+    TriMesh out;
+    std::size_t triangles = 0;
+    std::vector<bool> used(scene->mNumMeshes, false);
+    if (scene->mRootNode != nullptr) {
+        // Walk the node tree iteratively with accumulated transforms. The visit budget guards
+        // against malformed files whose node graph is cyclic.
+        std::vector<std::pair<const aiNode*, aiMatrix4x4>> stack;
+        stack.emplace_back(scene->mRootNode, scene->mRootNode->mTransformation);
+        std::size_t visits = 0;
+        constexpr std::size_t kMaxVisits = 1u << 20;
+        while (!stack.empty()) {
+            auto [node, global] = stack.back();
+            stack.pop_back();
+            if (++visits > kMaxVisits) {
+                fail(file, "the node hierarchy is too deep or cyclic");
+            }
+            for (unsigned i = 0; i < node->mNumMeshes; ++i) {
+                const unsigned mi = node->mMeshes[i];
+                if (mi >= scene->mNumMeshes || scene->mMeshes[mi] == nullptr) {
+                    continue;
+                }
+                used[mi] = true;
+                triangles += appendMesh(*scene->mMeshes[mi], global, out);
+            }
+            // Push children in reverse so they are visited in file order (deterministic merge).
+            for (unsigned c = node->mNumChildren; c-- > 0;) {
+                const aiNode* child = node->mChildren[c];
+                if (child != nullptr) {
+                    stack.emplace_back(child, global * child->mTransformation);
+                }
+            }
+        }
+    }
+    bool anyUsed = false;
+    for (bool u : used) {
+        anyUsed = anyUsed || u;
+    }
+    if (!anyUsed) {
+        // No node references a mesh (some exporters omit the hierarchy): take them as they are.
+        for (unsigned mi = 0; mi < scene->mNumMeshes; ++mi) {
+            if (scene->mMeshes[mi] != nullptr) {
+                triangles += appendMesh(*scene->mMeshes[mi], aiMatrix4x4(), out);
+            }
+        }
+    }
+    if (triangles == 0) {
+        fail(file, "the file contains no triangles (only points, lines or empty meshes)");
+    }
+
+    std::size_t nonFinite = 0;
+    for (const Vec3& v : out.vertices) {
+        if (!v.allFinite()) {
+            ++nonFinite;
+        }
+    }
+    if (nonFinite > 0) {
+        fail(file, std::to_string(nonFinite) + " of " + std::to_string(out.vertices.size()) +
+                       " vertices have NaN or infinite coordinates");
+    }
+    return out;
+}
+
+} // namespace gf

@@ -1,0 +1,203 @@
+// Analytic grasp metrics (DESIGN.md 3.4): force closure, minimum friction, Ferrari-Canny epsilon
+// with soft fingers, robust force closure under perturbations, and the COM lever.
+#include "core/metrics/AnalyticMetrics.h"
+
+#include "core/common/Rng.h"
+#include "core/metrics/Wrench.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace gf {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::vector<Vec3> inward(const GraspCandidate& c) {
+    std::vector<Vec3> out;
+    out.reserve(c.normals.size());
+    for (const Vec3& n : c.normals)
+        out.push_back(-n.normalized());
+    return out;
+}
+
+// Force closure of point contacts with friction: closed form for two contacts (Nguyen 1988), and
+// "origin strictly inside the hull of the linearized cone wrenches" for three or more.
+bool forceClosure(const std::vector<Vec3>& contacts, const std::vector<Vec3>& inwardNormals,
+                  double mu, const PreparedMesh& mesh, const Config& cfg) {
+    if (contacts.size() < 2 || inwardNormals.size() != contacts.size())
+        return false;
+    if (contacts.size() == 2)
+        return twoContactForceClosure(contacts[0], inwardNormals[0], contacts[1], inwardNormals[1],
+                                      mu);
+    return epsilonQuality(contactWrenches(contacts, inwardNormals, mu,
+                                          cfg.metrics.epsilon.cone_edges, mesh.mass.com,
+                                          torqueLength(mesh))) > 0;
+}
+
+const std::vector<std::string> kFingerGrippers = {"parallel_jaw", "three_finger"};
+
+class ForceClosureMetric : public Metric {
+public:
+    MetricInfo info() const override {
+        return {"force_closure",
+                "1 when the contacts with friction mu (the gripper's) are in force closure "
+                "(two contacts: the axis lies in both friction cones, Nguyen 1988), else 0",
+                0,
+                1,
+                true,
+                "",
+                kFingerGrippers};
+    }
+    double evaluate(const GraspCandidate& c, const MetricContext& ctx) const override {
+        return forceClosure(c.contacts, inward(c), gripperFriction(ctx.config), ctx.mesh,
+                            ctx.config)
+                   ? 1.0
+                   : 0.0;
+    }
+};
+
+class MinFrictionMetric : public Metric {
+public:
+    MetricInfo info() const override {
+        return {"min_friction",
+                "Smallest friction coefficient that gives two-contact force closure: tan of the "
+                "larger angle between a contact normal and the grasp axis (GraspNet's label)",
+                0,
+                kInf,
+                false,
+                "",
+                {"parallel_jaw"}};
+    }
+    double evaluate(const GraspCandidate& c, const MetricContext&) const override {
+        if (c.contacts.size() != 2 || c.normals.size() != 2)
+            return kInf;
+        return twoContactMinFriction(c.contacts[0], -c.normals[0], c.contacts[1], -c.normals[1]);
+    }
+};
+
+class EpsilonMetric : public Metric {
+public:
+    MetricInfo info() const override {
+        return {"epsilon",
+                "Ferrari-Canny L1 quality: radius of the largest origin-centred ball in the convex "
+                "hull of the contact wrenches (friction cones with metrics.epsilon.cone_edges "
+                "edges at the gripper's mu, torques / characteristic length, soft fingers with a "
+                "torsional moment of 0.01 m x mu per unit normal force)",
+                0,
+                1,
+                true,
+                "",
+                kFingerGrippers};
+    }
+    double evaluate(const GraspCandidate& c, const MetricContext& ctx) const override {
+        if (c.contacts.size() < 2 || c.normals.size() != c.contacts.size())
+            return 0.0;
+        const double mu = gripperFriction(ctx.config);
+        return epsilonQuality(softFingerWrenches(
+            c.contacts, inward(c), mu, ctx.config.metrics.epsilon.cone_edges, ctx.mesh.mass.com,
+            torqueLength(ctx.mesh), kSoftFingerPadRadius * mu));
+    }
+};
+
+class RobustForceClosureMetric : public Metric {
+public:
+    MetricInfo info() const override {
+        return {"robust_force_closure",
+                "Fraction of metrics.robust_force_closure.samples random perturbations (contact "
+                "position along the tangent plane, normal direction, friction) that keep force "
+                "closure",
+                0,
+                1,
+                true,
+                "",
+                kFingerGrippers};
+    }
+    double evaluate(const GraspCandidate& c, const MetricContext& ctx) const override {
+        const auto& rc = ctx.config.metrics.robust_force_closure;
+        const std::size_t nc = c.contacts.size();
+        if (nc < 2 || c.normals.size() != nc || rc.samples <= 0)
+            return 0.0;
+        const double mu = gripperFriction(ctx.config);
+        const double sigmaN = degToRad(rc.normal_sigma);
+        // One stream per candidate: the value depends on the seed and the id only.
+        Rng rng(deriveSeed(ctx.seed, std::uint64_t(std::max(0, c.id))));
+        std::vector<Vec3> p(nc), n(nc);
+        int kept = 0;
+        for (int s = 0; s < rc.samples; ++s) {
+            // Fixed draw order per contact: two tangent offsets, the rotation axis angle, the
+            // rotation angle; then the friction.
+            for (std::size_t k = 0; k < nc; ++k) {
+                const Vec3 nk = c.normals[k].normalized();
+                const Vec3 t1 = anyPerpendicular(nk);
+                const Vec3 t2 = nk.cross(t1);
+                const double g1 = rng.normal(), g2 = rng.normal();
+                p[k] = c.contacts[k] + rc.position_sigma * (g1 * t1 + g2 * t2);
+                const double phi = rng.uniform(0.0, 2.0 * kPi);
+                const double theta = rng.normal(0.0, sigmaN);
+                const Vec3 axis = std::cos(phi) * t1 + std::sin(phi) * t2;
+                // Rodrigues' rotation of nk about a unit axis perpendicular to it.
+                n[k] = -(nk * std::cos(theta) + axis.cross(nk) * std::sin(theta)).normalized();
+            }
+            const double m = std::max(0.0, rng.normal(mu, rc.friction_sigma));
+            if (forceClosure(p, n, m, ctx.mesh, ctx.config))
+                ++kept;
+        }
+        return double(kept) / double(rc.samples);
+    }
+};
+
+class ComDistanceMetric : public Metric {
+public:
+    MetricInfo info() const override {
+        return {"com_distance",
+                "Distance from the centre of mass to the grasp axis line (parallel jaw) or the "
+                "cup axis (vacuum): the lever arm of gravity",
+                0,
+                kInf,
+                false,
+                "m",
+                {"parallel_jaw", "vacuum"}};
+    }
+    double evaluate(const GraspCandidate& c, const MetricContext& ctx) const override {
+        const double len = c.axis.norm();
+        const Vec3 d = ctx.mesh.mass.com - c.center;
+        if (!(len > 0))
+            return d.norm();
+        const Vec3 a = c.axis / len;
+        return (d - a * a.dot(d)).norm();
+    }
+};
+
+} // namespace
+
+double gripperFriction(const Config& config) {
+    // Only the parallel jaw exists so far; grippers added later bring their own mu here.
+    return config.gripper.parallel_jaw.friction;
+}
+
+double torqueLength(const PreparedMesh& mesh) {
+    if (mesh.mass.characteristicLength > 0)
+        return mesh.mass.characteristicLength;
+    const double half = 0.5 * mesh.mesh.bboxDiagonal();
+    return half > 0 ? half : 1.0;
+}
+
+std::unique_ptr<Metric> makeForceClosureMetric() {
+    return std::make_unique<ForceClosureMetric>();
+}
+std::unique_ptr<Metric> makeMinFrictionMetric() {
+    return std::make_unique<MinFrictionMetric>();
+}
+std::unique_ptr<Metric> makeEpsilonMetric() {
+    return std::make_unique<EpsilonMetric>();
+}
+std::unique_ptr<Metric> makeRobustForceClosureMetric() {
+    return std::make_unique<RobustForceClosureMetric>();
+}
+std::unique_ptr<Metric> makeComDistanceMetric() {
+    return std::make_unique<ComDistanceMetric>();
+}
+
+} // namespace gf

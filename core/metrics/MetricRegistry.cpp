@@ -1,0 +1,78 @@
+// The metric catalogue and the evaluation loop (DESIGN.md 3.4).
+#include "core/metrics/AnalyticMetrics.h"
+#include "core/metrics/Metric.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+
+namespace gf {
+
+// The one list of metrics, in catalogue order. Explicit (no static self-registration) so that
+// linking the core as a static library can never drop a metric silently. The names must match
+// the choices of metrics.enabled in core/options/Options.def.
+const std::vector<std::unique_ptr<Metric>>& metricRegistry() {
+    static const std::vector<std::unique_ptr<Metric>> r = [] {
+        std::vector<std::unique_ptr<Metric>> v;
+        v.push_back(makeForceClosureMetric());
+        v.push_back(makeMinFrictionMetric());
+        v.push_back(makeEpsilonMetric());
+        v.push_back(makeRobustForceClosureMetric());
+        v.push_back(makeComDistanceMetric());
+        return v;
+    }();
+    return r;
+}
+
+const Metric* findMetric(const std::string& name) {
+    for (const auto& m : metricRegistry())
+        if (m->info().name == name)
+            return m.get();
+    return nullptr;
+}
+
+void evaluateMetrics(std::vector<GraspCandidate>& candidates, const std::string& gripper,
+                     const MetricContext& ctx, const TaskContext& task) {
+    struct Active {
+        const Metric* metric;
+        std::string name;
+    };
+    std::vector<Active> active;
+    for (const std::string& name : ctx.config.metrics.enabled) {
+        const Metric* m = findMetric(name);
+        if (!m)
+            throw ConfigError("metrics.enabled: unknown metric '" + name + "'");
+        const MetricInfo info = m->info();
+        if (std::find(info.grippers.begin(), info.grippers.end(), gripper) == info.grippers.end())
+            continue; // does not apply to this gripper
+        if (std::none_of(active.begin(), active.end(),
+                         [&](const Active& a) { return a.name == name; }))
+            active.push_back({m, name});
+    }
+    if (active.empty() || candidates.empty()) {
+        task.progress(1.0);
+        return;
+    }
+    // Each candidate is written by exactly one task and every metric draws from its own
+    // per-candidate stream, so the result does not depend on the thread count or the partition.
+    std::atomic<long long> done{0};
+    const long long total = (long long)candidates.size();
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, candidates.size(), 16),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          if (task.cancelled())
+                              return;
+                          for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                              GraspCandidate& c = candidates[i];
+                              for (const Active& a : active)
+                                  c.metrics[a.name] = a.metric->evaluate(c, ctx);
+                          }
+                          const long long d =
+                              done.fetch_add((long long)r.size()) + (long long)r.size();
+                          task.progress(double(d) / double(total));
+                      });
+    task.checkCancel();
+}
+
+} // namespace gf

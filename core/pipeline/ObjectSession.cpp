@@ -1,0 +1,215 @@
+#include "core/pipeline/ObjectSession.h"
+
+#include "core/common/Error.h"
+#include "core/common/Rng.h"
+#include "core/common/Sha256.h"
+#include "core/grippers/Gripper.h"
+#include "core/metrics/Metric.h"
+#include "core/mesh/Primitives.h"
+#include "core/options/Options.h"
+
+#include <chrono>
+
+namespace gf {
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::vector<std::string> concat(std::vector<std::string> a, const std::vector<std::string>& b) {
+    a.insert(a.end(), b.begin(), b.end());
+    return a;
+}
+
+/// Content hash of a generated mesh: its vertex and face arrays, byte for byte.
+std::string meshDigest(const TriMesh& m) {
+    std::string bytes;
+    bytes.append(reinterpret_cast<const char*>(m.vertices.data()), m.vertices.size() * sizeof(Vec3));
+    bytes.append(reinterpret_cast<const char*>(m.faces.data()), m.faces.size() * sizeof(Face));
+    return sha256Hex(bytes);
+}
+
+} // namespace
+
+std::string ObjectSource::sourceLabel() const {
+    return builtin.empty() ? file.string() : "builtin:" + builtin;
+}
+
+std::vector<ObjectSource> demoObjects() {
+    return {{"sphere", {}, "sphere"}, {"cube", {}, "cube"}, {"cylinder", {}, "cylinder"}};
+}
+
+TriMesh builtinMesh(const std::string& shape) {
+    if (shape == "sphere")
+        return primitives::sphere(0.03, 4);
+    if (shape == "cube")
+        return primitives::box(0.05, 0.05, 0.05, 8);
+    if (shape == "cylinder")
+        return primitives::cylinder(0.025, 0.10, 96, 8);
+    throw Error("unknown built-in shape \"" + shape + "\" (expected sphere, cube or cylinder)");
+}
+
+const std::vector<std::string>& ObjectSession::prepareKeys() {
+    static const std::vector<std::string> k = {"mesh.", "physics.density", "sampling.seed"};
+    return k;
+}
+const std::vector<std::string>& ObjectSession::sampleKeys() {
+    static const std::vector<std::string> k = concat(prepareKeys(), {"sampling."});
+    return k;
+}
+const std::vector<std::string>& ObjectSession::selectKeys() {
+    static const std::vector<std::string> k = concat(sampleKeys(), {"selection.", "gripper."});
+    return k;
+}
+const std::vector<std::string>& ObjectSession::evaluateKeys() {
+    static const std::vector<std::string> k = concat(selectKeys(), {"metrics."});
+    return k;
+}
+const std::vector<std::string>& ObjectSession::renderKeys() {
+    static const std::vector<std::string> k = concat(prepareKeys(), {"camera.", "render."});
+    return k;
+}
+
+std::shared_ptr<const PreparedObject> ObjectSession::prepared(const Config& cfg,
+                                                              const TaskContext& task) {
+    const std::string h = configHash(cfg, prepareKeys());
+    if (prepared_ && h == prepHash_)
+        return prepared_;
+    task.checkCancel();
+    auto obj = std::make_shared<PreparedObject>();
+    const auto t0 = std::chrono::steady_clock::now();
+    TriMesh raw;
+    if (!source_.builtin.empty()) {
+        raw = builtinMesh(source_.builtin);
+        obj->sha256 = meshDigest(raw);
+    } else {
+        obj->sha256 = sha256File(source_.file);
+        raw = loadMesh(source_.file);
+    }
+    obj->loadSeconds = secondsSince(t0);
+    const auto t1 = std::chrono::steady_clock::now();
+    PrepareOptions po;
+    po.scale = cfg.mesh.scale;
+    po.orient = cfg.mesh.orient;
+    po.density = cfg.physics.density;
+    obj->mesh = prepareMesh(std::move(raw), po, source_.name);
+    obj->scene = std::make_unique<RayScene>(obj->mesh.mesh);
+    obj->prepareSeconds = secondsSince(t1);
+    // Per-object seeds derive from the global seed and the content hash, never from the
+    // object's position in the input list: a sharded run equals a single run.
+    obj->seed = deriveSeed(std::uint64_t(cfg.sampling.seed), digestPrefix(obj->sha256));
+    timing = {};
+    timing.load = obj->loadSeconds;
+    timing.prepare = obj->prepareSeconds;
+    prepared_ = std::move(obj);
+    prepHash_ = h;
+    samples_.reset();
+    selected_.reset();
+    evaluated_.reset();
+    poses_.clear();
+    views_.clear();
+    return prepared_;
+}
+
+std::shared_ptr<const SampleSet> ObjectSession::samples(const Config& cfg,
+                                                        const TaskContext& task) {
+    auto obj = prepared(cfg, task);
+    const std::string h = configHash(cfg, sampleKeys());
+    if (samples_ && h == sampleHash_)
+        return samples_;
+    task.checkCancel();
+    const auto t0 = std::chrono::steady_clock::now();
+    samples_ = std::make_shared<SampleSet>(
+        sampleSurface(obj->mesh, cfg.sampling, deriveSeed(obj->seed, "sampling"), task));
+    timing.sample = secondsSince(t0);
+    sampleHash_ = h;
+    selected_.reset();
+    evaluated_.reset();
+    return samples_;
+}
+
+std::shared_ptr<const SelectionResult> ObjectSession::selection(const Config& cfg,
+                                                                const TaskContext& task) {
+    auto obj = prepared(cfg, task);
+    auto samp = samples(cfg, task);
+    const std::string hs = configHash(cfg, selectKeys()) + (keepRejected_ ? "+r" : "");
+    if (!selected_ || hs != selectHash_) {
+        task.checkCancel();
+        auto gripper = makeGripper(cfg.gripper.type);
+        if (!gripper)
+            throw ConfigError("config: unknown gripper.type \"" + cfg.gripper.type + "\"");
+        const auto t0 = std::chrono::steady_clock::now();
+        SelectionInput in{obj->mesh, *obj->scene, *samp, cfg, deriveSeed(obj->seed, "selection"),
+                          keepRejected_};
+        selected_ = std::make_shared<SelectionResult>(gripper->select(in, task));
+        timing.select = secondsSince(t0);
+        selectHash_ = hs;
+        evaluated_.reset();
+    }
+    const std::string he = configHash(cfg, evaluateKeys()) + (keepRejected_ ? "+r" : "");
+    if (!evaluated_ || he != evalHash_) {
+        task.checkCancel();
+        const auto t0 = std::chrono::steady_clock::now();
+        auto result = std::make_shared<SelectionResult>(*selected_);
+        MetricContext ctx{obj->mesh, *obj->scene, cfg, deriveSeed(obj->seed, "metrics")};
+        evaluateMetrics(result->candidates, cfg.gripper.type, ctx, task);
+        timing.evaluate = secondsSince(t0);
+        evaluated_ = std::move(result);
+        evalHash_ = he;
+    }
+    return evaluated_;
+}
+
+std::vector<CameraPose> ObjectSession::cameraPoses(const Config& cfg, const TaskContext& task) {
+    auto obj = prepared(cfg, task);
+    const std::string h = configHash(cfg, renderKeys());
+    if (h != poseHash_ || poses_.empty()) {
+        poses_ = sampleCameraPoses(obj->mesh.mass.com, cfg.render, deriveSeed(obj->seed, "cameras"));
+        poseHash_ = h;
+    }
+    return poses_;
+}
+
+std::shared_ptr<const ViewResult> ObjectSession::view(const Config& cfg, int index,
+                                                      const TaskContext& task) {
+    auto obj = prepared(cfg, task);
+    const auto poses = cameraPoses(cfg, task);
+    if (index < 0 || index >= int(poses.size()))
+        throw Error(source_.name + ": view " + std::to_string(index) + " does not exist (" +
+                    std::to_string(poses.size()) + " views)");
+    auto sel = selection(cfg, task);
+    if (views_.size() != poses.size())
+        views_.assign(poses.size(), {});
+    CachedView& cv = views_[std::size_t(index)];
+    const std::string hd = poseHash_;
+    const std::string hl = evalHash_;
+    if (cv.result && cv.depthHash == hd && cv.labelHash == hl)
+        return cv.result;
+    task.checkCancel();
+    const CameraIntrinsics K = CameraIntrinsics::fromConfig(cfg.camera);
+    auto v = std::make_shared<ViewResult>();
+    if (cv.result && cv.depthHash == hd) {
+        // Only the candidates changed: keep the images, relabel.
+        v->pose = cv.result->pose;
+        v->clean = cv.result->clean;
+        v->noisy = cv.result->noisy;
+        v->renderSeconds = 0;
+    } else {
+        const auto t0 = std::chrono::steady_clock::now();
+        v->pose = poses[std::size_t(index)];
+        v->clean = DepthRenderer(*obj->scene).render(K, v->pose);
+        v->noisy = cfg.render.noise == "none"
+                       ? v->clean
+                       : applyNoise(v->clean, cfg.render, K,
+                                    deriveSeed(deriveSeed(obj->seed, "noise"), std::uint64_t(index)));
+        v->renderSeconds = secondsSince(t0);
+    }
+    const auto t1 = std::chrono::steady_clock::now();
+    v->grasps = labelView(sel->candidates, *obj->scene, K, v->pose, v->noisy, cfg.render);
+    v->labelSeconds = secondsSince(t1);
+    cv = {hd, hl, v};
+    return v;
+}
+
+} // namespace gf

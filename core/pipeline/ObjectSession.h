@@ -1,0 +1,104 @@
+// The chain of pure stages for one object, cached (DESIGN.md 2, "Stages, cached"):
+//   prepare -> sample -> select (+ evaluate) -> render views
+// Each stage's output is kept under a hash of the options it depends on plus its inputs, so
+// changing a rendering parameter never resamples and changing a selection threshold never
+// reloads. The GUI keeps one session per object and asks for what it shows; the batch exporter
+// asks for everything once. Thread-compatible: one thread at a time per session (the GUI works
+// on a copy of the config in a worker).
+#pragma once
+
+#include "core/common/Task.h"
+#include "core/geometry/RayScene.h"
+#include "core/grippers/Candidate.h"
+#include "core/mesh/Mesh.h"
+#include "core/options/Config.h"
+#include "core/render/DepthRenderer.h"
+#include "core/render/Visibility.h"
+#include "core/sampling/Sampler.h"
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+namespace gf {
+
+/// Where an object comes from: a mesh file, or a built-in analytic shape.
+struct ObjectSource {
+    std::string name;                ///< unique object name in the dataset (file stem)
+    std::filesystem::path file;      ///< empty for built-in shapes
+    std::string builtin;             ///< "sphere", "cube", "cylinder" (demo shapes) or empty
+    std::string sourceLabel() const; ///< file path, or "builtin:<shape>"
+};
+
+/// The three demo shapes of the paper, in metres: sphere r 0.03, cube edge 0.05, cylinder
+/// r 0.025 h 0.10.
+std::vector<ObjectSource> demoObjects();
+/// The mesh of a built-in shape; throws Error for an unknown name.
+TriMesh builtinMesh(const std::string& shape);
+
+struct PreparedObject {
+    PreparedMesh mesh;
+    std::string sha256;        ///< of the file bytes, or of the generated mesh for built-ins
+    std::uint64_t seed = 0;    ///< object seed: deriveSeed(sampling.seed, sha256 prefix)
+    std::unique_ptr<RayScene> scene;
+    double loadSeconds = 0, prepareSeconds = 0;
+};
+
+struct ViewResult {
+    CameraPose pose;
+    DepthImage clean;
+    DepthImage noisy; ///< equals clean when render.noise is none
+    std::vector<ViewGrasp> grasps;
+    double renderSeconds = 0, labelSeconds = 0;
+};
+
+class ObjectSession {
+public:
+    explicit ObjectSession(ObjectSource source) : source_(std::move(source)) {}
+
+    const ObjectSource& source() const { return source_; }
+
+    /// Each call recomputes its stage only when its options (or an upstream stage) changed.
+    std::shared_ptr<const PreparedObject> prepared(const Config& cfg, const TaskContext& task = noTask());
+    std::shared_ptr<const SampleSet> samples(const Config& cfg, const TaskContext& task = noTask());
+    /// Selection with every enabled metric evaluated on the kept candidates.
+    std::shared_ptr<const SelectionResult> selection(const Config& cfg,
+                                                     const TaskContext& task = noTask());
+    std::vector<CameraPose> cameraPoses(const Config& cfg, const TaskContext& task = noTask());
+    /// One view (depth, noise, labels); views are cached individually.
+    std::shared_ptr<const ViewResult> view(const Config& cfg, int index,
+                                           const TaskContext& task = noTask());
+
+    /// Record rejected pairs in selection() (GUI only; costs memory).
+    void setKeepRejected(bool keep) { keepRejected_ = keep; }
+
+    /// Seconds spent in the last computation of each stage (0 when served from cache).
+    struct Timing {
+        double load = 0, prepare = 0, sample = 0, select = 0, evaluate = 0;
+    } timing;
+
+    /// Option prefixes each stage depends on (for hashing), exposed for tests and the GUI.
+    static const std::vector<std::string>& prepareKeys();
+    static const std::vector<std::string>& sampleKeys();
+    static const std::vector<std::string>& selectKeys();
+    static const std::vector<std::string>& evaluateKeys();
+    static const std::vector<std::string>& renderKeys();
+
+private:
+    ObjectSource source_;
+    bool keepRejected_ = false;
+    std::string prepHash_, sampleHash_, selectHash_, evalHash_, poseHash_;
+    std::shared_ptr<PreparedObject> prepared_;
+    std::shared_ptr<SampleSet> samples_;
+    std::shared_ptr<SelectionResult> selected_;  ///< filters only
+    std::shared_ptr<SelectionResult> evaluated_; ///< with metrics
+    std::vector<CameraPose> poses_;
+    struct CachedView {
+        std::string depthHash, labelHash;
+        std::shared_ptr<ViewResult> result;
+    };
+    std::vector<CachedView> views_;
+};
+
+} // namespace gf

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Set up GraspForge on Debian 12: install the Debian packages it needs (skipping those already
+# installed), then configure and build into build/. Idempotent: a second run only rebuilds what
+# changed. Usage: packaging/setup.sh [--no-build]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(
+  g++ make cmake pkg-config
+  qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev libgl-dev
+  libvtk9-dev libeigen3-dev libcgal-dev libbullet-dev libbullet-extras-dev
+  libassimp-dev nlohmann-json3-dev libembree-dev libtbb-dev libopenexr-dev libqhull-dev libpng-dev
+  xvfb xauth mesa-utils libgl1-mesa-dri assimp-testmodels
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${#missing[@]} Debian packages: ${missing[*]}" >&2
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+else
+  echo "setup: all Debian packages present" >&2
+fi
+
+if [ "${1:-}" = "--no-build" ]; then exit 0; fi
+
+jobs=$(nproc 2>/dev/null || echo 2)
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build -j"$jobs"

@@ -1,0 +1,394 @@
+// Analytic metrics (DESIGN.md 3.4) against hand-derived values: friction cones, the Ferrari-Canny
+// epsilon (closed form and an independent brute-force facet enumeration), force closure, minimum
+// friction, robust force closure and the COM lever; the registry and the evaluation loop.
+#include "core/common/Error.h"
+#include "core/geometry/RayScene.h"
+#include "core/mesh/Mesh.h"
+#include "core/mesh/Primitives.h"
+#include "core/metrics/AnalyticMetrics.h"
+#include "core/metrics/Metric.h"
+#include "core/metrics/Wrench.h"
+
+#include <Eigen/LU>
+#include <QtTest>
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <cmath>
+#include <functional>
+#include <limits>
+
+using namespace gf;
+
+namespace {
+
+// Independent inradius of conv(points) around the origin, without Qhull: every facet hyperplane
+// h.x = 1 (the origin is inside, so no facet passes through it) is spanned by 6 affinely
+// independent points with every other point on the inner side. Enumerate all 6-subsets, keep the
+// supporting hyperplanes, return min 1/|h|. O(C(n,6)), fine for ~20 points.
+double bruteForceInradius(std::vector<Wrench> pts) {
+    // Drop duplicates (the torsional generators of the two contacts coincide).
+    std::vector<Wrench> u;
+    for (const Wrench& p : pts) {
+        bool dup = false;
+        for (const Wrench& q : u)
+            dup = dup || (p - q).norm() < 1e-12;
+        if (!dup)
+            u.push_back(p);
+    }
+    const int n = int(u.size());
+    double best = std::numeric_limits<double>::infinity();
+    int idx[6];
+    std::function<void(int, int)> rec = [&](int start, int depth) {
+        if (depth == 6) {
+            Eigen::Matrix<double, 6, 6> M;
+            for (int r = 0; r < 6; ++r)
+                M.row(r) = u[std::size_t(idx[r])].transpose();
+            Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu(M);
+            lu.setThreshold(1e-10);
+            if (lu.rank() < 6)
+                return;
+            const Wrench h = lu.solve(Wrench::Ones());
+            for (const Wrench& p : u)
+                if (p.dot(h) > 1 + 1e-9)
+                    return; // not a supporting hyperplane
+            best = std::min(best, 1.0 / h.norm());
+            return;
+        }
+        for (int i = start; i <= n - (6 - depth); ++i) {
+            idx[depth] = i;
+            rec(i + 1, depth + 1);
+        }
+    };
+    rec(0, 0);
+    return std::isfinite(best) ? best : 0.0;
+}
+
+PreparedMesh preparedSphere(double r) {
+    return prepareMesh(primitives::sphere(r, 3), PrepareOptions{}, "sphere");
+}
+
+GraspCandidate pairCandidate(const Vec3& p1, const Vec3& n1, const Vec3& p2, const Vec3& n2,
+                             int id = 0) {
+    GraspCandidate c;
+    c.id = id;
+    c.contacts = {p1, p2};
+    c.normals = {n1.normalized(), n2.normalized()};
+    c.samples = {-1, -1};
+    c.center = 0.5 * (p1 + p2);
+    c.axis = (p2 - p1).normalized();
+    c.width = (p2 - p1).norm();
+    c.mode = "squeeze";
+    return c;
+}
+
+Vec3 rotZ(const Vec3& v, double deg) {
+    return Eigen::AngleAxisd(degToRad(deg), Vec3::UnitZ()) * v;
+}
+
+} // namespace
+
+class TestMetrics : public QObject {
+    Q_OBJECT
+
+private slots:
+    void frictionConeEdgesLieOnTheCone() {
+        const Vec3 n = Vec3(1, 2, -0.5).normalized();
+        for (double mu : {0.2, 0.5, 1.0}) {
+            const auto e = frictionConeEdges(n, mu, 8);
+            QCOMPARE(int(e.size()), 8);
+            Vec3 sum = Vec3::Zero();
+            for (const Vec3& f : e) {
+                QVERIFY(std::abs(f.norm() - 1) < 1e-12);
+                // angle(f, n) = atan(mu) for every edge
+                QVERIFY(std::abs(std::acos(std::clamp(f.dot(n), -1.0, 1.0)) - std::atan(mu)) <
+                        1e-9);
+                sum += f;
+            }
+            // The edges are evenly spread: their sum points along the normal.
+            QVERIFY((sum.normalized() - n).norm() < 1e-9);
+        }
+        QVERIFY(frictionConeEdges(n, 0.5, 0).empty());
+    }
+
+    void contactWrenchesHaveScaledTorques() {
+        const std::vector<Vec3> p = {Vec3(0.1, 0, 0)}, n = {Vec3(-1, 0, 0)};
+        const auto w = contactWrenches(p, n, 0.5, 4, Vec3::Zero(), 0.2);
+        QCOMPARE(int(w.size()), 4);
+        for (const Wrench& x : w) {
+            const Vec3 f = x.head<3>();
+            QVERIFY((x.tail<3>() - Vec3(0.1, 0, 0).cross(f) / 0.2).norm() < 1e-12);
+        }
+        const auto s = softFingerWrenches(p, n, 0.5, 4, Vec3::Zero(), 0.2, 0.003);
+        QCOMPARE(int(s.size()), 6);
+        QVERIFY((s[4].tail<3>() - Vec3(-0.003 / 0.2, 0, 0)).norm() < 1e-12);
+        QVERIFY(s[4].head<3>().norm() == 0);
+        QVERIFY((s[5] + s[4]).norm() < 1e-15);
+    }
+
+    // Two point contacts cannot resist a torque about the line through them: all point-contact
+    // wrenches have zero torque about the axis, the hull is flat in 6-D, epsilon is 0.
+    void twoPointContactsHaveZeroEpsilon() {
+        const std::vector<Vec3> p = {Vec3(-1, 0, 0), Vec3(1, 0, 0)};
+        const std::vector<Vec3> n = {Vec3(1, 0, 0), Vec3(-1, 0, 0)};
+        const auto w = contactWrenches(p, n, 0.5, 8, Vec3::Zero(), 1.0);
+        for (const Wrench& x : w)
+            QVERIFY(std::abs(x[3]) < 1e-15);
+        QCOMPARE(epsilonQuality(w), 0.0);
+        // Degenerate inputs never crash and give 0.
+        QCOMPARE(epsilonQuality({}), 0.0);
+        QCOMPARE(epsilonQuality(std::vector<Wrench>(10, Wrench::Zero())), 0.0);
+        std::vector<Wrench> bad(10, Wrench::Ones());
+        bad[3][2] = std::nan("");
+        QCOMPARE(epsilonQuality(bad), 0.0);
+    }
+
+    // Closed form for the soft-finger antipodal grasp, contacts at (+-r, 0, 0), COM at 0, L = r
+    // (so rho = r / L = 1), inward normals +-x, m cone edges, torsion gamma = tau / L:
+    //   Contact 1 edges: (c, s, 0, rho s_z, -rho s_y) with c = 1/sqrt(1+mu^2), |s| = mu c;
+    //   contact 2: (-c, s, 0, -rho s_z, rho s_y). In the orthonormal coordinates
+    //   A = (fy - tz)/sqrt2, B = (fy + tz)/sqrt2, C = (fz + ty)/sqrt2, D = (fz - ty)/sqrt2 the
+    //   contact-1 edges are (fx = c, (A, C) = regular m-gon of radius R = sqrt2 mu c) and the
+    //   contact-2 edges (fx = -c, (B, D) = the same m-gon): a 5-D polytope Q in tx = 0.
+    //   Its inradius: minimise max(c u0 + R k |a|, -c u0 + R k |b|) over unit (u0, a, b) with
+    //   k = cos(pi/m) (the m-gon's worst support); the optimum has a = 0 and gives
+    //   1/d_Q^2 = 1/c^2 + 4/(R k)^2 = (1 + mu^2)(1 + 2/(mu^2 k^2)).
+    //   The torsional generators +-gamma e_tx make the hull a bipyramid over Q, whose facets
+    //   through a facet of Q at distance d have distance 1/sqrt(1/d^2 + 1/gamma^2). So
+    //   epsilon = 1 / sqrt((1 + mu^2)(1 + 2/(mu^2 k^2)) + 1/gamma^2).
+    void epsilonMatchesClosedFormAndBruteForce() {
+        const double r = 0.05, mu = 0.5, tau = kSoftFingerPadRadius * mu;
+        const int m = 8;
+        const std::vector<Vec3> p = {Vec3(-r, 0, 0), Vec3(r, 0, 0)};
+        const std::vector<Vec3> n = {Vec3(1, 0, 0), Vec3(-1, 0, 0)};
+        const auto w = softFingerWrenches(p, n, mu, m, Vec3::Zero(), r, tau);
+        const double k = std::cos(kPi / m), gamma = tau / r;
+        const double expected =
+            1.0 / std::sqrt((1 + mu * mu) * (1 + 2 / (mu * mu * k * k)) + 1 / (gamma * gamma));
+        const double eps = epsilonQuality(w);
+        QVERIFY2(std::abs(eps - expected) < 1e-9,
+                 qPrintable(QString("eps %1 expected %2").arg(eps).arg(expected)));
+        QVERIFY(std::abs(bruteForceInradius(w) - expected) < 1e-9);
+
+        // Without torsion limits (huge gamma) the value tends to d_Q.
+        const auto w2 = softFingerWrenches(p, n, mu, m, Vec3::Zero(), r, 1e6);
+        const double dQ = 1.0 / std::sqrt((1 + mu * mu) * (1 + 2 / (mu * mu * k * k)));
+        QVERIFY(std::abs(epsilonQuality(w2) - dQ) < 1e-6);
+
+        // rho != 1 (no closed form here): Qhull agrees with the brute-force enumeration.
+        for (double L : {0.5 * r, 2.0 * r, 4.0 * r}) {
+            const auto wl = softFingerWrenches(p, n, mu, m, Vec3::Zero(), L, tau);
+            const double a = epsilonQuality(wl), b = bruteForceInradius(wl);
+            QVERIFY2(a > 0 && std::abs(a - b) < 1e-9,
+                     qPrintable(QString("L %1: qhull %2 brute %3").arg(L).arg(a).arg(b)));
+        }
+        // An off-centre, tilted grasp: still the same answer both ways.
+        const std::vector<Vec3> p3 = {Vec3(-r, 0.01, 0.004), Vec3(r, 0.012, 0.0)};
+        const std::vector<Vec3> n3 = {rotZ(Vec3(1, 0, 0), 8), rotZ(Vec3(-1, 0, 0), -5)};
+        const auto w3 = softFingerWrenches(p3, n3, mu, 6, Vec3(0.001, 0, 0), r, tau);
+        QVERIFY(std::abs(epsilonQuality(w3) - bruteForceInradius(w3)) < 1e-9);
+    }
+
+    // Scaling the whole grasp (positions, COM, characteristic length and the torsional moment,
+    // which is a length) by k leaves every wrench, hence epsilon, unchanged; scaling L alone
+    // changes it (torques shrink as L grows, here lowering the torsion-limited epsilon).
+    void epsilonScalesWithCharacteristicLength() {
+        const double mu = 0.5;
+        const std::vector<Vec3> p = {Vec3(-0.03, 0.002, 0), Vec3(0.03, 0, 0.001)};
+        const std::vector<Vec3> n = {Vec3(1, 0, 0), rotZ(Vec3(-1, 0, 0), 4)};
+        const Vec3 com(0.001, 0.002, -0.001);
+        const double e1 = epsilonQuality(softFingerWrenches(p, n, mu, 8, com, 0.04, 0.005));
+        for (double k : {0.1, 3.0, 10.0}) {
+            const std::vector<Vec3> pk = {k * p[0], k * p[1]};
+            const double ek =
+                epsilonQuality(softFingerWrenches(pk, n, mu, 8, k * com, k * 0.04, k * 0.005));
+            QVERIFY(std::abs(ek - e1) < 1e-9);
+        }
+        // Torsion-limited regime (gamma = tau / L small): epsilon ~ gamma = tau / L, so doubling
+        // L about halves epsilon.
+        const double a = epsilonQuality(softFingerWrenches(p, n, mu, 8, com, 0.04, 0.0005));
+        const double b = epsilonQuality(softFingerWrenches(p, n, mu, 8, com, 0.08, 0.0005));
+        QVERIFY(a > 0 && b > 0);
+        QVERIFY(std::abs(a / b - 2.0) < 0.02);
+    }
+
+    void twoContactClosedForms() {
+        const Vec3 p1(0, 0, 0), p2(0.05, 0, 0);
+        // inward normals at 10 and 20 degrees from the axis
+        const Vec3 n1 = rotZ(Vec3(1, 0, 0), 10), n2 = rotZ(Vec3(-1, 0, 0), 20);
+        QVERIFY(std::abs(twoContactMinFriction(p1, n1, p2, n2) - std::tan(degToRad(20))) < 1e-12);
+        QVERIFY(twoContactForceClosure(p1, n1, p2, n2, std::tan(degToRad(20)) + 1e-9));
+        QVERIFY(!twoContactForceClosure(p1, n1, p2, n2, std::tan(degToRad(19.9))));
+        // Expand: both inward normals point away from the other contact.
+        QVERIFY(twoContactForceClosure(p1, -n1, p2, -n2, 0.5));
+        // Both pushing the same way: never closure, infinite min friction.
+        QVERIFY(!twoContactForceClosure(p1, n1, p2, -n2, 5.0));
+        QVERIFY(std::isinf(twoContactMinFriction(p1, n1, p2, -n2)));
+        QVERIFY(std::isinf(twoContactMinFriction(p1, n1, p1, n2))); // coincident contacts
+    }
+
+    void registryMatchesTheOptions() {
+        const Config cfg;
+        const auto& reg = metricRegistry();
+        QCOMPARE(reg.size(), cfg.metrics.enabled.size());
+        for (std::size_t i = 0; i < reg.size(); ++i) {
+            const MetricInfo info = reg[i]->info();
+            QCOMPARE(info.name, cfg.metrics.enabled[i]);
+            QVERIFY(!info.definition.empty());
+            QVERIFY(info.min < info.max);
+            QVERIFY(std::find(info.grippers.begin(), info.grippers.end(), "parallel_jaw") !=
+                    info.grippers.end());
+            QCOMPARE(findMetric(info.name), reg[i].get());
+        }
+        QVERIFY(findMetric("no_such_metric") == nullptr);
+        QVERIFY(!findMetric("min_friction")->info().higherIsBetter);
+        QVERIFY(!findMetric("com_distance")->info().higherIsBetter);
+        QCOMPARE(findMetric("com_distance")->info().unit, std::string("m"));
+    }
+
+    void metricsOnConstructedGrasps() {
+        const PreparedMesh mesh = preparedSphere(0.05);
+        const RayScene scene(mesh.mesh);
+        Config cfg;
+        const MetricContext ctx{mesh, scene, cfg, 42};
+        const double L = mesh.mass.characteristicLength;
+        QVERIFY(std::abs(L - 0.05) < 1e-3);
+        const Vec3 com = mesh.mass.com;
+        QVERIFY(com.norm() < 1e-6);
+
+        // Antipodal through the COM at distance L: the closed form above with rho = 1.
+        const GraspCandidate g = pairCandidate(com - L * Vec3::UnitX(), -Vec3::UnitX(),
+                                               com + L * Vec3::UnitX(), Vec3::UnitX());
+        const double mu = cfg.gripper.parallel_jaw.friction, k = std::cos(kPi / 8);
+        const double gamma = kSoftFingerPadRadius * mu / L;
+        const double expected =
+            1.0 / std::sqrt((1 + mu * mu) * (1 + 2 / (mu * mu * k * k)) + 1 / (gamma * gamma));
+        QVERIFY(std::abs(findMetric("epsilon")->evaluate(g, ctx) - expected) < 1e-9);
+        QCOMPARE(findMetric("force_closure")->evaluate(g, ctx), 1.0);
+        QVERIFY(findMetric("min_friction")->evaluate(g, ctx) < 1e-12);
+        QVERIFY(findMetric("com_distance")->evaluate(g, ctx) < 1e-9);
+
+        // Axis outside the friction cones: normals at 45 degrees with mu = 0.5 (atan 0.5 = 26.6).
+        const GraspCandidate bad = pairCandidate(Vec3(-L, 0, 0), rotZ(-Vec3::UnitX(), 45),
+                                                 Vec3(L, 0, 0), rotZ(Vec3::UnitX(), -45));
+        QCOMPARE(findMetric("force_closure")->evaluate(bad, ctx), 0.0);
+        QCOMPARE(findMetric("epsilon")->evaluate(bad, ctx), 0.0);
+        QVERIFY(std::abs(findMetric("min_friction")->evaluate(bad, ctx) - 1.0) < 1e-9);
+
+        // min_friction = tan of the larger axis angle (outward normals here).
+        const GraspCandidate tilt = pairCandidate(Vec3(-0.02, 0, 0), rotZ(-Vec3::UnitX(), 12),
+                                                  Vec3(0.02, 0, 0), rotZ(Vec3::UnitX(), 7));
+        QVERIFY(std::abs(findMetric("min_friction")->evaluate(tilt, ctx) - std::tan(degToRad(12))) <
+                1e-12);
+
+        // com_distance: a shifted parallel axis is at exactly the shift.
+        const GraspCandidate shifted = pairCandidate(Vec3(-0.04, 0.013, 0), -Vec3::UnitX(),
+                                                     Vec3(0.04, 0.013, 0), Vec3::UnitX());
+        QVERIFY(std::abs(findMetric("com_distance")->evaluate(shifted, ctx) - 0.013) < 1e-6);
+        // ... and a skew one at the distance from the COM to the line (0, 0.01, 0) + t (1, 1, 0).
+        const GraspCandidate skew =
+            pairCandidate(Vec3(0, 0.01, 0), Vec3(-1, -1, 0), Vec3(0.02, 0.03, 0), Vec3(1, 1, 0));
+        QVERIFY(std::abs(findMetric("com_distance")->evaluate(skew, ctx) - 0.01 / std::sqrt(2.0)) <
+                1e-6);
+    }
+
+    void robustForceClosure() {
+        const PreparedMesh mesh = preparedSphere(0.05);
+        const RayScene scene(mesh.mesh);
+        const GraspCandidate g =
+            pairCandidate(Vec3(-0.05, 0, 0), -Vec3::UnitX(), Vec3(0.05, 0, 0), Vec3::UnitX(), 3);
+        const Metric* m = findMetric("robust_force_closure");
+        Config tiny;
+        tiny.metrics.robust_force_closure.position_sigma = 1e-5;
+        tiny.metrics.robust_force_closure.normal_sigma = 0.1;
+        tiny.metrics.robust_force_closure.friction_sigma = 0.001;
+        tiny.metrics.robust_force_closure.samples = 200;
+        QCOMPARE(m->evaluate(g, MetricContext{mesh, scene, tiny, 7}), 1.0);
+
+        Config big = tiny;
+        big.metrics.robust_force_closure.position_sigma = 0.01;
+        big.metrics.robust_force_closure.normal_sigma = 30;
+        big.metrics.robust_force_closure.friction_sigma = 0.3;
+        const double v = m->evaluate(g, MetricContext{mesh, scene, big, 7});
+        QVERIFY2(v > 0.05 && v < 0.95, qPrintable(QString::number(v)));
+        // Deterministic for a seed (and a multiple of 1/samples).
+        QCOMPARE(m->evaluate(g, MetricContext{mesh, scene, big, 7}), v);
+        QVERIFY(std::abs(v * 200 - std::round(v * 200)) < 1e-9);
+        // Another seed (or another candidate id) draws other perturbations.
+        bool differs = false;
+        for (std::uint64_t s = 8; s < 16 && !differs; ++s)
+            differs = m->evaluate(g, MetricContext{mesh, scene, big, s}) != v;
+        QVERIFY(differs);
+        // The default sigmas keep a perfect antipodal grasp mostly in closure; a grasp at the
+        // friction limit loses about half of its perturbations.
+        Config def;
+        QVERIFY(m->evaluate(g, MetricContext{mesh, scene, def, 1}) >= 0.9);
+        const double lim = std::atan(0.5) * 180 / kPi;
+        const GraspCandidate edge = pairCandidate(Vec3(-0.05, 0, 0), rotZ(-Vec3::UnitX(), lim),
+                                                  Vec3(0.05, 0, 0), rotZ(Vec3::UnitX(), -lim));
+        const double ve = m->evaluate(edge, MetricContext{mesh, scene, def, 1});
+        QVERIFY2(ve < 0.8, qPrintable(QString::number(ve)));
+    }
+
+    void evaluateMetricsIsDeterministic() {
+        const PreparedMesh mesh = preparedSphere(0.05);
+        const RayScene scene(mesh.mesh);
+        Config cfg;
+        std::vector<GraspCandidate> base;
+        for (int i = 0; i < 60; ++i) {
+            const double a = 0.1 * i;
+            const Vec3 dir(std::cos(a), std::sin(a), 0.3 * std::sin(3 * a));
+            const Vec3 u = dir.normalized();
+            base.push_back(pairCandidate(-0.05 * u, rotZ(-u, (i % 7) * 3.0), 0.05 * u,
+                                         rotZ(u, -(i % 5) * 4.0), i));
+        }
+        const MetricContext ctx{mesh, scene, cfg, 99};
+        auto run = [&](int threads) {
+            std::vector<GraspCandidate> c = base;
+            tbb::task_arena arena(threads);
+            arena.execute([&] { evaluateMetrics(c, "parallel_jaw", ctx); });
+            return c;
+        };
+        const auto a = run(1), b = run(2);
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            QCOMPARE(a[i].metrics.size(), std::size_t(5));
+            QVERIFY(a[i].metrics == b[i].metrics);
+            QCOMPARE(a[i].metrics.at("force_closure"),
+                     findMetric("force_closure")->evaluate(a[i], ctx));
+        }
+        // Only the enabled metrics that apply to the gripper.
+        Config two;
+        two.metrics.enabled = {"com_distance", "epsilon"};
+        std::vector<GraspCandidate> c = base;
+        evaluateMetrics(c, "parallel_jaw", MetricContext{mesh, scene, two, 99});
+        QCOMPARE(c[0].metrics.size(), std::size_t(2));
+        std::vector<GraspCandidate> v = base;
+        evaluateMetrics(v, "vacuum", MetricContext{mesh, scene, two, 99});
+        QCOMPARE(v[0].metrics.size(), std::size_t(1)); // com_distance only
+        QVERIFY(v[0].metrics.count("com_distance"));
+        // Unknown names are a config error naming the metric.
+        Config wrong;
+        wrong.metrics.enabled = {"nope"};
+        bool threw = false;
+        try {
+            evaluateMetrics(c, "parallel_jaw", MetricContext{mesh, scene, wrong, 99});
+        } catch (const ConfigError& e) {
+            threw = QString(e.what()).contains("nope");
+        }
+        QVERIFY(threw);
+        // Cancellation is honoured.
+        std::atomic<bool> flag{true};
+        TaskContext task;
+        task.cancelFlag = &flag;
+        bool cancelled = false;
+        try {
+            evaluateMetrics(c, "parallel_jaw", ctx, task);
+        } catch (const Cancelled&) {
+            cancelled = true;
+        }
+        QVERIFY(cancelled);
+    }
+};
+
+QTEST_APPLESS_MAIN(TestMetrics)
+#include "test_metrics.moc"
