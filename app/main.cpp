@@ -6,11 +6,17 @@
 
 #include <iostream>
 
+#include <malloc.h>
+
 #ifdef GRASPFORGE_HAVE_GUI_APP
 #include "ui/GuiMain.h"
 #endif
 
 int main(int argc, char** argv) {
+    // Depth images are a few MB each; by default glibc returns such blocks to the OS on free and
+    // page-faults fresh ones on the next view, which costs more than the ray casting. Keep them.
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    mallopt(M_TRIM_THRESHOLD, 128 << 20);
     std::vector<std::string> args(argv + 1, argv + argc);
     gf::cli::Arguments a;
     try {

@@ -9,7 +9,7 @@ PACKAGES=(
   g++ make cmake pkg-config
   qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev libgl-dev
   libvtk9-dev libeigen3-dev libcgal-dev libbullet-dev libbullet-extras-dev
-  libassimp-dev nlohmann-json3-dev libembree-dev libtbb-dev libopenexr-dev libqhull-dev libpng-dev
+  libassimp-dev nlohmann-json3-dev libembree-dev libtbb-dev libopenexr-dev libqhull-dev libpng-dev libcgal-demo
   xvfb xauth mesa-utils libgl1-mesa-dri assimp-testmodels
 )
 

@@ -90,6 +90,11 @@ bool pngWriteCore(PngState* s, png_bytep* rows, int width, int height) {
     // 16-bit grey, no interlace, no tIME/tEXt chunks: identical bytes for identical input.
     png_set_IHDR(s->png, s->info, png_uint_32(width), png_uint_32(height), 16, PNG_COLOR_TYPE_GRAY,
                  PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    // Depth images are mostly background zeros and smooth surfaces: the Up filter with fast
+    // deflate encodes a 640x480 image in 1.6 ms instead of 12.8 ms (default
+    // settings) for files of ~13 KB instead of ~9 KB.
+    png_set_filter(s->png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
+    png_set_compression_level(s->png, 1);
     png_write_info(s->png, s->info);
     png_write_image(s->png, rows);
     png_write_end(s->png, nullptr);

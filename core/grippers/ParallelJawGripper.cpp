@@ -127,12 +127,18 @@ bool passForceClosure(const PairGeom& g, const Params& P) {
     return twoContactForceClosure(g.p1, -g.n1, g.p2, -g.n2, P.mu);
 }
 
-// One approach direction a (unit, perpendicular to the axis). The finger at contact c is the
-// segment {c - a t : t in [0, jaw_depth]}; the palm joins the finger bases at t = jaw_depth and
-// spans the whole max-width opening. Squeeze: the fingers start at the max-width opening and
-// close along the axis onto the contacts. Expand: they start closed at the centre and open onto
-// the contacts. Each finger ray stops `clearance` short of the finger's end position, so a finger
-// resting on a flat face at its contact is not blocked by that face.
+// One approach direction a (unit, perpendicular to the axis): the gripper moves along +a onto
+// the object. The finger at contact c is the segment {c - a t : t in [0, jaw_depth]}; the palm
+// joins the finger bases at t = jaw_depth and spans the whole max-width opening. Squeeze: the
+// fingers start at the max-width opening and close along the axis onto the contacts. Expand:
+// they start closed at the centre and open onto the contacts. Rays, most often blocked first:
+//   palm  - one ray along the palm (the reason contacts in the middle of a large plate fail);
+//   tips  - from each open fingertip back along -a: the path the finger came in on (a finger
+//           whose open position lies inside material is caught here, which the closing rays,
+//           starting inside, could miss);
+//   sweep - finger_rays points along each finger, cast along the closing (opening) motion.
+// Each sweep ray stops `clearance` short of the finger's end position, so a finger resting on a
+// flat face at its contact is not blocked by that face.
 bool directionFree(const PairGeom& g, const Vec3& a, const Params& P, const RayScene& scene) {
     const Vec3 m = 0.5 * (g.p1 + g.p2);
     const Vec3 palmStart = m - g.u * (0.5 * P.maxWidth) - a * P.jawDepth;
@@ -140,6 +146,9 @@ bool directionFree(const PairGeom& g, const Vec3& a, const Params& P, const RayS
         return false;
     if (g.mode == kSqueeze) {
         const double o = 0.5 * (P.maxWidth - g.w); // travel of each finger
+        const double tipOff = std::max(o, P.clearance);
+        if (scene.occluded(g.p1 - g.u * tipOff, -a) || scene.occluded(g.p2 + g.u * tipOff, -a))
+            return false;
         const double len = o - P.clearance;
         if (len <= 0)
             return true;
@@ -151,6 +160,8 @@ bool directionFree(const PairGeom& g, const Vec3& a, const Params& P, const RayS
                 return false;
         }
     } else {
+        if (scene.occluded(m, -a))
+            return false;
         const double len = 0.5 * g.w - P.clearance;
         if (len <= 0)
             return true;
@@ -370,8 +381,9 @@ std::vector<FilterStats> filterList() {
          "(Nguyen 1988)",
          0, 0, 0},
         {"approach_collision",
-         "At least one of approach_count directions around the axis lets both fingers (jaw_depth "
-         "long) sweep from the opening to the contacts and the palm clear the mesh (Embree rays)",
+         "At least one of approach_count directions around the axis lets the open gripper come "
+         "in, both fingers (jaw_depth long) sweep from the opening to the contacts and the palm "
+         "clear the mesh (Embree rays)",
          0, 0, 0},
     };
 }

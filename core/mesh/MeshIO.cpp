@@ -68,6 +68,38 @@ std::size_t appendMesh(const aiMesh& m, const aiMatrix4x4& global, TriMesh& out)
     return added;
 }
 
+/// Structural sanity of a scene straight from the loader; returns what is wrong or "".
+std::string checkRawScene(const aiScene& scene) {
+    if (scene.mNumMeshes > 0 && scene.mMeshes == nullptr) {
+        return "mesh table missing";
+    }
+    for (unsigned mi = 0; mi < scene.mNumMeshes; ++mi) {
+        const aiMesh* m = scene.mMeshes[mi];
+        if (m == nullptr) {
+            return "mesh " + std::to_string(mi) + " is null";
+        }
+        if ((m->mNumVertices > 0 && m->mVertices == nullptr) ||
+            (m->mNumFaces > 0 && m->mFaces == nullptr)) {
+            return "mesh " + std::to_string(mi) + " has missing vertex or face arrays";
+        }
+        for (unsigned f = 0; f < m->mNumFaces; ++f) {
+            const aiFace& face = m->mFaces[f];
+            if (face.mNumIndices == 0 || face.mIndices == nullptr) {
+                return "mesh " + std::to_string(mi) + " face " + std::to_string(f) +
+                       " has no vertex indices";
+            }
+            for (unsigned k = 0; k < face.mNumIndices; ++k) {
+                if (face.mIndices[k] >= m->mNumVertices) {
+                    return "mesh " + std::to_string(mi) + " face " + std::to_string(f) +
+                           " references vertex " + std::to_string(face.mIndices[k]) +
+                           ", but the mesh has " + std::to_string(m->mNumVertices) + " vertices";
+                }
+            }
+        }
+    }
+    return {};
+}
+
 } // namespace
 
 TriMesh loadMesh(const std::filesystem::path& file) {
@@ -100,7 +132,20 @@ TriMesh loadMesh(const std::filesystem::path& file) {
         aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType;
     const aiScene* scene = nullptr;
     try {
-        scene = importer.ReadFile(file.string(), flags);
+        // Two steps: read raw, check the data ourselves, then post-process. Debian's assimp is
+        // built with assertions that abort() the process when a post-processing step meets
+        // inconsistent loader output (e.g. invalid/OutOfMemory.off aborts in Triangulate), so
+        // such scenes must be rejected before they reach it.
+        scene = importer.ReadFile(file.string(), 0);
+        if (scene != nullptr) {
+            const std::string bad = checkRawScene(*scene);
+            if (!bad.empty()) {
+                fail(file, "malformed mesh data: " + bad);
+            }
+            scene = importer.ApplyPostProcessing(flags);
+        }
+    } catch (const MeshError&) {
+        throw;
     } catch (const std::exception& e) {
         // assimp catches its own errors, but allocation failures on corrupt headers can escape.
         fail(file, std::string("assimp failed: ") + e.what());
@@ -166,6 +211,15 @@ TriMesh loadMesh(const std::filesystem::path& file) {
     }
     if (triangles == 0) {
         fail(file, "the file contains no triangles (only points, lines or empty meshes)");
+    }
+    std::size_t proper = 0;
+    for (const Face& f : out.faces) {
+        proper += (f[0] != f[1] && f[1] != f[2] && f[0] != f[2]) ? 1 : 0;
+    }
+    if (proper == 0) {
+        // e.g. OFF/invalid.off, where assimp reads garbage face lines as index repeats.
+        fail(file, "the file contains no valid triangles (all " + std::to_string(triangles) +
+                       " faces repeat a vertex)");
     }
 
     std::size_t nonFinite = 0;

@@ -102,7 +102,8 @@ int countSelfIntersections(const std::vector<Vec3>& vertices, const std::vector<
         };
         // Sequential: the count is order independent, and the machine's cores are better spent
         // on the object-level parallelism of the pipeline.
-        CGAL::box_self_intersection_d<CGAL::Sequential_tag>(boxes.begin(), boxes.end(), callback);
+        CGAL::box_self_intersection_d<CGAL::Sequential_tag>(boxes.begin(), boxes.end(), callback,
+                                                            std::ptrdiff_t(2000));
         return static_cast<int>(std::min<long long>(count, 2147483647LL));
     } catch (const std::exception&) {
         return -1;

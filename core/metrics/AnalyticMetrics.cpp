@@ -36,7 +36,11 @@ bool forceClosure(const std::vector<Vec3>& contacts, const std::vector<Vec3>& in
                                           torqueLength(mesh))) > 0;
 }
 
-const std::vector<std::string> kFingerGrippers = {"parallel_jaw", "three_finger"};
+// A function, not a global: metric infos may be built during another translation unit's static
+// initialisation.
+std::vector<std::string> fingerGrippers() {
+    return {"parallel_jaw", "three_finger"};
+}
 
 class ForceClosureMetric : public Metric {
 public:
@@ -48,7 +52,7 @@ public:
                 1,
                 true,
                 "",
-                kFingerGrippers};
+                fingerGrippers()};
     }
     double evaluate(const GraspCandidate& c, const MetricContext& ctx) const override {
         return forceClosure(c.contacts, inward(c), gripperFriction(ctx.config), ctx.mesh,
@@ -89,7 +93,7 @@ public:
                 1,
                 true,
                 "",
-                kFingerGrippers};
+                fingerGrippers()};
     }
     double evaluate(const GraspCandidate& c, const MetricContext& ctx) const override {
         if (c.contacts.size() < 2 || c.normals.size() != c.contacts.size())
@@ -112,7 +116,7 @@ public:
                 1,
                 true,
                 "",
-                kFingerGrippers};
+                fingerGrippers()};
     }
     double evaluate(const GraspCandidate& c, const MetricContext& ctx) const override {
         const auto& rc = ctx.config.metrics.robust_force_closure;

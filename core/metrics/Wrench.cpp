@@ -81,6 +81,41 @@ std::vector<Wrench> softFingerWrenches(const std::vector<Vec3>& contacts,
     return out;
 }
 
+namespace {
+
+/// Hull of `n` 6-D points with the given Qhull options; returns Qhull's exit code and, on
+/// success, the smallest distance from the origin to a facet hyperplane (negative or 0 when the
+/// origin is not strictly inside).
+int hullInradius(std::vector<coordT>& pts, int n, const char* options, double& eps) {
+    FILE* sink = qhullSink();
+    qhT qhStorage;
+    qhT* qh = &qhStorage;
+    qh_zero(qh, sink);
+    char cmd[64];
+    std::snprintf(cmd, sizeof cmd, "%s", options);
+    const int exitcode = qh_new_qhull(qh, 6, n, pts.data(), False, cmd, nullptr, sink);
+    eps = std::numeric_limits<double>::infinity();
+    if (exitcode == 0) {
+        // Facet hyperplanes: normal . x + offset = 0 with outward unit normals; interior points
+        // have negative distance, so the origin's distance to a facet is -offset.
+        facetT* facet;
+        FORALLfacets {
+            const double off = facet->offset;
+            if (!(off < 0)) { // origin on or outside this facet (or NaN): no force closure
+                eps = 0;
+                break;
+            }
+            eps = std::min(eps, -off);
+        }
+    }
+    qh_freeqhull(qh, !qh_ALL);
+    int curlong = 0, totlong = 0;
+    qh_memfreeshort(qh, &curlong, &totlong);
+    return exitcode;
+}
+
+} // namespace
+
 double epsilonQuality(const std::vector<Wrench>& wrenches) {
     constexpr int dim = 6;
     const int n = int(wrenches.size());
@@ -94,34 +129,15 @@ double epsilonQuality(const std::vector<Wrench>& wrenches) {
         for (int k = 0; k < dim; ++k)
             pts[std::size_t(i) * dim + std::size_t(k)] = wrenches[std::size_t(i)][k];
 
-    FILE* sink = qhullSink();
-    qhT qhStorage;
-    qhT* qh = &qhStorage;
-    qh_zero(qh, sink);
-    // Qt: triangulated output (simplicial facets, exact offsets); Qhull merges coplanar facets by
-    // default in 5-D and above (Qx), which keeps facet hyperplanes well defined.
-    char cmd[] = "qhull Qt";
-    const int exitcode = qh_new_qhull(qh, dim, n, pts.data(), False, cmd, nullptr, sink);
-    double eps = std::numeric_limits<double>::infinity();
-    if (exitcode == 0) {
-        // Facet hyperplanes: normal . x + offset = 0 with outward unit normals; interior points
-        // have negative distance. The origin's distance to a facet is its offset.
-        facetT* facet;
-        FORALLfacets {
-            const double off = facet->offset;
-            if (!(off < 0)) { // origin on or outside this facet (or NaN): no force closure
-                eps = 0;
-                break;
-            }
-            eps = std::min(eps, -off);
-        }
-    } else {
-        eps = 0; // degenerate (flat) input: the hull has fewer than 6 dimensions
-    }
-    qh_freeqhull(qh, !qh_ALL);
-    int curlong = 0, totlong = 0;
-    qh_memfreeshort(qh, &curlong, &totlong);
-    if (!std::isfinite(eps))
+    // Q0 (no pre-merging of coplanar facets) is 10-15x faster than Qhull's 6-D default on these
+    // small, very symmetric point sets and gives the same facets; when it hits a precision
+    // problem, fall back to the default merging ("Qt": triangulated output). A flat input
+    // (qh_ERRsingular: fewer than 6 dimensions) fails either way and means epsilon 0.
+    double eps = 0;
+    int exitcode = hullInradius(pts, n, "qhull Q0", eps);
+    if (exitcode != 0 && exitcode != qh_ERRsingular)
+        exitcode = hullInradius(pts, n, "qhull Qt", eps);
+    if (exitcode != 0 || !std::isfinite(eps))
         return 0.0;
     // Below round-off the origin is on the boundary: report exactly 0.
     return eps < 1e-12 ? 0.0 : eps;

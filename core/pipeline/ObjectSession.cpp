@@ -5,6 +5,7 @@
 #include "core/common/Sha256.h"
 #include "core/grippers/Gripper.h"
 #include "core/metrics/Metric.h"
+#include "core/mesh/MeshPreflight.h"
 #include "core/mesh/Primitives.h"
 #include "core/options/Options.h"
 
@@ -85,6 +86,7 @@ std::shared_ptr<const PreparedObject> ObjectSession::prepared(const Config& cfg,
         obj->sha256 = meshDigest(raw);
     } else {
         obj->sha256 = sha256File(source_.file);
+        preflightMeshFile(source_.file);
         raw = loadMesh(source_.file);
     }
     obj->loadSeconds = secondsSince(t0);

@@ -75,62 +75,62 @@ DepthImage kinectNoise(const DepthImage& clean, const Config::render_t& cfg,
     const std::size_t N = std::size_t(W) * std::size_t(H);
 
     // (1) Global sub-pixel shift of the whole image (projector/camera misregistration), applied
-    // as a nearest-pixel lookup at (u + dx, v + dy): edges stay sharp as on real sensors.
+    // as a nearest-pixel lookup at (u + dx, v + dy): edges stay sharp as on real sensors. The
+    // nearest source of pixel i is floor(i + 0.5 + dx) = i + floor(0.5 + dx), an integer offset
+    // common to all pixels, so the shifted image is read straight from the clean one (no copy).
     Rng shiftRng(deriveSeed(seed, "noise.kinect.shift"));
     const double sx = shiftRng.normal(0.0, kc.shift_sigma);
     const double sy = shiftRng.normal(0.0, kc.shift_sigma);
-    DepthImage shifted;
-    shifted.width = W;
-    shifted.height = H;
-    shifted.depth.assign(N, 0.f);
-    shifted.cosIncidence.assign(N, 0.f);
-    shifted.face.assign(N, -1);
-    forRows(H, [&](int j) {
-        const int sj = int(std::floor(j + 0.5 + sy));
-        for (int i = 0; i < W; ++i) {
-            const int si = int(std::floor(i + 0.5 + sx));
-            if (si < 0 || si >= W || sj < 0 || sj >= H)
-                continue;
-            const std::size_t k = std::size_t(j) * std::size_t(W) + std::size_t(i);
-            const std::size_t src = std::size_t(sj) * std::size_t(W) + std::size_t(si);
-            shifted.depth[k] = clean.depth[src];
-            shifted.cosIncidence[k] = clean.cosIncidence[src];
-            shifted.face[k] = clean.face[src];
-        }
-    });
+    const int ox = int(std::floor(0.5 + sx)), oy = int(std::floor(0.5 + sy));
+    // Index into `clean` of the shifted image's pixel (i, j), or -1 when it comes from outside.
+    auto source = [&](int i, int j) -> std::ptrdiff_t {
+        const int si = i + ox, sj = j + oy;
+        if (si < 0 || si >= W || sj < 0 || sj >= H)
+            return -1;
+        return std::ptrdiff_t(sj) * W + si;
+    };
+    auto shiftedDepth = [&](int i, int j) -> double {
+        const std::ptrdiff_t k = source(i, j);
+        return k < 0 ? 0.0 : double(clean.depth[std::size_t(k)]);
+    };
 
-    DepthImage out = shifted;
+    DepthImage out;
+    out.width = W;
+    out.height = H;
+    out.depth.assign(N, 0.f);
+    out.cosIncidence.assign(N, 0.f);
+    out.face.assign(N, -1);
     const double cosGrazing = std::cos(degToRad(kc.grazing_angle));
     const double fb = K.fx * kc.baseline; // disparity (px) x depth (m)
     const std::uint64_t edgeSeed = deriveSeed(seed, "noise.kinect.edge");
     const std::uint64_t axialSeed = deriveSeed(seed, "noise.kinect.axial");
     forRows(H, [&](int j) {
         for (int i = 0; i < W; ++i) {
-            const std::size_t k = std::size_t(j) * std::size_t(W) + std::size_t(i);
-            const double z0 = shifted.depth[k];
+            const std::ptrdiff_t src = source(i, j);
+            if (src < 0)
+                continue;
+            const double z0 = clean.depth[std::size_t(src)];
             if (!(z0 > 0))
                 continue;
+            const std::size_t k = std::size_t(j) * std::size_t(W) + std::size_t(i);
             // (2) Structured light fails when the surface is seen too obliquely.
-            if (shifted.cosIncidence[k] < cosGrazing) {
-                drop(out, k);
-                continue;
-            }
-            // (3) Depth edges (detected on the noise-free shifted image): a 4-neighbour with no
-            // return or a depth jump larger than edge_threshold; drops with edge_dropout.
+            const float cosInc = clean.cosIncidence[std::size_t(src)];
+            if (cosInc < cosGrazing)
+                continue; // dropped: stays 0 / -1
+            // (3) Depth edges (detected on the noise-free shifted image): a 4-neighbour inside
+            // the image with no return or a depth jump larger than edge_threshold; such pixels
+            // drop with probability edge_dropout.
             bool edge = false;
             const int ni[4] = {i - 1, i + 1, i, i};
             const int nj[4] = {j, j, j - 1, j + 1};
             for (int n = 0; n < 4 && !edge; ++n) {
                 if (ni[n] < 0 || ni[n] >= W || nj[n] < 0 || nj[n] >= H)
                     continue;
-                const double zn =
-                    shifted.depth[std::size_t(nj[n]) * std::size_t(W) + std::size_t(ni[n])];
+                const double zn = shiftedDepth(ni[n], nj[n]);
                 edge = !(zn > 0) || std::abs(zn - z0) > kc.edge_threshold;
             }
-            if (edge && hashUniform(pixelHash(edgeSeed, k)) < kc.edge_dropout) {
-                drop(out, k);
+            if (edge && hashUniform(pixelHash(edgeSeed, k)) < kc.edge_dropout)
                 continue;
-            }
             // (4) Axial noise, sigma(z) = 0.0012 + 0.0019 (z - 0.4)^2 m (Nguyen, Izadi, Lovell
             // 2012, Kinect v1).
             const double sigma = 0.0012 + 0.0019 * (z0 - 0.4) * (z0 - 0.4);
@@ -143,9 +143,10 @@ DepthImage kinectNoise(const DepthImage& clean, const Config::render_t& cfg,
                 z = dq > 0 ? fb / dq : 0.0;
             }
             if (!(z > 0) || z < K.near || z > K.far)
-                drop(out, k);
-            else
-                out.depth[k] = float(z);
+                continue;
+            out.depth[k] = float(z);
+            out.cosIncidence[k] = cosInc;
+            out.face[k] = clean.face[std::size_t(src)];
         }
     });
     return out;

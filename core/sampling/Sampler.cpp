@@ -49,6 +49,7 @@ template <class Body> void forRange(std::size_t n, std::size_t serialBelow, cons
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), body);
 }
 constexpr std::size_t kSerialBelow = 50000;
+constexpr std::size_t kStoreNeighboursUpTo = 100000;
 
 /// Faces, areas, normals and per-vertex curvature of one call, validated once.
 struct Surface {
@@ -71,6 +72,15 @@ Surface makeSurface(const PreparedMesh& pm, const Config::sampling_t& cfg) {
     else if (cfg.normals != "face")
         throw ConfigError("sampling.normals: unknown value '" + cfg.normals +
                           "' (expected face|interpolated)");
+    if (cfg.curvature.prefer != "high" && cfg.curvature.prefer != "low")
+        throw ConfigError("sampling.curvature.prefer: unknown value '" + cfg.curvature.prefer +
+                          "' (expected high|low)");
+    if (!std::isfinite(cfg.curvature.strength) || cfg.curvature.strength < 0)
+        throw ConfigError("sampling.curvature.strength: must be a finite number >= 0 (got " +
+                          std::to_string(cfg.curvature.strength) + ")");
+    if (cfg.poisson.oversampling < 1)
+        throw ConfigError("sampling.poisson.oversampling: must be at least 1 (got " +
+                          std::to_string(cfg.poisson.oversampling) + ")");
     if (cfg.curvature.measure != "total" && cfg.curvature.measure != "mean")
         throw ConfigError("sampling.curvature.measure: unknown value '" + cfg.curvature.measure +
                           "' (expected total|mean)");
@@ -292,18 +302,71 @@ std::vector<Draw> samplePoisson(const Surface& s, std::size_t count, int oversam
         return t * t; // ^8
     };
     const SpatialGrid grid(pts, R);
+    // neighbours(i, f): f(j, w_ij) for every other candidate within R, in grid order.
+    const auto neighbours = [&](std::size_t i, auto&& f) {
+        grid.forEachWithin(pts[i], R, [&](int j) {
+            if (std::size_t(j) != i)
+                f(j, pairWeight((pts[std::size_t(j)] - pts[i]).squaredNorm()));
+        });
+    };
+    // Up to kStoreNeighboursUpTo candidates (~20 neighbours each, 12 bytes per entry) the
+    // neighbour lists are kept, so elimination does not query the grid again; above that they
+    // are recomputed (same order, same values: the result is identical either way).
+    const bool store = m <= kStoreNeighboursUpTo;
     std::vector<double> w(m, 0.0);
+    std::vector<std::size_t> start;
+    std::vector<int> nbr;
+    std::vector<double> nbrW;
     task.checkCancel();
-    forRange(m, kSerialBelow, [&](const tbb::blocked_range<std::size_t>& r) {
-        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+    if (store && m < kSerialBelow) {
+        start.resize(m + 1);
+        nbr.reserve(m * 24);
+        nbrW.reserve(m * 24);
+        for (std::size_t i = 0; i < m; ++i) {
+            start[i] = nbr.size();
             double sum = 0; // summed in grid order: deterministic
-            grid.forEachWithin(pts[i], R, [&](int j) {
-                if (std::size_t(j) != i)
-                    sum += pairWeight((pts[std::size_t(j)] - pts[i]).squaredNorm());
+            neighbours(i, [&](int j, double wij) {
+                nbr.push_back(j);
+                nbrW.push_back(wij);
+                sum += wij;
             });
             w[i] = sum;
         }
-    });
+        start[m] = nbr.size();
+    } else if (store) {
+        // Two passes: count, then fill at per-candidate offsets.
+        std::vector<std::size_t> cnt(m + 1, 0);
+        forRange(m, kSerialBelow, [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i)
+                neighbours(i, [&](int, double) { ++cnt[i + 1]; });
+        });
+        for (std::size_t i = 0; i < m; ++i)
+            cnt[i + 1] += cnt[i];
+        start = std::move(cnt);
+        nbr.resize(start[m]);
+        nbrW.resize(start[m]);
+        task.checkCancel();
+        forRange(m, kSerialBelow, [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                std::size_t k = start[i];
+                double sum = 0;
+                neighbours(i, [&](int j, double wij) {
+                    nbr[k] = j;
+                    nbrW[k++] = wij;
+                    sum += wij;
+                });
+                w[i] = sum;
+            }
+        });
+    } else {
+        forRange(m, kSerialBelow, [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                double sum = 0;
+                neighbours(i, [&](int, double wij) { sum += wij; });
+                w[i] = sum;
+            }
+        });
+    }
     task.progress(0.5);
 
     WeightHeap heap(w);
@@ -314,15 +377,20 @@ std::vector<Draw> samplePoisson(const Surface& s, std::size_t count, int oversam
             task.checkCancel();
             task.progress(0.5 + 0.5 * double(k) / double(toRemove));
         }
-        const int j = heap.pop();
-        alive[std::size_t(j)] = 0;
-        grid.forEachWithin(pts[std::size_t(j)], R, [&](int i) {
+        const std::size_t j = std::size_t(heap.pop());
+        alive[j] = 0;
+        // Removing j takes its contribution off every live neighbour (Yuksel 2015, Alg. 1).
+        const auto update = [&](int i, double wij) {
             if (!alive[std::size_t(i)])
                 return;
-            w[std::size_t(i)] -=
-                pairWeight((pts[std::size_t(j)] - pts[std::size_t(i)]).squaredNorm());
+            w[std::size_t(i)] -= wij;
             heap.decreased(i);
-        });
+        };
+        if (store)
+            for (std::size_t e = start[j]; e < start[j + 1]; ++e)
+                update(nbr[e], nbrW[e]);
+        else
+            neighbours(j, update);
     }
     std::vector<Draw> out;
     out.reserve(count);
@@ -338,12 +406,7 @@ std::vector<Draw> sampleCurvature(const Surface& s, const Config::sampling_t& cf
         throw MeshError("sampling: curvature sampling needs per-vertex curvature (the mesh was "
                         "not prepared with prepareMesh)");
     const bool high = cfg.curvature.prefer == "high";
-    if (!high && cfg.curvature.prefer != "low")
-        throw ConfigError("sampling.curvature.prefer: unknown value '" + cfg.curvature.prefer +
-                          "' (expected high|low)");
     const double alpha = cfg.curvature.strength;
-    if (!std::isfinite(alpha) || alpha < 0)
-        throw ConfigError("sampling.curvature.strength: must be a finite number >= 0");
 
     const TriMesh& m = s.pm->mesh;
     // Reference curvature: the area-weighted mean of kappa over the surface. (A median would be
@@ -361,11 +424,14 @@ std::vector<Draw> sampleCurvature(const Surface& s, const Config::sampling_t& cf
         kref = 1.0;
     const double eps = 1e-3 * kref; // floor so flat regions keep a nonzero weight
     // prefer high: w = ((kappa + eps) / kref)^alpha; prefer low: w = (1 + kappa / kref)^-alpha.
-    // Both are monotone in kappa. Clamped so extreme spikes cannot overflow.
+    // Both are monotone in kappa. Only ratios of weights matter, so "high" is evaluated as
+    // ((kappa + eps) / (kappa_max + eps))^alpha, the same density scaled into (0, 1]: a sharp
+    // spike at a large exponent cannot overflow the cumulative table.
+    double kmax = 0;
+    for (double k : s.kappa)
+        kmax = std::max(kmax, k);
     const auto weight = [&](double k) {
-        const double x =
-            high ? std::pow((k + eps) / kref, alpha) : std::pow(1.0 + k / kref, -alpha);
-        return std::min(x, 1e300);
+        return high ? std::pow((k + eps) / (kmax + eps), alpha) : std::pow(1.0 + k / kref, -alpha);
     };
 
     std::vector<double> vw(s.kappa.size());

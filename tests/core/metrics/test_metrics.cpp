@@ -9,9 +9,11 @@
 #include "core/metrics/Metric.h"
 #include "core/metrics/Wrench.h"
 
+// TBB before Qt: Qt's `emit` macro breaks TBB's headers.
+#include <tbb/task_arena.h>
+
 #include <Eigen/LU>
 #include <QtTest>
-#include <tbb/task_arena.h>
 
 #include <atomic>
 #include <cmath>

@@ -20,52 +20,9 @@ using namespace gf;
 
 namespace {
 
-// TEMP until prepareMesh lands: discrete curvature (angle deficit K, dihedral-edge H).
+/// Primitives go through the real prepare stage, so normals and curvature are the pipeline's.
 PreparedMesh prepared(TriMesh m) {
-    PreparedMesh pm;
-    m.updateDerived();
-    pm.mesh = m;
-    const std::size_t nv = m.vertices.size();
-    pm.vertexNormals.assign(nv, Vec3::Zero());
-    std::vector<double> areaV(nv, 0), angle(nv, 0), Hs(nv, 0);
-    std::map<std::pair<int, int>, std::vector<int>> edges;
-    for (std::size_t f = 0; f < m.faces.size(); ++f) {
-        const Face& F = m.faces[f];
-        for (int k = 0; k < 3; ++k) {
-            const int a = F[k], b = F[(k + 1) % 3], c = F[(k + 2) % 3];
-            pm.vertexNormals[a] += m.faceAreas[f] * m.faceNormals[f];
-            areaV[a] += m.faceAreas[f] / 3;
-            const Vec3 u = (m.vertices[b] - m.vertices[a]).normalized(),
-                       v = (m.vertices[c] - m.vertices[a]).normalized();
-            angle[a] += std::acos(std::clamp(u.dot(v), -1.0, 1.0));
-            edges[std::minmax(a, b)].push_back(int(f));
-        }
-    }
-    for (auto& [e, fs] : edges) {
-        if (fs.size() != 2)
-            continue;
-        const Vec3 n0 = m.faceNormals[fs[0]], n1 = m.faceNormals[fs[1]];
-        const double len = (m.vertices[e.first] - m.vertices[e.second]).norm();
-        double th = std::acos(std::clamp(n0.dot(n1), -1.0, 1.0));
-        const Vec3 c0 = (m.vertices[m.faces[fs[0]][0]] + m.vertices[m.faces[fs[0]][1]] +
-                         m.vertices[m.faces[fs[0]][2]]) /
-                        3;
-        const Vec3 c1 = (m.vertices[m.faces[fs[1]][0]] + m.vertices[m.faces[fs[1]][1]] +
-                         m.vertices[m.faces[fs[1]][2]]) /
-                        3;
-        if ((c1 - c0).dot(n0) > 0)
-            th = -th;
-        Hs[e.first] += 0.25 * len * th;
-        Hs[e.second] += 0.25 * len * th;
-    }
-    pm.vertexMeanCurvature.resize(nv);
-    pm.vertexGaussianCurvature.resize(nv);
-    for (std::size_t v = 0; v < nv; ++v) {
-        pm.vertexNormals[v].normalize();
-        pm.vertexMeanCurvature[v] = Hs[v] / areaV[v];
-        pm.vertexGaussianCurvature[v] = (2 * kPi - angle[v]) / areaV[v];
-    }
-    return pm;
+    return prepareMesh(std::move(m), PrepareOptions{}, "test");
 }
 
 Config::sampling_t cfgFor(const std::string& method, int count) {
@@ -271,14 +228,20 @@ void TestSampling::independentOfThreadCount() {
     }
     // Large enough that the neighbour weights (60k candidates) and the spacing statistics (60k
     // samples) run in parallel.
-    for (auto [method, count] : {std::pair{"poisson", 12000}, std::pair{"random", 60000}}) {
+    // Poisson at 25000 samples (125k candidates) recomputes neighbour lists during elimination
+    // instead of storing them.
+    for (auto [method, count] :
+         {std::pair{"poisson", 12000}, std::pair{"poisson", 25000}, std::pair{"random", 60000}}) {
         const auto cfg = cfgFor(method, count);
         SampleSet one, two;
         tbb::task_arena a1(1), a2(2);
         a1.execute([&] { one = sampleSurface(pm, cfg, 99); });
         a2.execute([&] { two = sampleSurface(pm, cfg, 99); });
         QVERIFY2(identical(one, two), method);
+        QCOMPARE(one.samples.size(), std::size_t(count));
         QVERIFY(one.minSpacing > 0);
+        if (one.poissonRadius > 0)
+            QVERIFY(one.minSpacing > 0.5 * one.poissonRadius);
     }
 }
 
@@ -424,6 +387,16 @@ void TestSampling::curvatureHighPrefersCubeEdges() {
     cfg.curvature.strength = 3;
     densities(sampleSurface(pm, cfg, 1), b2, i2);
     QVERIFY(i2 / b2 > i / b);
+    // The largest allowed exponent stays finite and still returns every sample, now only on
+    // the edges and corners.
+    cfg.curvature.prefer = "high";
+    cfg.curvature.strength = 20;
+    const SampleSet sharp = sampleSurface(pm, cfg, 1);
+    QCOMPARE(sharp.samples.size(), std::size_t(4000));
+    densities(sharp, b, i);
+    QCOMPARE(i, 0.0);
+    for (const auto& p : sharp.samples)
+        QVERIFY(std::isfinite(p.position.squaredNorm()) && p.curvature > 0);
     // Random sampling has equal densities (within noise).
     densities(sampleSurface(pm, cfgFor("random", 4000), 1), b, i);
     QVERIFY(std::abs(b / i - 1) < 0.2);
@@ -500,7 +473,7 @@ void TestSampling::curvatureValuesOnSphere() {
             for (const auto& p : s.samples)
                 worst = std::max(worst, std::abs(p.curvature / expected - 1));
             qInfo("%s, %s: worst relative curvature error %.4f", method, measure, worst);
-            QVERIFY2(worst < 0.05, measure);
+            QVERIFY2(worst < 0.01, measure);
         }
     }
 }
@@ -541,6 +514,14 @@ void TestSampling::errors() {
     QVERIFY_THROWS_EXCEPTION(ConfigError, sampleSurface(pm, cfg, 0));
     cfg = cfgFor("curvature", 10);
     cfg.curvature.prefer = "medium";
+    QVERIFY_THROWS_EXCEPTION(ConfigError, sampleSurface(pm, cfg, 0));
+    cfg.curvature.strength = 0; // still validated when the weights are all 1
+    QVERIFY_THROWS_EXCEPTION(ConfigError, sampleSurface(pm, cfg, 0));
+    cfg = cfgFor("curvature", 10);
+    cfg.curvature.strength = -1;
+    QVERIFY_THROWS_EXCEPTION(ConfigError, sampleSurface(pm, cfg, 0));
+    cfg = cfgFor("curvature", 10);
+    cfg.curvature.measure = "gauss";
     QVERIFY_THROWS_EXCEPTION(ConfigError, sampleSurface(pm, cfg, 0));
 
     // Zero area: every triangle degenerate (collinear vertices), and an empty mesh.
