@@ -29,8 +29,10 @@ namespace {
 constexpr int kChunkSamples = 64;
 constexpr int kMaxBatchChunks = 32;
 /// Pairs up to (1 + kSearchSlack) x max_width are produced by the pair search so that the width
-/// filter sees (and the funnel reports) the pairs that are just too wide.
-constexpr double kSearchSlack = 0.1;
+/// filter sees (and the funnel reports) the pairs that are too wide: a user tuning max_width sees
+/// how many candidates a wider gripper would gain (e.g. the demo cylinder's 0.10 m cap-to-cap
+/// pairs for a 0.07 m jaw).
+constexpr double kSearchSlack = 0.5;
 /// keepRejected records at most this many rejections (GUI only; memory stays bounded).
 constexpr std::size_t kMaxRejections = 200000;
 
@@ -368,7 +370,7 @@ struct Search {
 std::vector<FilterStats> filterList() {
     return {
         {"pair_search",
-         "Pairs of samples within 1.1 x max_width whose axis lies in the first contact's axis "
+         "Pairs of samples within 1.5 x max_width whose axis lies in the first contact's axis "
          "cone (spatial grid, never all N^2 pairs)",
          0, 0, 0},
         {"width", "min_width <= |p1p2| <= max_width", 0, 0, 0},

@@ -7,7 +7,9 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <string>
 #include <system_error>
@@ -68,6 +70,64 @@ std::size_t appendMesh(const aiMesh& m, const aiMatrix4x4& global, TriMesh& out)
     return added;
 }
 
+/// assimp's OFF reader trusts the header counts and allocates (and loops) for them before it
+/// notices the file is short: invalid/OutOfMemory.off keeps it busy for a minute. Plain-text
+/// OFF needs at least 6 bytes per vertex ("0 0 0\n") and 8 per face ("3 0 1 2\n"), so a
+/// header promising more than the file can hold is rejected up front. Returns "" when fine or
+/// not an OFF file.
+std::string checkOffHeader(const std::filesystem::path& file, std::uintmax_t size) {
+    std::ifstream in(file, std::ios::binary);
+    std::string head(4096, '\0');
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<std::size_t>(in.gcount()));
+    std::vector<std::string> tokens;
+    std::size_t i = 0;
+    while (i < head.size() && tokens.size() < 4) {
+        const char c = head[i];
+        if (c == '#') {
+            while (i < head.size() && head[i] != '\n') {
+                ++i;
+            }
+        } else if (std::isspace(static_cast<unsigned char>(c))) {
+            ++i;
+        } else {
+            const std::size_t j = i;
+            while (i < head.size() && !std::isspace(static_cast<unsigned char>(head[i])) &&
+                   head[i] != '#') {
+                ++i;
+            }
+            tokens.push_back(head.substr(j, i - j));
+        }
+    }
+    if (tokens.size() < 3) {
+        return {};
+    }
+    const std::string& magic = tokens[0];
+    // OFF, COFF, NOFF, STOFF, 4OFF, ...; nOFF (a dimension follows) and binary OFF are left to
+    // assimp.
+    if (magic.size() < 3 || magic.size() > 6 || magic.compare(magic.size() - 3, 3, "OFF") != 0 ||
+        magic.find('n') != std::string::npos || tokens[1] == "BINARY") {
+        return {};
+    }
+    auto count = [](const std::string& t, unsigned long long& out) {
+        if (t.empty() || t.find_first_not_of("0123456789") != std::string::npos || t.size() > 19) {
+            return false;
+        }
+        out = std::stoull(t);
+        return true;
+    };
+    unsigned long long nv = 0, nf = 0;
+    if (!count(tokens[1], nv) || !count(tokens[2], nf)) {
+        return {};
+    }
+    if (nv > size / 6 || nf > size / 8) {
+        return "the OFF header declares " + std::to_string(nv) + " vertices and " +
+               std::to_string(nf) + " faces, more than a " + std::to_string(size) +
+               "-byte file can hold";
+    }
+    return {};
+}
+
 /// Structural sanity of a scene straight from the loader; returns what is wrong or "".
 std::string checkRawScene(const aiScene& scene) {
     if (scene.mNumMeshes > 0 && scene.mMeshes == nullptr) {
@@ -119,6 +179,13 @@ TriMesh loadMesh(const std::filesystem::path& file) {
     const auto size = std::filesystem::file_size(file, ec);
     if (!ec && size == 0) {
         fail(file, "the file is empty");
+    }
+
+    if (!ec) {
+        const std::string bad = checkOffHeader(file, size);
+        if (!bad.empty()) {
+            fail(file, bad);
+        }
     }
 
     // No DefaultLogger is created, so assimp logs into its NullLogger and prints nothing.

@@ -332,7 +332,11 @@ bool orientFaces(const std::vector<Vec3>& v, std::vector<Face>& faces, const Top
     // Nesting parity of closed shells (a cavity inside a shell must face inward). Quadratic in
     // the number of components, so only done for a moderate count.
     constexpr int kMaxNestingComponents = 32;
-    const Vec3 dir = Vec3(0.5773, 0.5871, 0.5671).normalized(); // generic, avoids axis ties
+    // Three generic directions (no axis or diagonal ties); majority vote on the parity makes a
+    // ray grazing an edge of the other shell harmless.
+    const std::array<Vec3, 3> dirs = {Vec3(0.5773, 0.5871, 0.5671).normalized(),
+                                      Vec3(-0.3122, 0.8127, -0.4919).normalized(),
+                                      Vec3(0.7013, -0.2231, -0.6771).normalized()};
     std::vector<std::vector<int>> compFaces;
     if (nc > 1 && nc <= kMaxNestingComponents) {
         compFaces.resize(nc);
@@ -366,8 +370,14 @@ bool orientFaces(const std::vector<Vec3>& v, std::vector<Face>& faces, const Top
         if (t.componentClosed[c] && nc > 1 && nc <= kMaxNestingComponents) {
             int depth = 0;
             for (int o = 0; o < nc; ++o) {
-                if (o != c && t.componentClosed[o] &&
-                    rayCrossings(v, faces, compFaces[o], v[firstVertex[c]], dir) % 2 == 1) {
+                if (o == c || !t.componentClosed[o]) {
+                    continue;
+                }
+                int votes = 0;
+                for (const Vec3& d : dirs) {
+                    votes += rayCrossings(v, faces, compFaces[o], v[firstVertex[c]], d) % 2;
+                }
+                if (votes >= 2) {
                     ++depth;
                 }
             }

@@ -88,7 +88,7 @@ public:
                 "Ferrari-Canny L1 quality: radius of the largest origin-centred ball in the convex "
                 "hull of the contact wrenches (friction cones with metrics.epsilon.cone_edges "
                 "edges at the gripper's mu, torques / characteristic length, soft fingers with a "
-                "torsional moment of 0.01 m x mu per unit normal force)",
+                "torsional moment of metrics.epsilon.pad_radius x mu per unit normal force)",
                 0,
                 1,
                 true,
@@ -101,7 +101,7 @@ public:
         const double mu = gripperFriction(ctx.config);
         return epsilonQuality(softFingerWrenches(
             c.contacts, inward(c), mu, ctx.config.metrics.epsilon.cone_edges, ctx.mesh.mass.com,
-            torqueLength(ctx.mesh), kSoftFingerPadRadius * mu));
+            torqueLength(ctx.mesh), ctx.config.metrics.epsilon.pad_radius * mu));
     }
 };
 

@@ -30,8 +30,8 @@ std::vector<Wrench> softFingerWrenches(const std::vector<Vec3>& contacts,
                                        const std::vector<Vec3>& inwardNormals, double mu, int edges,
                                        const Vec3& com, double length, double torsional);
 
-/// Pad radius of the soft-finger torsional friction model used by the epsilon metric (m):
-/// torsional moment limit = kSoftFingerPadRadius * mu per unit normal force.
+/// Default pad radius of the soft-finger torsional friction model used by the epsilon metric (m),
+/// the default of metrics.epsilon.pad_radius: moment limit = pad radius * mu per unit normal force.
 constexpr double kSoftFingerPadRadius = 0.01;
 
 /// Ferrari-Canny L1 quality: radius of the largest ball around the origin inside the convex hull

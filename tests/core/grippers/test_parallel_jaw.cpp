@@ -17,9 +17,12 @@
 
 #include <QtTest>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <mutex>
 
 using namespace gf;
 
@@ -334,13 +337,14 @@ private slots:
                      expectFree);
         }
         QVERIFY(std::abs(c.approach.z()) < 1e-9); // middle of a free arc: horizontal
-        // Cap to cap, 10 cm apart: beyond the pair search radius (1.1 x 7 cm) ...
+        // Cap to cap, 10 cm apart: the pair search reaches it (1.5 x 7 cm) and the width filter
+        // rejects it ...
         const Vec3 b(0.005, 0.002, -hgt / 2), t(0.005, 0.002, hgt / 2);
-        QCOMPARE(g.classifyPair(b, -Vec3::UnitZ(), t, Vec3::UnitZ(), *o.scene, cfg, nullptr), 0);
-        // ... and with a 9.5 cm jaw the search reaches it (10.45 cm) but the width filter rejects.
-        Config wide;
-        wide.gripper.parallel_jaw.max_width = 0.095;
-        QCOMPARE(g.classifyPair(b, -Vec3::UnitZ(), t, Vec3::UnitZ(), *o.scene, wide, nullptr), 1);
+        QCOMPARE(g.classifyPair(b, -Vec3::UnitZ(), t, Vec3::UnitZ(), *o.scene, cfg, nullptr), 1);
+        // ... while with a 6 cm jaw it is beyond the search radius (9 cm).
+        Config small;
+        small.gripper.parallel_jaw.max_width = 0.06;
+        QCOMPARE(g.classifyPair(b, -Vec3::UnitZ(), t, Vec3::UnitZ(), *o.scene, small, nullptr), 0);
         // min_width rejects the radial pair too.
         Config narrow;
         narrow.gripper.parallel_jaw.min_width = 0.06;
@@ -532,6 +536,29 @@ private slots:
         for (int i = 0; i < 50; ++i)
             idx[std::size_t(i)] = i;
         QVERIFY(std::abs(minCapDistance(cap.candidates, idx, L) - dFps) < 1e-12);
+    }
+
+    void progressAndCancel() {
+        const Object o = makeObject(primitives::box(0.05, 0.05, 0.05, 4), 500);
+        const ParallelJawGripper g;
+        const Config cfg;
+        const SelectionInput in{*o.mesh, *o.scene, o.samples, cfg, 1, false};
+        std::atomic<bool> flag{true};
+        TaskContext cancelled;
+        cancelled.cancelFlag = &flag;
+        QVERIFY_THROWS_EXCEPTION(Cancelled, g.select(in, cancelled));
+        std::mutex m;
+        std::vector<double> seen;
+        TaskContext progress;
+        progress.onProgress = [&](double f) {
+            std::lock_guard<std::mutex> lock(m);
+            seen.push_back(f);
+        };
+        const SelectionResult r = g.select(in, progress);
+        QVERIFY(!seen.empty());
+        QCOMPARE(seen.back(), 1.0);
+        QVERIFY(std::is_sorted(seen.begin(), seen.end()));
+        QVERIFY(r.seconds > 0);
     }
 
     void farthestPointSubsetOnALine() {
