@@ -53,13 +53,6 @@ fs::path cgalMesh(const std::string& name) {
     return file;
 }
 
-/// mesh.scale that makes the largest bounding-box extent 0.1 m.
-double scaleTo10cm(const fs::path& file) {
-    const TriMesh m = loadMesh(file);
-    const Vec3 ext = m.bboxMax() - m.bboxMin();
-    return 0.1 / ext.maxCoeff();
-}
-
 struct StageTimes {
     std::vector<double> load, prepare, sample, select, evaluate, render, write, total;
     long long candidates = 0, grasps = 0, triangles = 0;
@@ -90,7 +83,7 @@ void runObject(const ObjectSource& src, const Config& cfg, int reps, StageTimes&
         }
         const auto tw = Clock::now();
         const nlohmann::json doc = datasetDocument(
-            cfg, nlohmann::json::array({objectRecord(0, src, cfg, *obj, *samples, *sel)}), images,
+            cfg, nlohmann::json::array({objectRecord(0, src, *obj, *samples, *sel)}), images,
             nlohmann::json::array(), true);
         const std::string text = serializeDataset(doc, -1);
         write += since(tw);
@@ -164,7 +157,7 @@ int main(int argc, char** argv) {
     }
     for (const auto& [name, file] : scans) {
         Config cfg = paper;
-        cfg.mesh.scale = scaleTo10cm(file);
+        cfg.mesh.fit_size = 0.1;
         StageTimes st;
         runObject({name, file, ""}, cfg, reps, st);
         row(name + " (0.1 m)", st);
@@ -178,7 +171,7 @@ int main(int argc, char** argv) {
         std::printf("%8s | %8s %8s %8s | %10s %8s %8s\n", "samples", "sample", "select", "metrics",
                     "pairs", "kept", "us/sample");
         Config cfg = paper;
-        cfg.mesh.scale = scaleTo10cm(file);
+        cfg.mesh.fit_size = 0.1;
         ObjectSession s({name, file, ""});
         s.prepared(cfg);
         for (int n : {1000, 2000, 5000, 10000, 20000}) {

@@ -49,7 +49,7 @@ json jsonVec(const Vec3& v, double quantum) {
     return json::array({roundTo(v.x(), quantum), roundTo(v.y(), quantum), roundTo(v.z(), quantum)});
 }
 
-json objectRecord(int id, const ObjectSource& src, const Config& cfg, const PreparedObject& obj,
+json objectRecord(int id, const ObjectSource& src, const PreparedObject& obj,
                   const SampleSet& samples, const SelectionResult& sel) {
     const MeshReport& r = obj.mesh.report;
     const MassProperties& m = obj.mesh.mass;
@@ -58,7 +58,7 @@ json objectRecord(int id, const ObjectSource& src, const Config& cfg, const Prep
     o["name"] = src.name;
     o["source"] = src.sourceLabel();
     o["sha256"] = obj.sha256;
-    o["scale"] = cfg.mesh.scale;
+    o["scale"] = obj.scale;
     o["mesh"] = {{"triangles", r.triangles},
                  {"vertices", r.vertices},
                  {"components", r.components},

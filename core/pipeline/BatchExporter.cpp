@@ -152,7 +152,7 @@ ObjectOutcome exportObject(const Config& cfg, const ObjectSource& src, int index
         res.seconds.sample = session.timing.sample;
         res.seconds.select = session.timing.select;
         res.seconds.evaluate = session.timing.evaluate;
-        res.object = objectRecord(index, src, cfg, *obj, *samples, *sel);
+        res.object = objectRecord(index, src, *obj, *samples, *sel);
         res.candidates = (long long)sel->candidates.size();
         res.images = json::array();
         const fs::path depthDir = opts.output / "depth" / src.name;
@@ -227,6 +227,14 @@ ObjectOutcome exportObject(const Config& cfg, const ObjectSource& src, int index
     return res;
 }
 
+/// Temporary files of records whose writer was killed (see writeFileAtomic) are dropped.
+void removeStaleTemporaries(const fs::path& dir) {
+    std::error_code ec;
+    for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator(); it.increment(ec))
+        if (it->path().filename().string().find(".tmp.") != std::string::npos)
+            fs::remove(it->path(), ec);
+}
+
 } // namespace
 
 StageSeconds& StageSeconds::operator+=(const StageSeconds& o) {
@@ -292,6 +300,7 @@ ExportSummary runExport(const Config& cfg, const std::vector<ObjectSource>& obje
                         const ExportOptions& opts) {
     const auto t0 = std::chrono::steady_clock::now();
     checkOutputWritable(opts.output);
+    removeStaleTemporaries(opts.output / ".graspforge" / "objects");
     ExportSummary sum;
     sum.objects = int(objects.size());
     std::vector<ObjectOutcome> outcomes(objects.size());

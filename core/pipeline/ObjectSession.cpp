@@ -10,6 +10,7 @@
 #include "core/options/Options.h"
 
 #include <chrono>
+#include <cmath>
 
 namespace gf {
 namespace {
@@ -93,8 +94,15 @@ std::shared_ptr<const PreparedObject> ObjectSession::prepared(const Config& cfg,
     const auto t1 = std::chrono::steady_clock::now();
     PrepareOptions po;
     po.scale = cfg.mesh.scale;
+    if (cfg.mesh.fit_size > 0 && !raw.vertices.empty()) {
+        const double extent = (raw.bboxMax() - raw.bboxMin()).maxCoeff();
+        if (!(extent > 0) || !std::isfinite(extent))
+            throw MeshError(source_.name + ": cannot fit a mesh of zero or undefined extent");
+        po.scale = cfg.mesh.fit_size / extent;
+    }
     po.orient = cfg.mesh.orient;
     po.density = cfg.physics.density;
+    obj->scale = po.scale;
     obj->mesh = prepareMesh(std::move(raw), po, source_.name);
     obj->scene = std::make_unique<RayScene>(obj->mesh.mesh);
     obj->prepareSeconds = secondsSince(t1);

@@ -41,6 +41,7 @@ struct PreparedObject {
     PreparedMesh mesh;
     std::string sha256;        ///< of the file bytes, or of the generated mesh for built-ins
     std::uint64_t seed = 0;    ///< object seed: deriveSeed(sampling.seed, sha256 prefix)
+    double scale = 1.0;        ///< the scale applied (mesh.scale, or from mesh.fit_size)
     std::unique_ptr<RayScene> scene;
     double loadSeconds = 0, prepareSeconds = 0;
 };

@@ -313,12 +313,19 @@ private slots:
         p.waitForFinished();
         if (QFile::exists(out + "/dataset.json"))
             QVERIFY(json::accept(slurp(out + "/dataset.json")));
-        for (const QString& f : QDir(out + "/.graspforge/objects").entryList(QDir::Files))
+        // Finished records are complete JSON; a record being written when the kill came is only
+        // a temporary file (removed by the next run).
+        int before = 0;
+        for (const QString& f : QDir(out + "/.graspforge/objects").entryList(QDir::Files)) {
+            if (f.contains(".tmp."))
+                continue;
             QVERIFY2(json::accept(slurp(out + "/.graspforge/objects/" + f)), qPrintable(f));
-        const int before = QDir(out + "/.graspforge/objects").entryList(QDir::Files).size();
+            ++before;
+        }
         const Run r = runApp({"--headless", "--config", cfg, "--input", in, "--output", out, "--resume"});
         QVERIFY2(r.code == 0, qPrintable(r.err));
         QVERIFY2(r.err.contains(QString("(%1 resumed)").arg(before)) || before == 10, qPrintable(r.err));
+        QVERIFY(QDir(out + "/.graspforge/objects").entryList({"*.tmp.*"}, QDir::Files).isEmpty());
         // The resumed dataset equals a fresh run's.
         const QString fresh = tmp_.path() + "/fresh";
         QCOMPARE(runApp({"--headless", "--config", cfg, "--input", in, "--output", fresh, "--quiet"}).code, 0);
