@@ -47,7 +47,9 @@ struct RayScene::Impl {
 RayScene::RayScene(const TriMesh& mesh) : impl_(std::make_unique<Impl>()), mesh_(mesh) {
     RTCDevice device = sharedDevice();
     impl_->scene = rtcNewScene(device);
-    rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+    // Medium (Embree's default) builds a 20k-triangle scene in a few ms; HIGH took ~45 ms here
+    // for queries only a few percent faster, a bad trade for ~100k rays per object.
+    rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_MEDIUM);
     RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
                                                           RTC_FORMAT_FLOAT3, 3 * sizeof(float),
