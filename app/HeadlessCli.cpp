@@ -22,10 +22,19 @@ extern "C" void onSignal(int) {
         _exit(130); // second Ctrl-C: stop now (records already written stay valid)
 }
 
-const std::vector<std::string> kOptions = {
-    "--headless", "--config", "--input",  "--output",  "--jobs",
-    "--resume",   "--seed",   "--quiet",  "--print-default-config",
-    "--print-schema", "--print-config-table", "--help", "--version"};
+const std::vector<std::string> kOptions = {"--headless",
+                                           "--config",
+                                           "--input",
+                                           "--output",
+                                           "--jobs",
+                                           "--resume",
+                                           "--seed",
+                                           "--quiet",
+                                           "--print-default-config",
+                                           "--print-schema",
+                                           "--print-config-table",
+                                           "--help",
+                                           "--version"};
 
 std::string closestOption(const std::string& a) {
     std::string best;
@@ -76,7 +85,8 @@ std::string usage() {
            "--input takes mesh files (OBJ STL PLY OFF glTF GLB DAE FBX 3DS), folders (searched\n"
            "recursively) and list files (.txt/.lst, one path per line). --output defaults to\n"
            "./graspforge-out. --jobs defaults to all cores. --resume keeps finished objects.\n"
-           "Exit codes: 0 all done, 1 some objects failed, 2 bad usage or config, 130 interrupted.\n";
+           "Exit codes: 0 all done, 1 some objects failed, 2 bad usage or config, 130 "
+           "interrupted.\n";
 }
 
 Arguments parseArguments(const std::vector<std::string>& args) {

@@ -29,7 +29,9 @@ namespace fs = std::filesystem;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double since(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -73,9 +75,8 @@ void runObject(const ObjectSource& src, const Config& cfg, int reps, StageTimes&
             auto view = s.view(cfg, v);
             render += since(tr);
             const auto tw = Clock::now();
-            const std::string png =
-                encodePng16(view->noisy.depth, view->noisy.width, view->noisy.height,
-                            cfg.export_.depth_scale);
+            const std::string png = encodePng16(view->noisy.depth, view->noisy.width,
+                                                view->noisy.height, cfg.export_.depth_scale);
             images.push_back(imageRecord(0, src.name, cfg, *view, {"x.png", "", "", "", ""}, *sel));
             write += since(tw);
             grasps += (long long)view->grasps.size();
@@ -132,22 +133,24 @@ int main(int argc, char** argv) {
         }
     }
     const Config paper; // the defaults are the paper's settings
-    std::printf("GraspForge bench: paper settings (Poisson %d samples, %d views %dx%d, parallel jaw,"
-                " metrics:", paper.sampling.count, paper.render.views, paper.camera.width,
-                paper.camera.height);
+    std::printf(
+        "GraspForge bench: paper settings (Poisson %d samples, %d views %dx%d, parallel jaw,"
+        " metrics:",
+        paper.sampling.count, paper.render.views, paper.camera.width, paper.camera.height);
     for (const auto& m : paper.metrics.enabled)
         std::printf(" %s", m.c_str());
-    std::printf("), %u hardware threads, median of %d runs\n\n", std::thread::hardware_concurrency(),
-                reps);
+    std::printf("), %u hardware threads, median of %d runs\n\n",
+                std::thread::hardware_concurrency(), reps);
     std::printf("%-22s %7s %6s | %7s %7s %7s %7s %7s %7s %7s | %7s | %6s %7s\n", "object", "tris",
                 "cands", "load", "prepare", "sample", "select", "metrics", "render", "write",
                 "total", "grasps", "obj/s");
     auto row = [](const std::string& name, const StageTimes& st) {
         const double total = median(st.total);
-        std::printf("%-22s %7lld %6lld | %7.4f %7.4f %7.4f %7.4f %7.4f %7.4f %7.4f | %7.4f | %6lld %7.2f\n",
-                    name.c_str(), st.triangles, st.candidates, median(st.load), median(st.prepare),
-                    median(st.sample), median(st.select), median(st.evaluate), median(st.render),
-                    median(st.write), total, st.grasps, total > 0 ? 1.0 / total : 0.0);
+        std::printf(
+            "%-22s %7lld %6lld | %7.4f %7.4f %7.4f %7.4f %7.4f %7.4f %7.4f | %7.4f | %6lld %7.2f\n",
+            name.c_str(), st.triangles, st.candidates, median(st.load), median(st.prepare),
+            median(st.sample), median(st.select), median(st.evaluate), median(st.render),
+            median(st.write), total, st.grasps, total > 0 ? 1.0 / total : 0.0);
         std::fflush(stdout);
     };
     for (const auto& src : demoObjects()) {
@@ -167,7 +170,8 @@ int main(int argc, char** argv) {
 
     if (curve && !scans.empty()) {
         const auto& [name, file] = scans.front();
-        std::printf("\nScaling with the sample count on %s (0.1 m), poisson sampling:\n", name.c_str());
+        std::printf("\nScaling with the sample count on %s (0.1 m), poisson sampling:\n",
+                    name.c_str());
         std::printf("%8s | %8s %8s %8s | %10s %8s %8s\n", "samples", "sample", "select", "metrics",
                     "pairs", "kept", "us/sample");
         Config cfg = paper;

@@ -19,9 +19,7 @@ struct TaskContext {
         if (onProgress)
             onProgress(fraction);
     }
-    bool cancelled() const {
-        return cancelFlag && cancelFlag->load(std::memory_order_relaxed);
-    }
+    bool cancelled() const { return cancelFlag && cancelFlag->load(std::memory_order_relaxed); }
     void checkCancel() const {
         if (cancelled())
             throw Cancelled();

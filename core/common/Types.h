@@ -19,15 +19,19 @@ using Isometry = Eigen::Isometry3d;
 using Face = std::array<int, 3>;
 
 constexpr double kPi = 3.14159265358979323846;
-inline double degToRad(double d) { return d * kPi / 180.0; }
-inline double radToDeg(double r) { return r * 180.0 / kPi; }
+inline double degToRad(double d) {
+    return d * kPi / 180.0;
+}
+inline double radToDeg(double r) {
+    return r * 180.0 / kPi;
+}
 
 /// Any unit vector perpendicular to n (n must be unit length). Deterministic.
 inline Vec3 anyPerpendicular(const Vec3& n) {
     // Pick the world axis least aligned with n; the cross product is then well conditioned.
-    const Vec3 ref = std::abs(n.x()) < 0.57 ? Vec3::UnitX()
+    const Vec3 ref = std::abs(n.x()) < 0.57   ? Vec3::UnitX()
                      : std::abs(n.y()) < 0.57 ? Vec3::UnitY()
-                                             : Vec3::UnitZ();
+                                              : Vec3::UnitZ();
     return n.cross(ref).normalized();
 }
 

@@ -81,9 +81,9 @@ json objectRecord(int id, const ObjectSource& src, const PreparedObject& obj,
     o["mass"] = roundSignificant(m.mass);
     json inertia = json::array();
     for (int i = 0; i < 3; ++i)
-        inertia.push_back(json::array({roundSignificant(m.inertia(i, 0)),
-                                       roundSignificant(m.inertia(i, 1)),
-                                       roundSignificant(m.inertia(i, 2))}));
+        inertia.push_back(
+            json::array({roundSignificant(m.inertia(i, 0)), roundSignificant(m.inertia(i, 1)),
+                         roundSignificant(m.inertia(i, 2))}));
     o["inertia"] = inertia;
     o["characteristic_length"] = roundTo(m.characteristicLength, kPos);
     o["sample_count"] = samples.samples.size();
@@ -156,7 +156,8 @@ json imageRecord(int objectId, const std::string& objectName, const Config& cfg,
         gj["approach"] = jsonVec(g.approach, kUnit);
         json px = json::array(), vis = json::array();
         for (std::size_t k = 0; k < g.pixels.size(); ++k) {
-            px.push_back(json::array({roundTo(g.pixels[k].x(), kPix), roundTo(g.pixels[k].y(), kPix)}));
+            px.push_back(
+                json::array({roundTo(g.pixels[k].x(), kPix), roundTo(g.pixels[k].y(), kPix)}));
             vis.push_back(g.visibility[k].visible());
         }
         gj["pixels"] = px;
@@ -195,12 +196,19 @@ json cameraRecord(const Config& cfg) {
     json kj = json::array();
     for (int i = 0; i < 3; ++i)
         kj.push_back(json::array({k(i, 0), k(i, 1), k(i, 2)}));
-    return {{"width", K.width},   {"height", K.height}, {"fx", K.fx},
-            {"fy", K.fy},         {"cx", K.cx},         {"cy", K.cy},
-            {"K", kj},            {"near", K.near},     {"far", K.far},
-            {"depth_scale", cfg.export_.depth_scale},
-            {"frame", "opencv: x right, y down, z forward; pixel (i, j) covers [i, i+1) x [j, j+1)"},
-            {"depth", "z-depth in metres; 0 = no return"}};
+    return {
+        {"width", K.width},
+        {"height", K.height},
+        {"fx", K.fx},
+        {"fy", K.fy},
+        {"cx", K.cx},
+        {"cy", K.cy},
+        {"K", kj},
+        {"near", K.near},
+        {"far", K.far},
+        {"depth_scale", cfg.export_.depth_scale},
+        {"frame", "opencv: x right, y down, z forward; pixel (i, j) covers [i, i+1) x [j, j+1)"},
+        {"depth", "z-depth in metres; 0 = no return"}};
 }
 
 json datasetDocument(const Config& cfg, const json& objects, const json& images,

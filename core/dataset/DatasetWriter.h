@@ -25,8 +25,8 @@ struct ViewFiles {
 
 /// The record of one object: report, mass properties, sampling, funnel, all candidates in the
 /// object frame.
-nlohmann::json objectRecord(int id, const ObjectSource& src, const PreparedObject& obj, const SampleSet& samples,
-                            const SelectionResult& sel);
+nlohmann::json objectRecord(int id, const ObjectSource& src, const PreparedObject& obj,
+                            const SampleSet& samples, const SelectionResult& sel);
 
 /// The record of one image: files, pose, and the visible grasps in the camera frame.
 nlohmann::json imageRecord(int objectId, const std::string& objectName, const Config& cfg,

@@ -57,9 +57,8 @@ RayScene::RayScene(const TriMesh& mesh) : impl_(std::make_unique<Impl>()), mesh_
     for (std::size_t i = 0; i < mesh.vertices.size(); ++i)
         for (int k = 0; k < 3; ++k)
             v[3 * i + std::size_t(k)] = float(mesh.vertices[i][k]);
-    auto* f = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0,
-                                                             RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
-                                                             mesh.faces.size()));
+    auto* f = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.faces.size()));
     for (std::size_t i = 0; i < mesh.faces.size(); ++i)
         for (int k = 0; k < 3; ++k)
             f[3 * i + std::size_t(k)] = unsigned(mesh.faces[i][std::size_t(k)]);
@@ -92,8 +91,9 @@ RayHit RayScene::intersect(const Vec3& origin, const Vec3& dir, double tnear, do
     out.face = int(rh.hit.primID);
     out.u = rh.hit.u;
     out.v = rh.hit.v;
-    out.normal = mesh_.faceNormals.empty() ? Vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z).normalized()
-                                           : mesh_.faceNormals[std::size_t(out.face)];
+    out.normal = mesh_.faceNormals.empty()
+                     ? Vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z).normalized()
+                     : mesh_.faceNormals[std::size_t(out.face)];
     return out;
 }
 

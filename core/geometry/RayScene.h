@@ -11,10 +11,10 @@ namespace gf {
 
 struct RayHit {
     bool hit = false;
-    double t = 0;      ///< distance along the (unit) direction
-    int face = -1;     ///< triangle index into the mesh
+    double t = 0;               ///< distance along the (unit) direction
+    int face = -1;              ///< triangle index into the mesh
     Vec3 normal = Vec3::Zero(); ///< unit geometric normal of the face hit (mesh orientation)
-    double u = 0, v = 0; ///< barycentric coordinates within the face (Embree convention)
+    double u = 0, v = 0;        ///< barycentric coordinates within the face (Embree convention)
 };
 
 class RayScene {

@@ -23,7 +23,8 @@ SpatialGrid::SpatialGrid(const std::vector<Vec3>& points, double cell) : points_
         cell_ *= 1.5;
     origin_ = lo;
     dims_ = ((ext / cell_).array().floor().cast<int>() + 1).matrix();
-    const std::size_t nCells = std::size_t(dims_.x()) * std::size_t(dims_.y()) * std::size_t(dims_.z());
+    const std::size_t nCells =
+        std::size_t(dims_.x()) * std::size_t(dims_.y()) * std::size_t(dims_.z());
     std::vector<int> count(nCells + 1, 0);
     std::vector<std::size_t> cellOfPoint(points_.size());
     for (std::size_t i = 0; i < points_.size(); ++i) {

@@ -11,18 +11,18 @@ namespace gf {
 
 /// One grasp in the object frame: g = (p1), (p1, p2) or (p1, p2, p3) by gripper.
 struct GraspCandidate {
-    int id = -1;                  ///< stable index within the object after the cap
-    std::vector<Vec3> contacts;   ///< contact points, metres, object frame
-    std::vector<Vec3> normals;    ///< outward unit surface normals at the contacts
-    std::vector<int> samples;     ///< sample indices of the contacts (-1 when not a sample)
-    Vec3 center = Vec3::Zero();   ///< grasp centre (midpoint of the contacts)
-    Vec3 axis = Vec3::UnitX();    ///< parallel jaw: unit p1 -> p2; vacuum: cup axis
-    Vec3 approach = Vec3::UnitZ();///< unit direction in which the gripper moves onto the object
-    double width = 0;             ///< parallel jaw: |p2 - p1|
-    std::string mode;             ///< parallel jaw: "squeeze" or "expand"
+    int id = -1;                     ///< stable index within the object after the cap
+    std::vector<Vec3> contacts;      ///< contact points, metres, object frame
+    std::vector<Vec3> normals;       ///< outward unit surface normals at the contacts
+    std::vector<int> samples;        ///< sample indices of the contacts (-1 when not a sample)
+    Vec3 center = Vec3::Zero();      ///< grasp centre (midpoint of the contacts)
+    Vec3 axis = Vec3::UnitX();       ///< parallel jaw: unit p1 -> p2; vacuum: cup axis
+    Vec3 approach = Vec3::UnitZ();   ///< unit direction in which the gripper moves onto the object
+    double width = 0;                ///< parallel jaw: |p2 - p1|
+    std::string mode;                ///< parallel jaw: "squeeze" or "expand"
     std::vector<int> freeApproaches; ///< indices (of approach_count) of collision-free approaches
     std::map<std::string, double> metrics; ///< by metric name (ordered: deterministic output)
-    std::string status = "kept";  ///< "kept" or "pruned" (review)
+    std::string status = "kept";           ///< "kept" or "pruned" (review)
 };
 
 /// A rejected pair/tuple, recorded compactly for the GUI: which samples, which filter.
@@ -36,7 +36,7 @@ struct FilterStats {
     std::string description; ///< one line, for the GUI and the dataset
     long long in = 0;
     long long out = 0;
-    double seconds = 0;      ///< wall time (reported, never part of the deterministic dataset)
+    double seconds = 0; ///< wall time (reported, never part of the deterministic dataset)
 };
 
 struct SelectionResult {

@@ -23,15 +23,15 @@ struct SelectionInput {
     const RayScene& scene;
     const SampleSet& samples;
     const Config& config;
-    std::uint64_t seed = 0;     ///< per-object selection seed (search order, cap ties)
-    bool keepRejected = false;  ///< record SelectionResult::rejected (GUI)
+    std::uint64_t seed = 0;    ///< per-object selection seed (search order, cap ties)
+    bool keepRejected = false; ///< record SelectionResult::rejected (GUI)
 };
 
 class Gripper {
 public:
     virtual ~Gripper() = default;
-    virtual std::string name() const = 0;      ///< the gripper.type value
-    virtual int contactCount() const = 0;      ///< 1, 2 or 3
+    virtual std::string name() const = 0; ///< the gripper.type value
+    virtual int contactCount() const = 0; ///< 1, 2 or 3
     /// Filter names in the order they run, with one-line descriptions.
     virtual std::vector<FilterStats> filters() const = 0;
     virtual SelectionResult select(const SelectionInput& in, const TaskContext& task) const = 0;

@@ -31,7 +31,9 @@ Vec3 TriMesh::bboxMax() const {
     return vertices.empty() ? Vec3::Zero() : hi;
 }
 
-double TriMesh::bboxDiagonal() const { return (bboxMax() - bboxMin()).norm(); }
+double TriMesh::bboxDiagonal() const {
+    return (bboxMax() - bboxMin()).norm();
+}
 
 double TriMesh::area() const {
     double a = 0;

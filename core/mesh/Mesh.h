@@ -29,16 +29,16 @@ struct MeshReport {
     int triangles = 0;
     int vertices = 0;
     int components = 0;
-    bool closed = false;           ///< watertight: every edge shared by exactly two faces
-    int nonManifoldEdges = 0;      ///< edges shared by more than two faces
-    int boundaryEdges = 0;         ///< edges with one face
-    int selfIntersections = 0;     ///< pairs of intersecting faces
-    int removedDegenerate = 0;     ///< degenerate faces dropped on load
-    int removedDuplicate = 0;      ///< duplicate faces dropped on load
-    int weldedVertices = 0;        ///< duplicate vertices merged
-    bool reoriented = false;       ///< faces flipped to point outward
-    double surfaceArea = 0;        ///< m^2
-    double volume = 0;             ///< m^3, closed meshes only (0 otherwise)
+    bool closed = false;       ///< watertight: every edge shared by exactly two faces
+    int nonManifoldEdges = 0;  ///< edges shared by more than two faces
+    int boundaryEdges = 0;     ///< edges with one face
+    int selfIntersections = 0; ///< pairs of intersecting faces
+    int removedDegenerate = 0; ///< degenerate faces dropped on load
+    int removedDuplicate = 0;  ///< duplicate faces dropped on load
+    int weldedVertices = 0;    ///< duplicate vertices merged
+    bool reoriented = false;   ///< faces flipped to point outward
+    double surfaceArea = 0;    ///< m^2
+    double volume = 0;         ///< m^3, closed meshes only (0 otherwise)
     Vec3 bboxMin = Vec3::Zero(), bboxMax = Vec3::Zero();
     double bboxDiagonal = 0;
     std::vector<std::string> warnings; ///< e.g. scale warnings
@@ -49,9 +49,9 @@ struct MassProperties {
     Vec3 com = Vec3::Zero();
     /// "volume" (closed mesh, divergence theorem) or "surface" (area-weighted centroid).
     std::string comMethod = "surface";
-    double mass = 0;                  ///< kg
-    Mat3 inertia = Mat3::Identity();  ///< kg m^2 about the centre of mass, object axes
-    double characteristicLength = 0;  ///< max distance from com to a vertex (torque scaling)
+    double mass = 0;                 ///< kg
+    Mat3 inertia = Mat3::Identity(); ///< kg m^2 about the centre of mass, object axes
+    double characteristicLength = 0; ///< max distance from com to a vertex (torque scaling)
 };
 
 /// An object after the prepare stage: everything later stages need.
@@ -59,8 +59,8 @@ struct PreparedMesh {
     TriMesh mesh;
     MeshReport report;
     MassProperties mass;
-    std::vector<Vec3> vertexNormals;        ///< area-weighted, unit
-    std::vector<double> vertexMeanCurvature; ///< H (1/m), signed, per vertex
+    std::vector<Vec3> vertexNormals;             ///< area-weighted, unit
+    std::vector<double> vertexMeanCurvature;     ///< H (1/m), signed, per vertex
     std::vector<double> vertexGaussianCurvature; ///< K (1/m^2), per vertex
 };
 

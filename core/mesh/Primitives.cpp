@@ -57,13 +57,14 @@ void weld(TriMesh& m) {
 TriMesh sphere(double radius, int subdivisions) {
     TriMesh m;
     const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-    const Vec3 ico[12] = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                          {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+    const Vec3 ico[12] = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
+                          {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
+                          {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
     for (const auto& p : ico)
         m.vertices.push_back(p.normalized());
-    m.faces = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+    m.faces = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
                {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-               {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+               {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
     for (int s = 0; s < subdivisions; ++s) {
         std::map<std::pair<int, int>, int> mid;
         auto midpoint = [&](int a, int b) {
@@ -143,8 +144,8 @@ TriMesh torus(double R, double r, int majorSegments, int minorSegments) {
     for (int i = 0; i < M; ++i)
         for (int j = 0; j < N; ++j) {
             const double u = 2 * kPi * i / M, v = 2 * kPi * j / N;
-            addVertex(m, Vec3((R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u),
-                              r * std::sin(v)));
+            addVertex(m, Vec3((R + r * std::cos(v)) * std::cos(u),
+                              (R + r * std::cos(v)) * std::sin(u), r * std::sin(v)));
         }
     auto idx = [&](int i, int j) { return (i % M) * N + (j % N); };
     for (int i = 0; i < M; ++i)

@@ -68,20 +68,34 @@ const Tables& tables() {
     stack.push_back(keyFromPath(#path));
 #define GF_GROUP_END(member) stack.pop_back();
 #define GF_NUM(path, member, type, def, lo, hi, unit, desc)                                        \
-    t.options.push_back(OptionSpec{keyFromPath(#path), numberKind<type>(), json(static_cast<type>(def)),        \
-                                   double(lo), double(hi), unit, desc, {}, group(),                \
+    t.options.push_back(OptionSpec{keyFromPath(#path),                                             \
+                                   numberKind<type>(),                                             \
+                                   json(static_cast<type>(def)),                                   \
+                                   double(lo),                                                     \
+                                   double(hi),                                                     \
+                                   unit,                                                           \
+                                   desc,                                                           \
+                                   {},                                                             \
+                                   group(),                                                        \
                                    [](const Config& c) { return json(c.path); },                   \
                                    [](Config& c, const json& v) { c.path = v.get<type>(); }});
 #define GF_BOOL(path, member, def, desc)                                                           \
-    t.options.push_back(OptionSpec{keyFromPath(#path), OptionKind::Bool, json(bool(def)), 0, 0,    \
-                                   "", desc, {}, group(),                                          \
+    t.options.push_back(OptionSpec{keyFromPath(#path),                                             \
+                                   OptionKind::Bool,                                               \
+                                   json(bool(def)),                                                \
+                                   0,                                                              \
+                                   0,                                                              \
+                                   "",                                                             \
+                                   desc,                                                           \
+                                   {},                                                             \
+                                   group(),                                                        \
                                    [](const Config& c) { return json(c.path); },                   \
                                    [](Config& c, const json& v) { c.path = v.get<bool>(); }});
 #define GF_ENUM(path, member, def, choices, desc)                                                  \
-    t.options.push_back(OptionSpec{                                                                \
-        keyFromPath(#path), OptionKind::Enum, json(std::string(def)), 0, 0, "", desc,              \
-        splitChoices(choices), group(), [](const Config& c) { return json(c.path); },              \
-        [](Config& c, const json& v) { c.path = v.get<std::string>(); }});
+    t.options.push_back(                                                                           \
+        OptionSpec{keyFromPath(#path), OptionKind::Enum, json(std::string(def)), 0, 0, "", desc,   \
+                   splitChoices(choices), group(), [](const Config& c) { return json(c.path); },   \
+                   [](Config& c, const json& v) { c.path = v.get<std::string>(); }});
 #define GF_LIST(path, member, def, choices, desc)                                                  \
     t.options.push_back(OptionSpec{                                                                \
         keyFromPath(#path), OptionKind::List, json(detail::splitList(def)), 0, 0, "", desc,        \
@@ -173,9 +187,8 @@ void validateAt(const OptionSpec& spec, const json& v, const Locator& where) {
     case OptionKind::Integer: {
         if (!v.is_number())
             fail(where, spec.key,
-                 q + " must be " +
-                     (spec.kind == OptionKind::Integer ? "an integer" : "a number") + ", got " +
-                     describeValue(v));
+                 q + " must be " + (spec.kind == OptionKind::Integer ? "an integer" : "a number") +
+                     ", got " + describeValue(v));
         const double d = v.get<double>();
         if (!std::isfinite(d))
             fail(where, spec.key, q + " must be finite");
@@ -370,8 +383,12 @@ json schemaFor(const OptionSpec& s) {
 
 } // namespace
 
-const std::vector<OptionSpec>& optionTable() { return tables().options; }
-const std::vector<OptionGroup>& optionGroups() { return tables().groups; }
+const std::vector<OptionSpec>& optionTable() {
+    return tables().options;
+}
+const std::vector<OptionGroup>& optionGroups() {
+    return tables().groups;
+}
 
 const OptionSpec* findOption(const std::string& key) {
     static const std::map<std::string, const OptionSpec*> index = [] {
@@ -421,7 +438,8 @@ Config parseConfigText(const std::string& text, const std::string& source) {
         // Convert the byte offset to line:column so the user can jump to it.
         const std::size_t off = std::min<std::size_t>(e.byte, text.size());
         const std::size_t upto = off > 0 ? off - 1 : 0;
-        const int line = 1 + int(std::count(text.begin(), text.begin() + std::ptrdiff_t(upto), '\n'));
+        const int line =
+            1 + int(std::count(text.begin(), text.begin() + std::ptrdiff_t(upto), '\n'));
         const std::size_t ls = text.rfind('\n', upto == 0 ? 0 : upto - 1);
         const std::size_t col = ls == std::string::npos ? upto + 1 : upto - ls;
         std::string what = e.what();
@@ -555,8 +573,8 @@ std::size_t editDistance(const std::string& a, const std::string& b) {
     for (std::size_t i = 1; i <= a.size(); ++i) {
         cur[0] = i;
         for (std::size_t j = 1; j <= b.size(); ++j)
-            cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1,
-                               prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+            cur[j] = std::min(
+                {prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
         std::swap(prev, cur);
     }
     return prev[b.size()];

@@ -16,7 +16,7 @@ namespace gf {
 enum class OptionKind { Number, Integer, Bool, Enum, List };
 
 struct OptionSpec {
-    std::string key;         ///< dotted JSON key, e.g. "gripper.parallel_jaw.max_width"
+    std::string key; ///< dotted JSON key, e.g. "gripper.parallel_jaw.max_width"
     OptionKind kind;
     nlohmann::json defaultValue;
     double min = 0, max = 0; ///< Number / Integer only

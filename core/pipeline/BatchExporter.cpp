@@ -34,7 +34,8 @@ double since(std::chrono::steady_clock::time_point t0) {
 }
 
 std::string lower(std::string s) {
-    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    std::transform(s.begin(), s.end(), s.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
     return s;
 }
 
@@ -112,7 +113,8 @@ fs::path recordPath(const fs::path& out, const ObjectSource& src) {
     return out / ".graspforge" / "objects" / (src.name + ".json");
 }
 
-std::string recordKey(const Config& cfg, const ObjectSource& src, int index, const std::string& sha) {
+std::string recordKey(const Config& cfg, const ObjectSource& src, int index,
+                      const std::string& sha) {
     return std::string(GRASPFORGE_VERSION) + ":" + configHash(cfg) + ":" + std::to_string(index) +
            ":" + src.name + ":" + sha;
 }
@@ -174,9 +176,8 @@ ObjectOutcome exportObject(const Config& cfg, const ObjectSource& src, int index
                                   std::string& png, std::string& exr) {
                 if (cfg.export_.png) {
                     png = rel + suffix + ".png";
-                    writeFileAtomic(opts.output / png,
-                                    encodePng16(img.depth, img.width, img.height,
-                                                cfg.export_.depth_scale));
+                    writeFileAtomic(opts.output / png, encodePng16(img.depth, img.width, img.height,
+                                                                   cfg.export_.depth_scale));
                 }
                 if (cfg.export_.exr) {
                     exr = rel + suffix + ".exr";
@@ -188,9 +189,9 @@ ObjectOutcome exportObject(const Config& cfg, const ObjectSource& src, int index
                 writeDepth(view->clean, "_clean", files.cleanPng, files.cleanExr);
             if (cfg.export_.points) {
                 files.points = "points/" + src.name + "/" + stem + ".npy";
-                writeFileAtomic(opts.output / files.points,
-                                encodeNpyFloat32(organizedPointCloud(view->noisy, K),
-                                                 {K.height, K.width, 3}));
+                writeFileAtomic(
+                    opts.output / files.points,
+                    encodeNpyFloat32(organizedPointCloud(view->noisy, K), {K.height, K.width, 3}));
             }
             res.seconds.write += since(tw);
             res.images.push_back(imageRecord(index, src.name, cfg, *view, files, *sel));
@@ -199,7 +200,8 @@ ObjectOutcome exportObject(const Config& cfg, const ObjectSource& src, int index
         // Timings go to report.json only: dataset.json must be byte-identical across runs.
         json funnel = json::array();
         for (const auto& f : sel->funnel)
-            funnel.push_back({{"filter", f.name}, {"in", f.in}, {"out", f.out}, {"seconds", f.seconds}});
+            funnel.push_back(
+                {{"filter", f.name}, {"in", f.in}, {"out", f.out}, {"seconds", f.seconds}});
         res.report = {{"name", src.name},
                       {"seconds",
                        {{"load", res.seconds.load},
@@ -214,7 +216,9 @@ ObjectOutcome exportObject(const Config& cfg, const ObjectSource& src, int index
                       {"funnel", funnel}};
         const auto tw = std::chrono::steady_clock::now();
         fs::create_directories(rec.parent_path());
-        writeFileAtomic(rec, json({{"key", key}, {"object", res.object}, {"images", res.images},
+        writeFileAtomic(rec, json({{"key", key},
+                                   {"object", res.object},
+                                   {"images", res.images},
                                    {"report", res.report}})
                                  .dump());
         res.seconds.write += since(tw);
@@ -230,7 +234,8 @@ ObjectOutcome exportObject(const Config& cfg, const ObjectSource& src, int index
 /// Temporary files of records whose writer was killed (see writeFileAtomic) are dropped.
 void removeStaleTemporaries(const fs::path& dir) {
     std::error_code ec;
-    for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator(); it.increment(ec))
+    for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator();
+         it.increment(ec))
         if (it->path().filename().string().find(".tmp.") != std::string::npos)
             fs::remove(it->path(), ec);
 }
@@ -250,7 +255,7 @@ StageSeconds& StageSeconds::operator+=(const StageSeconds& o) {
 }
 
 const std::vector<std::string>& meshExtensions() {
-    static const std::vector<std::string> e = {".obj", ".stl", ".ply",  ".off", ".gltf",
+    static const std::vector<std::string> e = {".obj", ".stl", ".ply", ".off", ".gltf",
                                                ".glb", ".dae", ".fbx", ".3ds"};
     return e;
 }
@@ -284,14 +289,15 @@ void checkOutputWritable(const fs::path& dir) {
     std::error_code ec;
     fs::create_directories(dir, ec);
     if (ec)
-        throw IoError("output folder " + dir.string() + ": cannot be created (" + ec.message() + ")");
+        throw IoError("output folder " + dir.string() + ": cannot be created (" + ec.message() +
+                      ")");
     if (!fs::is_directory(dir))
         throw IoError("output folder " + dir.string() + ": exists and is not a folder");
     const fs::path probe = dir / (".graspforge-write-test." + std::to_string(::getpid()));
     std::FILE* f = std::fopen(probe.c_str(), "wb");
     if (!f)
-        throw IoError("output folder " + dir.string() + ": not writable (" +
-                      std::strerror(errno) + ")");
+        throw IoError("output folder " + dir.string() + ": not writable (" + std::strerror(errno) +
+                      ")");
     std::fclose(f);
     fs::remove(probe, ec);
 }
@@ -306,7 +312,8 @@ ExportSummary runExport(const Config& cfg, const std::vector<ObjectSource>& obje
     std::vector<ObjectOutcome> outcomes(objects.size());
     std::mutex mu;
     int finished = 0;
-    const int jobs = opts.jobs > 0 ? opts.jobs : int(std::max(1u, std::thread::hardware_concurrency()));
+    const int jobs =
+        opts.jobs > 0 ? opts.jobs : int(std::max(1u, std::thread::hardware_concurrency()));
     tbb::task_arena arena(jobs);
     arena.execute([&] {
         tbb::parallel_for(std::size_t(0), objects.size(), [&](std::size_t i) {
@@ -315,8 +322,13 @@ ExportSummary runExport(const Config& cfg, const std::vector<ObjectSource>& obje
                 return;
             }
             if (opts.onEvent)
-                opts.onEvent({ExportEvent::Started, int(i), int(objects.size()), objects[i].name,
-                              "", {}, finished});
+                opts.onEvent({ExportEvent::Started,
+                              int(i),
+                              int(objects.size()),
+                              objects[i].name,
+                              "",
+                              {},
+                              finished});
             outcomes[i] = exportObject(cfg, objects[i], int(i), opts);
             const ObjectOutcome& o = outcomes[i];
             std::lock_guard<std::mutex> lock(mu);
@@ -324,8 +336,13 @@ ExportSummary runExport(const Config& cfg, const std::vector<ObjectSource>& obje
             if (o.status == ObjectOutcome::Cancelled)
                 return;
             if (opts.onEvent) {
-                ExportEvent ev{ExportEvent::Finished, int(i), int(objects.size()), objects[i].name,
-                               "", o.warnings, finished};
+                ExportEvent ev{ExportEvent::Finished,
+                               int(i),
+                               int(objects.size()),
+                               objects[i].name,
+                               "",
+                               o.warnings,
+                               finished};
                 if (o.status == ObjectOutcome::Failed) {
                     ev.kind = ExportEvent::Failed;
                     ev.message = o.error;
@@ -339,7 +356,8 @@ ExportSummary runExport(const Config& cfg, const std::vector<ObjectSource>& obje
                 opts.onEvent(ev);
             }
             if (opts.onProgress)
-                opts.onProgress(double(finished) / double(std::max<std::size_t>(1, objects.size())));
+                opts.onProgress(double(finished) /
+                                double(std::max<std::size_t>(1, objects.size())));
         });
     });
 

@@ -26,12 +26,12 @@ const std::vector<std::string>& meshExtensions();
 
 struct ExportEvent {
     enum Kind { Started, Finished, Failed, Skipped } kind;
-    int index = 0;          ///< object index
-    int total = 0;          ///< number of objects
+    int index = 0; ///< object index
+    int total = 0; ///< number of objects
     std::string name;
-    std::string message;    ///< error (Failed) or a one-line summary (Finished)
+    std::string message; ///< error (Failed) or a one-line summary (Finished)
     std::vector<std::string> warnings;
-    int done = 0;           ///< objects finished so far (any outcome)
+    int done = 0; ///< objects finished so far (any outcome)
 };
 
 struct ExportOptions {
@@ -49,14 +49,16 @@ struct StageSeconds {
     double load = 0, prepare = 0, sample = 0, select = 0, evaluate = 0, render = 0, label = 0,
            write = 0;
     StageSeconds& operator+=(const StageSeconds& o);
-    double total() const { return load + prepare + sample + select + evaluate + render + label + write; }
+    double total() const {
+        return load + prepare + sample + select + evaluate + render + label + write;
+    }
 };
 
 struct ExportSummary {
     int objects = 0, done = 0, failed = 0, resumed = 0;
     long long candidates = 0, images = 0, grasps = 0;
     std::vector<std::pair<std::string, std::string>> failures; ///< name, error
-    StageSeconds seconds;      ///< summed over objects
+    StageSeconds seconds;                                      ///< summed over objects
     double wallSeconds = 0;
     bool cancelled = false;
     std::filesystem::path dataset; ///< path of dataset.json

@@ -4,9 +4,9 @@
 #include "core/common/Rng.h"
 #include "core/common/Sha256.h"
 #include "core/grippers/Gripper.h"
-#include "core/metrics/Metric.h"
 #include "core/mesh/MeshPreflight.h"
 #include "core/mesh/Primitives.h"
+#include "core/metrics/Metric.h"
 #include "core/options/Options.h"
 
 #include <chrono>
@@ -27,7 +27,8 @@ std::vector<std::string> concat(std::vector<std::string> a, const std::vector<st
 /// Content hash of a generated mesh: its vertex and face arrays, byte for byte.
 std::string meshDigest(const TriMesh& m) {
     std::string bytes;
-    bytes.append(reinterpret_cast<const char*>(m.vertices.data()), m.vertices.size() * sizeof(Vec3));
+    bytes.append(reinterpret_cast<const char*>(m.vertices.data()),
+                 m.vertices.size() * sizeof(Vec3));
     bytes.append(reinterpret_cast<const char*>(m.faces.data()), m.faces.size() * sizeof(Face));
     return sha256Hex(bytes);
 }
@@ -150,7 +151,7 @@ std::shared_ptr<const SelectionResult> ObjectSession::selection(const Config& cf
         if (!gripper)
             throw ConfigError("config: unknown gripper.type \"" + cfg.gripper.type + "\"");
         const auto t0 = std::chrono::steady_clock::now();
-        SelectionInput in{obj->mesh, *obj->scene, *samp, cfg, deriveSeed(obj->seed, "selection"),
+        SelectionInput in{obj->mesh,    *obj->scene, *samp, cfg, deriveSeed(obj->seed, "selection"),
                           keepRejected_};
         selected_ = std::make_shared<SelectionResult>(gripper->select(in, task));
         timing.select = secondsSince(t0);
@@ -175,7 +176,8 @@ std::vector<CameraPose> ObjectSession::cameraPoses(const Config& cfg, const Task
     auto obj = prepared(cfg, task);
     const std::string h = configHash(cfg, renderKeys());
     if (h != poseHash_ || poses_.empty()) {
-        poses_ = sampleCameraPoses(obj->mesh.mass.com, cfg.render, deriveSeed(obj->seed, "cameras"));
+        poses_ =
+            sampleCameraPoses(obj->mesh.mass.com, cfg.render, deriveSeed(obj->seed, "cameras"));
         poseHash_ = h;
     }
     return poses_;
@@ -209,10 +211,11 @@ std::shared_ptr<const ViewResult> ObjectSession::view(const Config& cfg, int ind
         const auto t0 = std::chrono::steady_clock::now();
         v->pose = poses[std::size_t(index)];
         v->clean = DepthRenderer(*obj->scene).render(K, v->pose);
-        v->noisy = cfg.render.noise == "none"
-                       ? v->clean
-                       : applyNoise(v->clean, cfg.render, K,
-                                    deriveSeed(deriveSeed(obj->seed, "noise"), std::uint64_t(index)));
+        v->noisy =
+            cfg.render.noise == "none"
+                ? v->clean
+                : applyNoise(v->clean, cfg.render, K,
+                             deriveSeed(deriveSeed(obj->seed, "noise"), std::uint64_t(index)));
         v->renderSeconds = secondsSince(t0);
     }
     const auto t1 = std::chrono::steady_clock::now();

@@ -39,9 +39,9 @@ TriMesh builtinMesh(const std::string& shape);
 
 struct PreparedObject {
     PreparedMesh mesh;
-    std::string sha256;        ///< of the file bytes, or of the generated mesh for built-ins
-    std::uint64_t seed = 0;    ///< object seed: deriveSeed(sampling.seed, sha256 prefix)
-    double scale = 1.0;        ///< the scale applied (mesh.scale, or from mesh.fit_size)
+    std::string sha256;     ///< of the file bytes, or of the generated mesh for built-ins
+    std::uint64_t seed = 0; ///< object seed: deriveSeed(sampling.seed, sha256 prefix)
+    double scale = 1.0;     ///< the scale applied (mesh.scale, or from mesh.fit_size)
     std::unique_ptr<RayScene> scene;
     double loadSeconds = 0, prepareSeconds = 0;
 };
@@ -61,7 +61,8 @@ public:
     const ObjectSource& source() const { return source_; }
 
     /// Each call recomputes its stage only when its options (or an upstream stage) changed.
-    std::shared_ptr<const PreparedObject> prepared(const Config& cfg, const TaskContext& task = noTask());
+    std::shared_ptr<const PreparedObject> prepared(const Config& cfg,
+                                                   const TaskContext& task = noTask());
     std::shared_ptr<const SampleSet> samples(const Config& cfg, const TaskContext& task = noTask());
     /// Selection with every enabled metric evaluated on the kept candidates.
     std::shared_ptr<const SelectionResult> selection(const Config& cfg,

@@ -18,7 +18,9 @@ struct DepthImage {
     std::vector<float> cosIncidence; ///< |cos| between pixel ray and surface normal (0 = none)
     std::vector<int> face;           ///< triangle hit per pixel, -1 = none
 
-    float at(int u, int v) const { return depth[std::size_t(v) * std::size_t(width) + std::size_t(u)]; }
+    float at(int u, int v) const {
+        return depth[std::size_t(v) * std::size_t(width) + std::size_t(u)];
+    }
 };
 
 class DepthRenderer {

@@ -22,13 +22,13 @@ struct ContactVisibility {
 };
 
 struct ViewGrasp {
-    int candidate = -1;                ///< GraspCandidate::id
-    std::vector<Vec3> contacts;        ///< camera frame
-    std::vector<Vec3> normals;         ///< camera frame
-    Vec3 axis = Vec3::Zero();          ///< camera frame
-    Vec3 approach = Vec3::Zero();      ///< camera frame
-    Vec3 center = Vec3::Zero();        ///< camera frame
-    std::vector<Vec2> pixels;          ///< continuous (u, v) of each contact
+    int candidate = -1;           ///< GraspCandidate::id
+    std::vector<Vec3> contacts;   ///< camera frame
+    std::vector<Vec3> normals;    ///< camera frame
+    Vec3 axis = Vec3::Zero();     ///< camera frame
+    Vec3 approach = Vec3::Zero(); ///< camera frame
+    Vec3 center = Vec3::Zero();   ///< camera frame
+    std::vector<Vec2> pixels;     ///< continuous (u, v) of each contact
     std::vector<ContactVisibility> visibility;
 };
 

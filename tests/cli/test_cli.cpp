@@ -50,7 +50,9 @@ std::string slurp(const QString& path) {
     return ss.str();
 }
 
-json loadJson(const QString& path) { return json::parse(slurp(path)); }
+json loadJson(const QString& path) {
+    return json::parse(slurp(path));
+}
 
 void writeText(const QString& path, const std::string& text) {
     std::ofstream(path.toStdString(), std::ios::binary) << text;
@@ -116,7 +118,8 @@ private slots:
             QCOMPARE(o["com_method"].get<std::string>(), std::string("volume"));
             // The funnel chains: what leaves one filter enters the next.
             for (std::size_t k = 1; k < o["funnel"].size(); ++k)
-                QCOMPARE(o["funnel"][k]["in"].get<long long>(), o["funnel"][k - 1]["out"].get<long long>());
+                QCOMPARE(o["funnel"][k]["in"].get<long long>(),
+                         o["funnel"][k - 1]["out"].get<long long>());
         }
         QCOMPARE(names, (std::set<std::string>{"sphere", "cube", "cylinder"}));
         // Metric catalogue documents every enabled metric.
@@ -126,7 +129,8 @@ private slots:
         QCOMPARE(scale, 0.0001);
         for (const auto& im : ds["images"]) {
             int w = 0, h = 0;
-            const auto px = gf::decodePng16(slurp(out + "/" + QString::fromStdString(im["file"])), w, h);
+            const auto px =
+                gf::decodePng16(slurp(out + "/" + QString::fromStdString(im["file"])), w, h);
             QCOMPARE(w, 640);
             QCOMPARE(h, 480);
             QVERIFY(std::any_of(px.begin(), px.end(), [](std::uint16_t v) { return v > 0; }));
@@ -141,8 +145,12 @@ private slots:
     void deterministicAcrossJobs() {
         const QString a = tmp_.path() + "/j1", b = tmp_.path() + "/j2";
         const QString cfg = quickConfig(tmp_.path(), {{"render", {{"noise", "kinect"}}}});
-        QCOMPARE(runApp({"--headless", "--config", cfg, "--output", a, "--jobs", "1", "--quiet"}).code, 0);
-        QCOMPARE(runApp({"--headless", "--config", cfg, "--output", b, "--jobs", "2", "--quiet"}).code, 0);
+        QCOMPARE(
+            runApp({"--headless", "--config", cfg, "--output", a, "--jobs", "1", "--quiet"}).code,
+            0);
+        QCOMPARE(
+            runApp({"--headless", "--config", cfg, "--output", b, "--jobs", "2", "--quiet"}).code,
+            0);
         const QStringList fa = filesUnder(a), fb = filesUnder(b);
         QCOMPARE(fa, fb);
         QVERIFY(fa.size() >= 10);
@@ -153,8 +161,12 @@ private slots:
     void seedChangesOutput() {
         const QString a = tmp_.path() + "/s1", b = tmp_.path() + "/s2";
         const QString cfg = quickConfig(tmp_.path());
-        QCOMPARE(runApp({"--headless", "--config", cfg, "--output", a, "--seed", "1", "--quiet"}).code, 0);
-        QCOMPARE(runApp({"--headless", "--config", cfg, "--output", b, "--seed", "2", "--quiet"}).code, 0);
+        QCOMPARE(
+            runApp({"--headless", "--config", cfg, "--output", a, "--seed", "1", "--quiet"}).code,
+            0);
+        QCOMPARE(
+            runApp({"--headless", "--config", cfg, "--output", b, "--seed", "2", "--quiet"}).code,
+            0);
         QVERIFY(slurp(a + "/dataset.json") != slurp(b + "/dataset.json"));
         QCOMPARE(loadJson(b + "/dataset.json")["config"]["sampling"]["seed"].get<int>(), 2);
     }
@@ -176,12 +188,28 @@ private slots:
         QVERIFY(json::parse(schema.out.toStdString())["properties"].contains("gripper"));
     }
 
+    void readmeConfigTableIsCurrent() {
+        // The README's key table is generated from the options schema; it must not drift.
+        const Run r = runApp({"--print-config-table"});
+        QCOMPARE(r.code, 0);
+        const std::string readme = slurp(GF_SOURCE_DIR "/README.md");
+        const std::string begin =
+            "<!-- config-table:begin (generated: graspforge --print-config-table) -->\n";
+        const auto b = readme.find(begin);
+        const auto e = readme.find("<!-- config-table:end -->");
+        QVERIFY(b != std::string::npos && e != std::string::npos);
+        QCOMPARE(QString::fromStdString(readme.substr(b + begin.size(), e - b - begin.size())),
+                 r.out);
+    }
+
     void configErrorsExitTwo() {
         const QString bad = tmp_.path() + "/bad.json";
-        writeText(bad, "{\n  \"gripper\": {\n    \"parallel_jaw\": {\"max_widht\": 0.05}\n  }\n}\n");
+        writeText(bad,
+                  "{\n  \"gripper\": {\n    \"parallel_jaw\": {\"max_widht\": 0.05}\n  }\n}\n");
         Run r = runApp({"--headless", "--config", bad, "--output", tmp_.path() + "/x"});
         QCOMPARE(r.code, 2);
-        QVERIFY2(r.err.contains("bad.json:3") && r.err.contains("did you mean \"gripper.parallel_jaw.max_width\""),
+        QVERIFY2(r.err.contains("bad.json:3") &&
+                     r.err.contains("did you mean \"gripper.parallel_jaw.max_width\""),
                  qPrintable(r.err));
         writeText(bad, R"({"render": {"views": -3}})");
         r = runApp({"--headless", "--config", bad, "--output", tmp_.path() + "/x"});
@@ -199,7 +227,8 @@ private slots:
     void unwritableOutputIsReported() {
         const QString file = tmp_.path() + "/plainfile";
         writeText(file, "not a folder");
-        const Run r = runApp({"--headless", "--config", quickConfig(tmp_.path()), "--output", file + "/out"});
+        const Run r =
+            runApp({"--headless", "--config", quickConfig(tmp_.path()), "--output", file + "/out"});
         QCOMPARE(r.code, 2);
         QVERIFY2(r.err.contains("output folder") && r.err.contains("plainfile"), qPrintable(r.err));
         QCOMPARE(QString::fromStdString(slurp(file)), QString("not a folder"));
@@ -216,8 +245,8 @@ private slots:
         writeObj(in + "/millimetres.obj", gf::primitives::box(0.04, 0.05, 0.06, 2), 1000.0);
         const QString out = tmp_.path() + "/mixed";
         const Run r = runApp({"--headless", "--config",
-                              quickConfig(tmp_.path(), {{"render", {{"views", 1}}}}), "--input",
-                              in, "--output", out});
+                              quickConfig(tmp_.path(), {{"render", {{"views", 1}}}}), "--input", in,
+                              "--output", out});
         QCOMPARE(r.code, 1);
         const json ds = loadJson(out + "/dataset.json");
         std::set<std::string> ok, failed;
@@ -226,7 +255,8 @@ private slots:
         for (const auto& f : ds["failures"]) {
             failed.insert(f["object"].get<std::string>());
             // Each error names the file and says what was wrong.
-            QVERIFY2(f["error"].get<std::string>().find(f["object"].get<std::string>()) != std::string::npos,
+            QVERIFY2(f["error"].get<std::string>().find(f["object"].get<std::string>()) !=
+                         std::string::npos,
                      f["error"].get<std::string>().c_str());
         }
         QCOMPARE(ok, (std::set<std::string>{"good", "millimetres"}));
@@ -238,46 +268,56 @@ private slots:
 
     void assimpTestModelsEndToEnd() {
         const QString m = GF_ASSIMP_MODELS;
-        const QStringList good = {"OBJ/box.obj", "STL/Spider_binary.stl", "PLY/cube_binary.ply",
-                                  "OFF/Cube.off", "Collada/duck.dae", "glTF2/BoxTextured-glTF-Binary/BoxTextured.glb",
-                                  "FBX/box.fbx", "3DS/fels.3ds"};
-        const QStringList broken = {"OFF/invalid.off", "invalid/empty.obj", "invalid/malformed.obj", "invalid/empty.off", "invalid/OutOfMemory.off",
-                                    "PLY/points.ply"};
+        const QStringList good = {
+            "OBJ/box.obj",         "STL/Spider_binary.stl",
+            "PLY/cube_binary.ply", "OFF/Cube.off",
+            "Collada/duck.dae",    "glTF2/BoxTextured-glTF-Binary/BoxTextured.glb",
+            "FBX/box.fbx",         "3DS/fels.3ds"};
+        const QStringList broken = {"OFF/invalid.off",         "invalid/empty.obj",
+                                    "invalid/malformed.obj",   "invalid/empty.off",
+                                    "invalid/OutOfMemory.off", "PLY/points.ply"};
         const QString list = tmp_.path() + "/models.txt";
         std::string text = "# assimp test models\n";
         for (const auto& f : good + broken)
             text += (m + "/" + f).toStdString() + "\n";
         writeText(list, text);
         const QString out = tmp_.path() + "/assimp";
-        const Run r = runApp({"--headless", "--config",
-                              quickConfig(tmp_.path(), {{"render", {{"views", 1}}}, {"sampling", {{"count", 200}}}}),
-                              "--input", list, "--output", out});
+        const Run r = runApp(
+            {"--headless", "--config",
+             quickConfig(tmp_.path(), {{"render", {{"views", 1}}}, {"sampling", {{"count", 200}}}}),
+             "--input", list, "--output", out});
         QCOMPARE(r.code, 1);
         const json ds = loadJson(out + "/dataset.json");
-        QCOMPARE(int(ds["objects"].size()) + int(ds["failures"].size()), int(good.size() + broken.size()));
+        QCOMPARE(int(ds["objects"].size()) + int(ds["failures"].size()),
+                 int(good.size() + broken.size()));
         std::set<std::string> failedSources;
         for (const auto& f : ds["failures"])
             failedSources.insert(f["source"].get<std::string>());
         for (const auto& b : broken)
-            QVERIFY2(failedSources.count((m + "/" + b).toStdString()), qPrintable(b + "\n" + r.err));
+            QVERIFY2(failedSources.count((m + "/" + b).toStdString()),
+                     qPrintable(b + "\n" + r.err));
         for (const auto& o : ds["objects"]) {
             QVERIFY(o["mesh"]["triangles"].get<int>() > 0);
-            QVERIFY(QFile::exists(out + "/depth/" + QString::fromStdString(o["name"]) + "/0000.png"));
+            QVERIFY(
+                QFile::exists(out + "/depth/" + QString::fromStdString(o["name"]) + "/0000.png"));
         }
         QCOMPARE(int(ds["objects"].size()), int(good.size()));
     }
 
     void exrMatchesPng() {
         const QString out = tmp_.path() + "/exr";
-        const Run r = runApp({"--headless", "--config",
-                              quickConfig(tmp_.path(), {{"export", {{"exr", true}, {"points", true}}}}),
-                              "--output", out, "--quiet"});
+        const Run r =
+            runApp({"--headless", "--config",
+                    quickConfig(tmp_.path(), {{"export", {{"exr", true}, {"points", true}}}}),
+                    "--output", out, "--quiet"});
         QVERIFY2(r.code == 0, qPrintable(r.err));
         const json ds = loadJson(out + "/dataset.json");
         const auto& im = ds["images"][0];
         int w = 0, h = 0, we = 0, he = 0;
-        const auto png = gf::decodePng16(slurp(out + "/" + QString::fromStdString(im["png"])), w, h);
-        const auto exr = gf::readExr((out + "/" + QString::fromStdString(im["exr"])).toStdString(), we, he);
+        const auto png =
+            gf::decodePng16(slurp(out + "/" + QString::fromStdString(im["png"])), w, h);
+        const auto exr =
+            gf::readExr((out + "/" + QString::fromStdString(im["exr"])).toStdString(), we, he);
         QCOMPARE(w, we);
         QCOMPARE(h, he);
         int returns = 0;
@@ -299,16 +339,19 @@ private slots:
         const QString in = tmp_.path() + "/many";
         QDir().mkpath(in);
         for (int i = 0; i < 10; ++i)
-            writeObj(in + QString("/obj%1.obj").arg(i), gf::primitives::box(0.03 + 0.002 * i, 0.04, 0.05, 3));
+            writeObj(in + QString("/obj%1.obj").arg(i),
+                     gf::primitives::box(0.03 + 0.002 * i, 0.04, 0.05, 3));
         const QString cfg = quickConfig(tmp_.path());
         const QString out = tmp_.path() + "/killed";
         QProcess p;
         QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
         env.remove("DISPLAY");
         p.setProcessEnvironment(env);
-        p.start(GF_APP_PATH, {"--headless", "--config", cfg, "--input", in, "--output", out, "--jobs", "1"});
+        p.start(GF_APP_PATH,
+                {"--headless", "--config", cfg, "--input", in, "--output", out, "--jobs", "1"});
         QVERIFY(p.waitForStarted());
-        QTRY_VERIFY_WITH_TIMEOUT(QDir(out + "/.graspforge/objects").entryList(QDir::Files).size() >= 2, 120000);
+        QTRY_VERIFY_WITH_TIMEOUT(
+            QDir(out + "/.graspforge/objects").entryList(QDir::Files).size() >= 2, 120000);
         p.kill(); // SIGKILL: no chance to clean up
         p.waitForFinished();
         if (QFile::exists(out + "/dataset.json"))
@@ -322,13 +365,18 @@ private slots:
             QVERIFY2(json::accept(slurp(out + "/.graspforge/objects/" + f)), qPrintable(f));
             ++before;
         }
-        const Run r = runApp({"--headless", "--config", cfg, "--input", in, "--output", out, "--resume"});
+        const Run r =
+            runApp({"--headless", "--config", cfg, "--input", in, "--output", out, "--resume"});
         QVERIFY2(r.code == 0, qPrintable(r.err));
-        QVERIFY2(r.err.contains(QString("(%1 resumed)").arg(before)) || before == 10, qPrintable(r.err));
+        QVERIFY2(r.err.contains(QString("(%1 resumed)").arg(before)) || before == 10,
+                 qPrintable(r.err));
         QVERIFY(QDir(out + "/.graspforge/objects").entryList({"*.tmp.*"}, QDir::Files).isEmpty());
         // The resumed dataset equals a fresh run's.
         const QString fresh = tmp_.path() + "/fresh";
-        QCOMPARE(runApp({"--headless", "--config", cfg, "--input", in, "--output", fresh, "--quiet"}).code, 0);
+        QCOMPARE(
+            runApp({"--headless", "--config", cfg, "--input", in, "--output", fresh, "--quiet"})
+                .code,
+            0);
         QVERIFY(slurp(out + "/dataset.json") == slurp(fresh + "/dataset.json"));
         QCOMPARE(loadJson(out + "/dataset.json")["objects"].size(), std::size_t(10));
     }
@@ -343,7 +391,8 @@ private slots:
         p.start(GF_APP_PATH, {"--headless", "--config", quickConfig(tmp_.path()), "--input", in,
                               "--output", out, "--jobs", "1"});
         QVERIFY(p.waitForStarted());
-        QTRY_VERIFY_WITH_TIMEOUT(QDir(out + "/.graspforge/objects").entryList(QDir::Files).size() >= 1, 120000);
+        QTRY_VERIFY_WITH_TIMEOUT(
+            QDir(out + "/.graspforge/objects").entryList(QDir::Files).size() >= 1, 120000);
         ::kill(pid_t(p.processId()), SIGINT);
         QVERIFY(p.waitForFinished(120000));
         const int code = p.exitCode();

@@ -35,7 +35,8 @@ private:
         if (t == "null")
             return v.is_null();
         if (t == "integer")
-            return v.is_number_integer() || (v.is_number_float() && v.get<double>() == double(int64_t(v.get<double>())));
+            return v.is_number_integer() ||
+                   (v.is_number_float() && v.get<double>() == double(int64_t(v.get<double>())));
         if (t == "number")
             return v.is_number();
         return false;

@@ -116,7 +116,8 @@ private slots:
         QVERIFY(errorOf(R"({"gripper": {"parallel_jaw": {"min_width": 0.08}}})")
                     .contains("must not exceed"));
         QVERIFY(errorOf(R"({"render": {"radius_min": 0.7}})").contains("radius_max"));
-        QVERIFY(errorOf(R"({"gripper": {"parallel_jaw": {"modes": []}}})").contains("at least one"));
+        QVERIFY(
+            errorOf(R"({"gripper": {"parallel_jaw": {"modes": []}}})").contains("at least one"));
         QVERIFY(errorOf(R"({"export": {"png": false}})").contains("export.exr"));
     }
 
@@ -140,7 +141,8 @@ private slots:
         const auto& pj = s["properties"]["gripper"]["properties"]["parallel_jaw"]["properties"];
         QCOMPARE(pj["max_width"]["maximum"].get<double>(), 2.0);
         QCOMPARE(pj["max_width"]["x-unit"].get<std::string>(), std::string("m"));
-        QCOMPARE(s["properties"]["sampling"]["properties"]["method"]["enum"].size(), std::size_t(3));
+        QCOMPARE(s["properties"]["sampling"]["properties"]["method"]["enum"].size(),
+                 std::size_t(3));
         QCOMPARE(s["properties"]["export"]["properties"]["png"]["type"].get<std::string>(),
                  std::string("boolean"));
     }
