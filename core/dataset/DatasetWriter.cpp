@@ -38,6 +38,15 @@ json vecList(const std::vector<Vec3>& v, double q) {
         a.push_back(jsonVec(x, q));
     return a;
 }
+/// The geometry of a grasp, in whichever frame the vectors are given (object or camera).
+void addGeometry(json& j, const std::vector<Vec3>& contacts, const std::vector<Vec3>& normals,
+                 const Vec3& center, const Vec3& axis, const Vec3& approach) {
+    j["contacts"] = vecList(contacts, kPos);
+    j["normals"] = vecList(normals, kUnit);
+    j["center"] = jsonVec(center, kPos);
+    j["axis"] = jsonVec(axis, kUnit);
+    j["approach"] = jsonVec(approach, kUnit);
+}
 } // namespace
 
 double roundTo(double v, double quantum) {
@@ -102,11 +111,7 @@ json objectRecord(int id, const ObjectSource& src, const PreparedObject& obj,
     for (const auto& c : sel.candidates) {
         json cj;
         cj["id"] = c.id;
-        cj["contacts"] = vecList(c.contacts, kPos);
-        cj["normals"] = vecList(c.normals, kUnit);
-        cj["center"] = jsonVec(c.center, kPos);
-        cj["axis"] = jsonVec(c.axis, kUnit);
-        cj["approach"] = jsonVec(c.approach, kUnit);
+        addGeometry(cj, c.contacts, c.normals, c.center, c.axis, c.approach);
         if (!c.mode.empty()) {
             cj["width"] = roundTo(c.width, kPos);
             cj["mode"] = c.mode;
@@ -149,11 +154,7 @@ json imageRecord(int objectId, const std::string& objectName, const Config& cfg,
         const GraspCandidate& c = sel.candidates[std::size_t(g.candidate)];
         json gj;
         gj["candidate"] = g.candidate;
-        gj["contacts"] = vecList(g.contacts, kPos);
-        gj["normals"] = vecList(g.normals, kUnit);
-        gj["center"] = jsonVec(g.center, kPos);
-        gj["axis"] = jsonVec(g.axis, kUnit);
-        gj["approach"] = jsonVec(g.approach, kUnit);
+        addGeometry(gj, g.contacts, g.normals, g.center, g.axis, g.approach);
         json px = json::array(), vis = json::array();
         for (std::size_t k = 0; k < g.pixels.size(); ++k) {
             px.push_back(
