@@ -50,7 +50,13 @@ void addGeometry(json& j, const std::vector<Vec3>& contacts, const std::vector<V
 } // namespace
 
 double roundTo(double v, double quantum) {
-    const double r = std::round(v / quantum) * quantum;
+    // Divide by the (exact) inverse power of ten rather than multiply by the quantum: the
+    // result is then the double nearest to the decimal, which prints in its shortest form
+    // ("0.0597702", not "0.059770199999999996").
+    const double inv = std::round(1.0 / quantum);
+    const double r = quantum < 1 && std::abs(inv * quantum - 1) < 1e-12
+                         ? std::round(v * inv) / inv
+                         : std::round(v / quantum) * quantum;
     return r == 0 ? 0.0 : r; // no "-0"
 }
 
