@@ -1,8 +1,21 @@
-# Qt6 widgets and VTK views (the desktop inspector). Filled by the inspector issue.
+# The desktop inspector: Qt6 widgets with VTK 9.1 embedded in a QOpenGLWidget through
+# vtkGenericOpenGLRenderWindow. Debian's VTK Qt modules (GUISupportQt, RenderingQt) are built
+# against Qt5 and must never be requested here (docs: /work/shared/NOTES.md, "VTK 9.1 + Qt6").
 file(GLOB GF_UI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
-if(GF_UI_SOURCES)
-  add_library(graspforge_ui STATIC ${GF_UI_SOURCES})
-  target_link_libraries(graspforge_ui PUBLIC graspforge_core Qt6::Widgets Qt6::OpenGLWidgets Qt6::Concurrent)
-else()
-  add_library(graspforge_ui INTERFACE)
-endif()
+
+# Debian's VTK-targets.cmake references MPI::MPI_C.
+find_package(MPI COMPONENTS C)
+find_package(VTK 9.1 REQUIRED COMPONENTS
+  CommonCore CommonDataModel CommonTransforms CommonColor
+  FiltersCore FiltersSources FiltersGeneral
+  RenderingCore RenderingOpenGL2 RenderingAnnotation RenderingFreeType
+  InteractionStyle InteractionWidgets)
+
+qt_add_resources(GF_UI_RESOURCES ${CMAKE_CURRENT_SOURCE_DIR}/resources.qrc)
+
+add_library(graspforge_ui STATIC ${GF_UI_SOURCES} ${GF_UI_RESOURCES})
+target_link_libraries(graspforge_ui PUBLIC graspforge_core Qt6::Widgets Qt6::OpenGL
+  Qt6::OpenGLWidgets Qt6::Concurrent ${VTK_LIBRARIES})
+target_include_directories(graspforge_ui PUBLIC ${PROJECT_SOURCE_DIR})
+# Register the OpenGL2 / FreeType factory overrides (without this vtkRenderer is abstract).
+vtk_module_autoinit(TARGETS graspforge_ui MODULES ${VTK_LIBRARIES})

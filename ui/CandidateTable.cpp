@@ -1,0 +1,278 @@
+#include "ui/CandidateTable.h"
+
+#include "core/metrics/Metric.h"
+#include "ui/Scene3D.h"
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QHBoxLayout>
+#include <QHeaderView>
+#include <QItemSelectionModel>
+#include <QLabel>
+#include <QTableView>
+#include <QVBoxLayout>
+
+#include <cmath>
+#include <limits>
+
+namespace gf::ui {
+
+void CandidateModel::setData(std::shared_ptr<const SelectionResult> sel,
+                             std::vector<int> visibleViews) {
+    beginResetModel();
+    sel_ = std::move(sel);
+    visible_ = std::move(visibleViews);
+    columns_ = {"id", "width", "mode"};
+    if (sel_) {
+        // Metric columns in registry (catalogue) order, those present on the candidates.
+        for (const auto& m : metricRegistry()) {
+            const std::string n = m->info().name;
+            bool present = false;
+            for (const auto& c : sel_->candidates)
+                if (c.metrics.count(n)) {
+                    present = true;
+                    break;
+                }
+            if (present)
+                columns_.push_back(n);
+        }
+    }
+    columns_.push_back("views");
+    endResetModel();
+}
+
+void CandidateModel::setVisibleViews(std::vector<int> visibleViews) {
+    visible_ = std::move(visibleViews);
+    const int col = int(columns_.size()) - 1;
+    if (rowCount() > 0)
+        emit dataChanged(index(0, col), index(rowCount() - 1, col));
+}
+
+int CandidateModel::rowCount(const QModelIndex& parent) const {
+    return parent.isValid() || !sel_ ? 0 : int(sel_->candidates.size());
+}
+
+int CandidateModel::columnCount(const QModelIndex& parent) const {
+    return parent.isValid() ? 0 : int(columns_.size());
+}
+
+double CandidateModel::value(int row, int column) const {
+    const GraspCandidate& c = sel_->candidates[std::size_t(row)];
+    const std::string& name = columns_[std::size_t(column)];
+    if (name == "id")
+        return c.id;
+    if (name == "views")
+        return std::size_t(row) < visible_.size() ? visible_[std::size_t(row)]
+                                                  : std::numeric_limits<double>::quiet_NaN();
+    if (name == "mode")
+        return c.mode == "expand" ? 1 : 0;
+    return candidateValue(c, name);
+}
+
+QVariant CandidateModel::data(const QModelIndex& index, int role) const {
+    if (!sel_ || !index.isValid())
+        return {};
+    const int r = index.row(), col = index.column();
+    const std::string& name = columns_[std::size_t(col)];
+    const GraspCandidate& c = sel_->candidates[std::size_t(r)];
+    if (role == Qt::DisplayRole) {
+        if (name == "mode")
+            return QString::fromStdString(c.mode);
+        const double v = value(r, col);
+        if (!std::isfinite(v))
+            return name == "views" ? QStringLiteral("…") : QStringLiteral("–");
+        if (name == "id" || name == "views")
+            return int(v);
+        return QString::number(v, 'g', 4);
+    }
+    if (role == Qt::UserRole) { // sort key
+        if (name == "mode")
+            return QString::fromStdString(c.mode);
+        const double v = value(r, col);
+        return std::isfinite(v) ? QVariant(v) : QVariant(-std::numeric_limits<double>::infinity());
+    }
+    if (role == Qt::TextAlignmentRole && name != "mode")
+        return int(Qt::AlignRight | Qt::AlignVCenter);
+    return {};
+}
+
+QVariant CandidateModel::headerData(int section, Qt::Orientation o, int role) const {
+    if (o != Qt::Horizontal || section < 0 || section >= int(columns_.size()))
+        return {};
+    const std::string& name = columns_[std::size_t(section)];
+    if (role == Qt::DisplayRole)
+        return QString::fromStdString(name == "width" ? "width (m)" : name);
+    if (role == Qt::ToolTipRole) {
+        if (const Metric* m = findMetric(name))
+            return QString::fromStdString(m->info().definition);
+        if (name == "views")
+            return QStringLiteral("Number of rendered views in which the grasp is visible");
+        if (name == "width")
+            return QStringLiteral("Distance between the contacts |p2 - p1|");
+    }
+    return {};
+}
+
+int CandidateModel::rowOfId(int id) const {
+    if (!sel_)
+        return -1;
+    for (std::size_t i = 0; i < sel_->candidates.size(); ++i)
+        if (sel_->candidates[i].id == id)
+            return int(i);
+    return -1;
+}
+
+int CandidateModel::idOfRow(int row) const {
+    return sel_ && row >= 0 && row < rowCount() ? sel_->candidates[std::size_t(row)].id : -1;
+}
+
+void RangeFilterProxy::setRange(int column, double lo, double hi, bool enabled) {
+    column_ = column;
+    lo_ = lo;
+    hi_ = hi;
+    enabled_ = enabled;
+    invalidateFilter();
+}
+
+bool RangeFilterProxy::filterAcceptsRow(int row, const QModelIndex&) const {
+    if (!enabled_ || column_ < 0)
+        return true;
+    auto* m = static_cast<CandidateModel*>(sourceModel());
+    if (column_ >= m->columnCount())
+        return true;
+    const double v = m->value(row, column_);
+    return std::isfinite(v) && v >= lo_ && v <= hi_;
+}
+
+CandidateTable::CandidateTable(QWidget* parent) : QWidget(parent) {
+    auto* l = new QVBoxLayout(this);
+    l->setContentsMargins(4, 4, 4, 4);
+    auto* f = new QHBoxLayout;
+    enabled_ = new QCheckBox(tr("Filter"));
+    enabled_->setObjectName("filterEnabled");
+    column_ = new QComboBox;
+    column_->setObjectName("filterColumn");
+    lo_ = new QDoubleSpinBox;
+    hi_ = new QDoubleSpinBox;
+    for (auto* s : {lo_, hi_}) {
+        s->setDecimals(4);
+        s->setRange(-1e9, 1e9);
+        s->setSingleStep(0.05);
+    }
+    lo_->setObjectName("filterMin");
+    hi_->setObjectName("filterMax");
+    hi_->setValue(1.0);
+    f->addWidget(enabled_);
+    f->addWidget(column_, 1);
+    f->addWidget(new QLabel(tr("from")));
+    f->addWidget(lo_);
+    f->addWidget(new QLabel(tr("to")));
+    f->addWidget(hi_);
+    l->addLayout(f);
+    count_ = new QLabel;
+    count_->setObjectName("candidateCount");
+    l->addWidget(count_);
+
+    model_ = new CandidateModel(this);
+    proxy_ = new RangeFilterProxy(this);
+    proxy_->setSourceModel(model_);
+    proxy_->setSortRole(Qt::UserRole);
+    view_ = new QTableView;
+    view_->setObjectName("candidateTable");
+    view_->setModel(proxy_);
+    view_->setSortingEnabled(true);
+    view_->setSelectionBehavior(QAbstractItemView::SelectRows);
+    view_->setSelectionMode(QAbstractItemView::SingleSelection);
+    view_->setAlternatingRowColors(true);
+    view_->verticalHeader()->hide();
+    view_->verticalHeader()->setDefaultSectionSize(20);
+    view_->horizontalHeader()->setStretchLastSection(true);
+    view_->sortByColumn(0, Qt::AscendingOrder);
+    l->addWidget(view_, 1);
+
+    connect(view_->selectionModel(), &QItemSelectionModel::currentRowChanged, this,
+            [this](const QModelIndex& cur) {
+                if (syncing_ || !cur.isValid())
+                    return;
+                emit candidateSelected(model_->idOfRow(proxy_->mapToSource(cur).row()));
+            });
+    auto apply = [this] { applyFilter(); };
+    connect(enabled_, &QCheckBox::toggled, this, apply);
+    connect(column_, &QComboBox::currentIndexChanged, this, apply);
+    connect(lo_, &QDoubleSpinBox::valueChanged, this, apply);
+    connect(hi_, &QDoubleSpinBox::valueChanged, this, apply);
+    updateFilterColumns();
+}
+
+void CandidateTable::updateFilterColumns() {
+    const QString keep = column_->currentText();
+    const QSignalBlocker b(column_);
+    column_->clear();
+    for (const auto& c : model_->columns())
+        if (c != "id" && c != "mode")
+            column_->addItem(QString::fromStdString(c));
+    const int i = column_->findText(keep);
+    column_->setCurrentIndex(i >= 0 ? i : 0);
+}
+
+void CandidateTable::applyFilter() {
+    int col = -1;
+    const std::string name = column_->currentText().toStdString();
+    for (std::size_t i = 0; i < model_->columns().size(); ++i)
+        if (model_->columns()[i] == name)
+            col = int(i);
+    proxy_->setRange(col, lo_->value(), hi_->value(), enabled_->isChecked());
+    count_->setText(
+        tr("%1 of %2 candidates shown").arg(proxy_->rowCount()).arg(model_->rowCount()));
+}
+
+void CandidateTable::setFilter(const QString& name, double lo, double hi, bool enabled) {
+    const QSignalBlocker b1(column_), b2(lo_), b3(hi_), b4(enabled_);
+    column_->setCurrentText(name);
+    lo_->setValue(lo);
+    hi_->setValue(hi);
+    enabled_->setChecked(enabled);
+    applyFilter();
+}
+
+void CandidateTable::setData(std::shared_ptr<const SelectionResult> sel,
+                             std::vector<int> visibleViews) {
+    syncing_ = true;
+    model_->setData(std::move(sel), std::move(visibleViews));
+    syncing_ = false;
+    updateFilterColumns();
+    applyFilter();
+    view_->resizeColumnsToContents();
+}
+
+void CandidateTable::setVisibleViews(std::vector<int> visibleViews) {
+    model_->setVisibleViews(std::move(visibleViews));
+}
+
+void CandidateTable::selectCandidate(int id) {
+    syncing_ = true;
+    const int row = model_->rowOfId(id);
+    const QModelIndex p = row >= 0 ? proxy_->mapFromSource(model_->index(row, 0)) : QModelIndex();
+    if (p.isValid()) {
+        view_->selectionModel()->setCurrentIndex(p, QItemSelectionModel::ClearAndSelect |
+                                                        QItemSelectionModel::Rows);
+        view_->scrollTo(p);
+    } else {
+        view_->selectionModel()->clearSelection();
+    }
+    syncing_ = false;
+}
+
+int CandidateTable::selectedCandidate() const {
+    const QModelIndex cur = view_->selectionModel()->currentIndex();
+    if (!cur.isValid() || !view_->selectionModel()->isRowSelected(cur.row(), {}))
+        return -1;
+    return model_->idOfRow(proxy_->mapToSource(cur).row());
+}
+
+int CandidateTable::shownRows() const {
+    return proxy_->rowCount();
+}
+
+} // namespace gf::ui

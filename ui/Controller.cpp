@@ -1,0 +1,262 @@
+#include "ui/Controller.h"
+
+#include "core/common/Error.h"
+#include "core/options/Options.h"
+
+#include <QtConcurrent/QtConcurrent>
+
+#include <algorithm>
+
+namespace gf::ui {
+
+namespace {
+/// Views rendered per object in the inspector (the exporter renders all): bounds memory and
+/// time when render.views is large; the table's "views" column then counts these.
+constexpr int kMaxGuiViews = 50;
+} // namespace
+
+Controller::Controller(const Config& cfg, QObject* parent) : QObject(parent), cfg_(cfg) {
+    pool_.setMaxThreadCount(1); // one job at a time touches the sessions
+    debounce_.setSingleShot(true);
+    debounce_.setInterval(100);
+    connect(&debounce_, &QTimer::timeout, this, [this] {
+        if (pending_) {
+            pending_ = false;
+            launch();
+            debounce_.start(); // keep coalescing while changes keep coming
+        }
+    });
+    clock_.start();
+    lastProgressNs_ = std::make_shared<std::atomic<qint64>>(0);
+}
+
+Controller::~Controller() {
+    if (cancel_)
+        cancel_->store(true);
+    pool_.waitForDone();
+}
+
+void Controller::setConfig(const Config& cfg) {
+    cfg_ = cfg;
+    changeNs_ = clock_.nsecsElapsed();
+    // Cancel the running job right away: its result is already stale.
+    if (cancel_)
+        cancel_->store(true);
+    ++generation_;
+    if (debounce_.isActive()) {
+        pending_ = true;
+        return;
+    }
+    pending_ = false;
+    launch();
+    debounce_.start();
+}
+
+void Controller::recomputeNow() {
+    debounce_.stop();
+    pending_ = false;
+    launch();
+}
+
+void Controller::addObjects(const std::vector<ObjectSource>& objects) {
+    for (const auto& src : objects) {
+        ObjectState st;
+        st.source = src;
+        st.session = std::make_shared<ObjectSession>(src);
+        st.session->setKeepRejected(true);
+        objects_.push_back(std::move(st));
+    }
+    if (current_ < 0 && !objects_.empty())
+        current_ = int(objects_.size()) - int(objects.size());
+    emit objectsChanged();
+    emit currentChanged(current_);
+    recomputeNow();
+}
+
+void Controller::removeObject(int index) {
+    if (index < 0 || index >= objectCount())
+        return;
+    objects_.erase(objects_.begin() + index);
+    if (current_ >= objectCount())
+        current_ = objectCount() - 1;
+    emit objectsChanged();
+    emit currentChanged(current_);
+    recomputeNow();
+}
+
+std::vector<ObjectSource> Controller::sources() const {
+    std::vector<ObjectSource> out;
+    for (const auto& o : objects_)
+        out.push_back(o.source);
+    return out;
+}
+
+void Controller::setCurrent(int index) {
+    if (index == current_ || index < 0 || index >= objectCount())
+        return;
+    current_ = index;
+    emit currentChanged(current_);
+    recomputeNow(); // cached stages return at once; renders the views of the new current object
+}
+
+void Controller::cancel() {
+    debounce_.stop();
+    pending_ = false;
+    if (cancel_)
+        cancel_->store(true);
+}
+
+double Controller::msSinceChange() const {
+    return (clock_.nsecsElapsed() - changeNs_) / 1e6;
+}
+double Controller::msSinceLaunch() const {
+    return (clock_.nsecsElapsed() - launchNs_) / 1e6;
+}
+
+void Controller::post(std::function<void()> fn) {
+    QMetaObject::invokeMethod(this, std::move(fn), Qt::QueuedConnection);
+}
+
+void Controller::launch() {
+    if (cancel_)
+        cancel_->store(true);
+    Job job;
+    job.generation = ++generation_;
+    job.cfg = cfg_;
+    job.current = current_;
+    job.cancel = std::make_shared<std::atomic<bool>>(false);
+    cancel_ = job.cancel;
+    const std::string prepHash = configHash(cfg_, ObjectSession::prepareKeys());
+    auto add = [&](int i) {
+        const ObjectState& o = objects_[std::size_t(i)];
+        if (!o.failedHash.empty() && o.failedHash == prepHash)
+            return; // failed under these options already; retry only when they change
+        job.order.emplace_back(i, o.session);
+    };
+    if (current_ >= 0)
+        add(current_);
+    for (int i = 0; i < objectCount(); ++i)
+        if (i != current_)
+            add(i);
+    // Views of objects computed under an older config are stale.
+    for (auto& o : objects_) {
+        o.views.clear();
+        o.visibleViews.clear();
+    }
+    launchNs_ = clock_.nsecsElapsed();
+    if (running_++ == 0)
+        emit busyChanged(true);
+    (void)QtConcurrent::run(&pool_, [this, job] { runJob(job); });
+}
+
+void Controller::runJob(const Job& job) {
+    TaskContext task;
+    task.cancelFlag = job.cancel.get();
+    auto lastNs = lastProgressNs_;
+    QElapsedTimer* clock = &clock_;
+    task.onProgress = [this, lastNs, clock](double f) {
+        const qint64 now = clock->nsecsElapsed();
+        if (now - lastNs->load() < 50'000'000)
+            return; // at most 20 updates per second
+        lastNs->store(now);
+        post([this, f] { emit progress(f); });
+    };
+    const long long gen = job.generation;
+    // Find the object of a session on the GUI thread (indices shift when objects are removed).
+    auto withObject = [this, gen](const std::shared_ptr<ObjectSession>& s,
+                                  std::function<void(int, ObjectState&)> fn) {
+        post([this, gen, s, fn] {
+            if (gen != generation_)
+                return; // a newer change superseded this job
+            for (int i = 0; i < objectCount(); ++i)
+                if (objects_[std::size_t(i)].session == s) {
+                    fn(i, objects_[std::size_t(i)]);
+                    return;
+                }
+        });
+    };
+    bool cancelled = false;
+    try {
+        for (const auto& [index, s] : job.order) {
+            (void)index;
+            task.checkCancel();
+            try {
+                auto prep = s->prepared(job.cfg, task);
+                auto samp = s->samples(job.cfg, task);
+                auto sel = s->selection(job.cfg, task);
+                auto poses = s->cameraPoses(job.cfg, task);
+                const ObjectSession::Timing timing = s->timing;
+                withObject(s, [this, prep, samp, sel, poses, timing](int i, ObjectState& o) {
+                    o.prepared = prep;
+                    o.samples = samp;
+                    o.selection = sel;
+                    o.poses = poses;
+                    o.timing = timing;
+                    o.error.clear();
+                    o.failedHash.clear();
+                    emit objectUpdated(i);
+                });
+            } catch (const Error& e) {
+                const QString msg = QString::fromStdString(e.what());
+                const std::string hash = configHash(job.cfg, ObjectSession::prepareKeys());
+                withObject(s, [this, msg, hash](int i, ObjectState& o) {
+                    o.error = msg;
+                    o.failedHash = hash;
+                    o.prepared.reset();
+                    o.samples.reset();
+                    o.selection.reset();
+                    o.poses.clear();
+                    emit objectUpdated(i);
+                    if (!o.errorShown) {
+                        o.errorShown = true;
+                        emit errorRaised(i, msg);
+                    }
+                    emit logMessage(QStringLiteral("error: ") + msg);
+                });
+            }
+        }
+        // The depth views of the current object (for the depth panel and the table's
+        // visible-in-N-views column).
+        if (!job.order.empty() && job.order.front().first == job.current) {
+            const auto& s = job.order.front().second;
+            const int n = std::min(job.cfg.render.views, kMaxGuiViews);
+            std::shared_ptr<const SelectionResult> sel;
+            try {
+                sel = s->selection(job.cfg, task);
+            } catch (const Error&) {
+            }
+            if (sel) {
+                std::vector<int> counts(sel->candidates.size(), 0);
+                for (int v = 0; v < n; ++v) {
+                    auto vr = s->view(job.cfg, v, task);
+                    for (const auto& g : vr->grasps)
+                        if (g.candidate >= 0 && std::size_t(g.candidate) < counts.size())
+                            ++counts[std::size_t(g.candidate)];
+                    withObject(s, [this, v, vr](int i, ObjectState& o) {
+                        o.views[v] = vr;
+                        emit viewsUpdated(i);
+                    });
+                }
+                withObject(s, [this, counts](int i, ObjectState& o) {
+                    o.visibleViews = counts;
+                    emit viewsUpdated(i);
+                });
+            }
+        }
+    } catch (const Cancelled&) {
+        cancelled = true;
+    } catch (const std::exception& e) {
+        const QString msg = QString::fromStdString(e.what());
+        post([this, msg] { emit logMessage(QStringLiteral("error: ") + msg); });
+    }
+    post([this, cancelled] {
+        if (cancelled) {
+            ++cancelledJobs_;
+            emit logMessage(QStringLiteral("computation cancelled"));
+        }
+        if (--running_ == 0)
+            emit busyChanged(false);
+    });
+}
+
+} // namespace gf::ui

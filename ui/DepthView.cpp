@@ -1,0 +1,171 @@
+#include "ui/DepthView.h"
+
+#include <QMouseEvent>
+#include <QPainter>
+
+#include <algorithm>
+#include <cmath>
+
+namespace gf::ui {
+
+QColor depthColor(double t) {
+    // Piecewise-linear ramp through a few control colours.
+    static const double stops[][3] = {{0.19, 0.07, 0.23}, {0.16, 0.47, 0.96}, {0.10, 0.90, 0.70},
+                                      {0.75, 0.95, 0.20}, {0.98, 0.55, 0.10}, {0.70, 0.05, 0.02}};
+    t = std::clamp(t, 0.0, 1.0) * 5.0;
+    const int i = std::min(4, int(t));
+    const double f = t - i;
+    auto mix = [&](int c) { return stops[i][c] * (1 - f) + stops[i + 1][c] * f; };
+    return QColor::fromRgbF(float(mix(0)), float(mix(1)), float(mix(2)));
+}
+
+DepthView::DepthView(QWidget* parent) : QWidget(parent) {
+    setObjectName("depthView");
+    setMinimumSize(240, 160);
+}
+
+void DepthView::setView(std::shared_ptr<const ViewResult> view) {
+    view_ = std::move(view);
+    rebuild();
+}
+
+void DepthView::setNoisy(bool noisy) {
+    noisy_ = noisy;
+    rebuild();
+}
+
+void DepthView::setSelected(int candidate) {
+    selected_ = candidate;
+    update();
+}
+
+void DepthView::rebuild() {
+    image_ = QImage();
+    if (view_) {
+        const DepthImage& d = noisy_ ? view_->noisy : view_->clean;
+        zmin_ = 1e9f;
+        zmax_ = 0;
+        for (float z : d.depth)
+            if (z > 0) {
+                zmin_ = std::min(zmin_, z);
+                zmax_ = std::max(zmax_, z);
+            }
+        if (zmax_ <= zmin_) {
+            zmin_ = 0;
+            zmax_ = std::max(zmax_, 1.0f);
+        }
+        image_ = QImage(d.width, d.height, QImage::Format_RGB32);
+        int u0 = d.width, v0 = d.height, u1 = -1, v1 = -1;
+        for (int v = 0; v < d.height; ++v) {
+            auto* row = reinterpret_cast<QRgb*>(image_.scanLine(v));
+            for (int u = 0; u < d.width; ++u) {
+                const float z = d.at(u, v);
+                if (z > 0) {
+                    u0 = std::min(u0, u);
+                    u1 = std::max(u1, u);
+                    v0 = std::min(v0, v);
+                    v1 = std::max(v1, v);
+                }
+                // Near is warm: invert so the closest surface is red.
+                row[u] = z > 0 ? depthColor(1.0 - (z - zmin_) / (zmax_ - zmin_)).rgb()
+                               : qRgb(24, 24, 28);
+            }
+        }
+        // Show the object, not the empty image around it: its bounding box plus 25 %.
+        crop_ = QRectF(0, 0, d.width, d.height);
+        if (u1 >= u0) {
+            const double w = (u1 - u0 + 1) * 1.5 + 8, h = (v1 - v0 + 1) * 1.5 + 8;
+            const QPointF c((u0 + u1 + 1) / 2.0, (v0 + v1 + 1) / 2.0);
+            crop_ = QRectF(c.x() - w / 2, c.y() - h / 2, w, h).intersected(crop_);
+        }
+    }
+    update();
+}
+
+QRectF DepthView::imageRect() const {
+    if (image_.isNull())
+        return {};
+    const QRectF area = rect().adjusted(4, 4, -70, -4);
+    const double s = std::min(area.width() / crop_.width(), area.height() / crop_.height());
+    const QSizeF sz(crop_.width() * s, crop_.height() * s);
+    return QRectF(area.topLeft() +
+                      QPointF((area.width() - sz.width()) / 2, (area.height() - sz.height()) / 2),
+                  sz);
+}
+
+QPointF DepthView::toWidget(double u, double v) const {
+    const QRectF r = imageRect();
+    const double s = r.width() / crop_.width();
+    return r.topLeft() + QPointF((u - crop_.x()) * s, (v - crop_.y()) * s);
+}
+
+void DepthView::paintEvent(QPaintEvent*) {
+    QPainter p(this);
+    p.fillRect(rect(), QColor(40, 42, 48));
+    if (!view_) {
+        p.setPen(Qt::lightGray);
+        p.drawText(rect(), Qt::AlignCenter, tr("Choose a camera to see its depth image"));
+        return;
+    }
+    const QRectF r = imageRect();
+    p.drawImage(r, image_, crop_);
+    p.setRenderHint(QPainter::Antialiasing);
+    // Grasps visible in this view, at their contact pixels.
+    for (const ViewGrasp& g : view_->grasps) {
+        const bool sel = g.candidate == selected_;
+        QPointF pts[2];
+        const std::size_t n = std::min<std::size_t>(2, g.pixels.size());
+        for (std::size_t k = 0; k < n; ++k)
+            pts[k] = toWidget(g.pixels[k].x(), g.pixels[k].y());
+        if (n == 2 && sel) {
+            p.setPen(QPen(QColor(255, 240, 40), 3));
+            p.drawLine(pts[0], pts[1]);
+        }
+        for (std::size_t k = 0; k < n; ++k) {
+            const bool vis = k < g.visibility.size() && g.visibility[k].visible();
+            const double rad = sel ? 6 : 2;
+            p.setPen(sel ? QPen(QColor(255, 240, 40), 2)
+                         : QPen(vis ? QColor(255, 255, 255) : QColor(255, 255, 255, 110), 1));
+            p.setBrush(vis ? QBrush(sel ? QColor(255, 240, 40) : QColor(255, 255, 255))
+                           : Qt::NoBrush);
+            p.drawEllipse(pts[k], rad, rad);
+        }
+    }
+    // Depth colour bar.
+    const QRectF bar(width() - 60, 14, 14, height() - 28);
+    for (int y = 0; y < int(bar.height()); ++y) {
+        const double t = 1.0 - y / bar.height(); // top = near (warm)
+        p.setPen(depthColor(t));
+        p.drawLine(QPointF(bar.left(), bar.top() + y), QPointF(bar.right(), bar.top() + y));
+    }
+    p.setPen(Qt::white);
+    p.setBrush(Qt::NoBrush);
+    p.drawRect(bar);
+    p.drawText(QPointF(bar.right() + 3, bar.top() + 8), QString::number(zmin_, 'f', 3));
+    p.drawText(QPointF(bar.right() + 3, bar.bottom()), QString::number(zmax_, 'f', 3));
+    p.drawText(QPointF(bar.left() - 2, bar.top() - 3), QStringLiteral("depth m"));
+    p.drawText(QPointF(r.left() + 6, r.top() + 16), tr("view %1 · %2 · %3 visible grasps")
+                                                        .arg(view_->pose.index)
+                                                        .arg(noisy_ ? tr("noisy") : tr("clean"))
+                                                        .arg(view_->grasps.size()));
+}
+
+void DepthView::mousePressEvent(QMouseEvent* e) {
+    if (!view_ || image_.isNull())
+        return;
+    int best = -1;
+    double bestD = 10.0; // pixels on screen
+    for (const ViewGrasp& g : view_->grasps)
+        for (const Vec2& px : g.pixels) {
+            const QPointF q = toWidget(px.x(), px.y());
+            const double d = std::hypot(q.x() - e->position().x(), q.y() - e->position().y());
+            if (d < bestD) {
+                bestD = d;
+                best = g.candidate;
+            }
+        }
+    if (best >= 0)
+        emit candidateClicked(best);
+}
+
+} // namespace gf::ui

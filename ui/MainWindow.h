@@ -1,0 +1,128 @@
+// The inspector's main window (DESIGN.md 4.2): a VTK 3D view in the centre; docks for the object
+// list, the generated parameter panel, the selection funnel with a metric histogram, the
+// candidate table, the depth view of a chosen camera and a log; a status bar with a progress
+// indicator. It wires the Controller's results into the views; it computes nothing itself.
+#pragma once
+
+#include "core/options/Config.h"
+#include "core/pipeline/BatchExporter.h"
+
+#include <QElapsedTimer>
+#include <QMainWindow>
+
+#include <atomic>
+#include <memory>
+#include <vector>
+
+class QAction;
+class QCheckBox;
+class QComboBox;
+class QLabel;
+class QListWidget;
+class QMenu;
+class QPlainTextEdit;
+class QProgressBar;
+class QProgressDialog;
+class QDockWidget;
+
+namespace gf::ui {
+
+class Controller;
+class VtkView;
+class Scene3D;
+class ParameterPanel;
+class FunnelPanel;
+class CandidateTable;
+class DepthView;
+
+class MainWindow : public QMainWindow {
+    Q_OBJECT
+public:
+    explicit MainWindow(const Config& cfg, const std::vector<ObjectSource>& objects,
+                        QWidget* parent = nullptr);
+    ~MainWindow() override;
+
+    Controller* controller() const { return controller_; }
+    VtkView* view3d() const { return view3d_; }
+    Scene3D* scene() const { return scene_; }
+    ParameterPanel* parameters() const { return params_; }
+    FunnelPanel* funnel() const { return funnel_; }
+    CandidateTable* table() const { return table_; }
+    DepthView* depthView() const { return depth_; }
+
+    /// Open files and folders (collectInputs); errors go to a message box.
+    void openPaths(const QStringList& paths);
+    bool saveConfig(const QString& file);
+    bool loadConfig(const QString& file);
+    /// Export the current objects with the current config (the headless exporter) into `dir`,
+    /// on a worker with a progress dialog; exportFinished() is emitted at the end.
+    void startExport(const QString& dir);
+    bool exportRunning() const { return exportRunning_; }
+    void cancelExport();
+    /// PNG of the 3D view (depth = false) or of the depth view.
+    bool saveScreenshot(const QString& file, bool depth);
+    void selectCandidate(int id);
+    void setCamera(int index);
+    /// Last measured time from a parameter change to the candidates on screen (ms), and the
+    /// same without the debounce interval; -1 before the first measurement.
+    double lastChangeToScreenMs() const { return latencyMs_; }
+    double lastLaunchToScreenMs() const { return launchLatencyMs_; }
+    /// Breakdown of the last update: selection and metrics on the worker, views on the GUI.
+    double lastSelectMs() const { return selectMs_; }
+    double lastEvaluateMs() const { return evaluateMs_; }
+    double lastViewsMs() const { return guiMs_; }
+
+signals:
+    void exportFinished(bool ok, QString message);
+    /// Emitted after the scene of the current object was rebuilt and drawn.
+    void currentShown();
+
+protected:
+    void dragEnterEvent(QDragEnterEvent* e) override;
+    void dropEvent(QDropEvent* e) override;
+    void closeEvent(QCloseEvent* e) override;
+
+private:
+    void buildMenus();
+    void buildDocks();
+    void buildToolbar();
+    void refreshObjectList();
+    void showCurrent();
+    void showViews();
+    void addRecent(const QString& path);
+    void updateRecentMenu();
+    void log(const QString& text);
+    std::string colorMetric() const;
+
+    Config cfg_;
+    Controller* controller_ = nullptr;
+    VtkView* view3d_ = nullptr;
+    Scene3D* scene_ = nullptr;
+    ParameterPanel* params_ = nullptr;
+    FunnelPanel* funnel_ = nullptr;
+    CandidateTable* table_ = nullptr;
+    DepthView* depth_ = nullptr;
+    QListWidget* objects_ = nullptr;
+    QPlainTextEdit* log_ = nullptr;
+    QProgressBar* busy_ = nullptr;
+    QLabel* status_ = nullptr;
+    QComboBox *meshStyle_ = nullptr, *metric_ = nullptr, *camera_ = nullptr;
+    QCheckBox *noisy_ = nullptr, *cloud_ = nullptr;
+    QAction *showSamples_ = nullptr, *curvature_ = nullptr, *rejected_ = nullptr,
+            *cameras_ = nullptr;
+    QMenu* recentMenu_ = nullptr;
+    std::vector<QDockWidget*> docks_;
+    int cameraIndex_ = 0;
+    int selected_ = -1;
+    const void* shownSelection_ = nullptr;
+    const void* shownPoses_ = nullptr;
+    // Change-to-screen latency measurement.
+    bool measuring_ = false, awaitingFrame_ = false;
+    double latencyMs_ = -1, launchLatencyMs_ = -1, selectMs_ = 0, evaluateMs_ = 0, guiMs_ = 0;
+    // Export.
+    bool exportRunning_ = false;
+    std::shared_ptr<std::atomic<bool>> exportCancel_;
+    QProgressDialog* exportDialog_ = nullptr;
+};
+
+} // namespace gf::ui
