@@ -178,11 +178,27 @@ void Controller::runJob(const Job& job) {
     bool cancelled = false;
     try {
         for (const auto& [index, s] : job.order) {
-            (void)index;
             task.checkCancel();
             try {
                 auto prep = s->prepared(job.cfg, task);
                 auto samp = s->samples(job.cfg, task);
+                if (index == job.current) {
+                    // Show the filtered candidates at once; metric colours follow when the
+                    // (slower) metrics are done.
+                    auto fil = s->filtered(job.cfg, task);
+                    auto poses = s->cameraPoses(job.cfg, task);
+                    const ObjectSession::Timing timing = s->timing;
+                    withObject(s, [this, prep, samp, fil, poses, timing](int i, ObjectState& o) {
+                        o.prepared = prep;
+                        o.samples = samp;
+                        o.selection = fil;
+                        o.poses = poses;
+                        o.timing = timing;
+                        o.error.clear();
+                        o.failedHash.clear();
+                        emit objectUpdated(i);
+                    });
+                }
                 auto sel = s->selection(job.cfg, task);
                 auto poses = s->cameraPoses(job.cfg, task);
                 const ObjectSession::Timing timing = s->timing;

@@ -140,35 +140,42 @@ std::shared_ptr<const SampleSet> ObjectSession::samples(const Config& cfg,
     return samples_;
 }
 
-std::shared_ptr<const SelectionResult> ObjectSession::selection(const Config& cfg,
-                                                                const TaskContext& task) {
+std::shared_ptr<const SelectionResult> ObjectSession::filtered(const Config& cfg,
+                                                               const TaskContext& task) {
     auto obj = prepared(cfg, task);
     auto samp = samples(cfg, task);
     const std::string hs = configHash(cfg, selectKeys()) + (keepRejected_ ? "+r" : "");
-    if (!selected_ || hs != selectHash_) {
-        task.checkCancel();
-        auto gripper = makeGripper(cfg.gripper.type);
-        if (!gripper)
-            throw ConfigError("config: unknown gripper.type \"" + cfg.gripper.type + "\"");
-        const auto t0 = std::chrono::steady_clock::now();
-        SelectionInput in{obj->mesh,    *obj->scene, *samp, cfg, deriveSeed(obj->seed, "selection"),
-                          keepRejected_};
-        selected_ = std::make_shared<SelectionResult>(gripper->select(in, task));
-        timing.select = secondsSince(t0);
-        selectHash_ = hs;
-        evaluated_.reset();
-    }
+    if (selected_ && hs == selectHash_)
+        return selected_;
+    task.checkCancel();
+    auto gripper = makeGripper(cfg.gripper.type);
+    if (!gripper)
+        throw ConfigError("config: unknown gripper.type \"" + cfg.gripper.type + "\"");
+    const auto t0 = std::chrono::steady_clock::now();
+    SelectionInput in{obj->mesh, *obj->scene, *samp, cfg, deriveSeed(obj->seed, "selection"),
+                      keepRejected_};
+    selected_ = std::make_shared<SelectionResult>(gripper->select(in, task));
+    timing.select = secondsSince(t0);
+    selectHash_ = hs;
+    evaluated_.reset();
+    return selected_;
+}
+
+std::shared_ptr<const SelectionResult> ObjectSession::selection(const Config& cfg,
+                                                                const TaskContext& task) {
+    auto obj = prepared(cfg, task);
+    auto sel = filtered(cfg, task);
     const std::string he = configHash(cfg, evaluateKeys()) + (keepRejected_ ? "+r" : "");
-    if (!evaluated_ || he != evalHash_) {
-        task.checkCancel();
-        const auto t0 = std::chrono::steady_clock::now();
-        auto result = std::make_shared<SelectionResult>(*selected_);
-        MetricContext ctx{obj->mesh, *obj->scene, cfg, deriveSeed(obj->seed, "metrics")};
-        evaluateMetrics(result->candidates, cfg.gripper.type, ctx, task);
-        timing.evaluate = secondsSince(t0);
-        evaluated_ = std::move(result);
-        evalHash_ = he;
-    }
+    if (evaluated_ && he == evalHash_)
+        return evaluated_;
+    task.checkCancel();
+    const auto t0 = std::chrono::steady_clock::now();
+    auto result = std::make_shared<SelectionResult>(*sel);
+    MetricContext ctx{obj->mesh, *obj->scene, cfg, deriveSeed(obj->seed, "metrics")};
+    evaluateMetrics(result->candidates, cfg.gripper.type, ctx, task);
+    timing.evaluate = secondsSince(t0);
+    evaluated_ = std::move(result);
+    evalHash_ = he;
     return evaluated_;
 }
 

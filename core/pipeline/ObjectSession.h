@@ -64,6 +64,10 @@ public:
     std::shared_ptr<const PreparedObject> prepared(const Config& cfg,
                                                    const TaskContext& task = noTask());
     std::shared_ptr<const SampleSet> samples(const Config& cfg, const TaskContext& task = noTask());
+    /// Selection through the gripper's filters only, metrics not yet evaluated (the GUI draws
+    /// these first: metrics can take several times longer than the filters).
+    std::shared_ptr<const SelectionResult> filtered(const Config& cfg,
+                                                    const TaskContext& task = noTask());
     /// Selection with every enabled metric evaluated on the kept candidates.
     std::shared_ptr<const SelectionResult> selection(const Config& cfg,
                                                      const TaskContext& task = noTask());

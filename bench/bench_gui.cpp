@@ -1,6 +1,7 @@
-// Instrumented run of the inspector's interactive path (issue 3 quality bar; a measurement, not
-// a timed assertion): 1000 samples on a 25.6k-triangle torus, a selection threshold changed
-// through the parameter panel, time until the new candidates are on screen.
+// bench_gui: the inspector's interactive path, measured (issue 3 quality bar; never a test):
+// 1000 samples on a 25.6k-triangle torus, a selection threshold changed through the parameter
+// panel, time until the new candidates are on screen. Run under Xvfb:
+//   QT_QPA_PLATFORM=xcb xvfb-run -a -s "-screen 0 1600x1200x24" build/bench/bench_gui
 #include "core/mesh/Primitives.h"
 #include "ui/Controller.h"
 #include "ui/FunnelPanel.h"
@@ -77,4 +78,4 @@ private slots:
 };
 
 QTEST_MAIN(TestLatency)
-#include "test_latency.moc"
+#include "bench_gui.moc"
