@@ -184,7 +184,9 @@ json metricCatalogue(const Config& cfg) {
         const MetricInfo info = metric->info();
         const bool enabled = std::find(cfg.metrics.enabled.begin(), cfg.metrics.enabled.end(),
                                        info.name) != cfg.metrics.enabled.end();
-        if (!enabled)
+        const bool applies = std::find(info.grippers.begin(), info.grippers.end(),
+                                       cfg.gripper.type) != info.grippers.end();
+        if (!enabled || !applies) // evaluateMetrics skips it: no value in any grasp
             continue;
         cat.push_back({{"name", info.name},
                        {"definition", info.definition},

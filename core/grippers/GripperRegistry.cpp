@@ -1,5 +1,7 @@
 #include "core/grippers/Gripper.h"
 #include "core/grippers/ParallelJawGripper.h"
+#include "core/grippers/ThreeFingerGripper.h"
+#include "core/grippers/VacuumGripper.h"
 
 #include <functional>
 #include <utility>
@@ -14,6 +16,8 @@ using Factory = std::function<std::unique_ptr<Gripper>()>;
 const std::vector<std::pair<std::string, Factory>>& registry() {
     static const std::vector<std::pair<std::string, Factory>> r = {
         {"parallel_jaw", [] { return std::make_unique<ParallelJawGripper>(); }},
+        {"vacuum", [] { return std::make_unique<VacuumGripper>(); }},
+        {"three_finger", [] { return std::make_unique<ThreeFingerGripper>(); }},
     };
     return r;
 }

@@ -6,35 +6,30 @@
 // chunks of kChunkSamples; chunks are processed in parallel in batches whose sizes do not depend
 // on the thread count (1, 2, 4, ... up to kMaxBatchChunks chunks). Chunk results are merged in
 // chunk order and the early-stop test runs only between batches, so the result is identical for
-// any number of threads.
+// any number of threads. The driver (order, batches, early stop, cap) is shared with the other
+// grippers: SelectionDriver.h.
 #include "core/grippers/ParallelJawGripper.h"
 
 #include "core/common/Error.h"
-#include "core/common/Rng.h"
 #include "core/geometry/RayScene.h"
 #include "core/geometry/SpatialGrid.h"
-#include "core/grippers/CandidateCap.h"
+#include "core/grippers/SelectionDriver.h"
 #include "core/metrics/Wrench.h"
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <tuple>
 
 namespace gf {
 namespace {
 
-constexpr int kChunkSamples = 64;
-constexpr int kMaxBatchChunks = 32;
+using selection::kChunkSamples;
+using selection::kMaxRejections;
 /// Pairs up to (1 + kSearchSlack) x max_width are produced by the pair search so that the width
 /// filter sees (and the funnel reports) the pairs that are too wide: a user tuning max_width sees
 /// how many candidates a wider gripper would gain (e.g. the demo cylinder's 0.10 m cap-to-cap
 /// pairs for a 0.07 m jaw).
 constexpr double kSearchSlack = 0.5;
-/// keepRejected records at most this many rejections (GUI only; memory stays bounded).
-constexpr std::size_t kMaxRejections = 200000;
 
 enum Filter { kPairSearch = 0, kWidth = 1, kOpposition = 2, kForceClosure = 3, kApproach = 4 };
 constexpr int kFilterCount = 5;
@@ -253,10 +248,8 @@ struct ChunkOut {
     std::vector<Rejection> rejected;
 };
 
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t0) {
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using selection::Clock;
+using selection::since;
 
 struct Search {
     const Params& P;
@@ -454,38 +447,24 @@ SelectionResult ParallelJawGripper::select(const SelectionInput& in,
     }
     const SpatialGrid grid(pos, P.searchRadius);
 
-    // Seeded visiting order (Fisher-Yates with gf::Rng): early stopping then samples the whole
-    // surface evenly instead of the first faces of the mesh.
-    std::vector<int> order(N);
-    for (std::size_t i = 0; i < N; ++i)
-        order[i] = int(i);
-    Rng rng(deriveSeed(in.seed, "parallel_jaw.order"));
-    for (std::size_t i = N; i > 1; --i)
-        std::swap(order[i - 1], order[std::size_t(rng.below(i))]);
-
+    // Seeded visiting order: early stopping then samples the whole surface evenly.
+    const std::vector<int> order = selection::seededOrder(N, in.seed, "parallel_jaw.order");
     const int maxCand = in.config.selection.max_candidates;
-    const double earlyStop = in.config.selection.early_stop;
-    const long long target =
-        (maxCand > 0 && earlyStop > 0) ? (long long)std::ceil(earlyStop * double(maxCand)) : -1;
+    const long long target = selection::earlyStopTarget(in.config);
 
     const Search search{P, pos, nrm, valid, grid, in.scene, in.keepRejected};
     std::vector<Survivor> survivors;
     std::vector<int> freePool;
     const std::size_t nChunks = (N + kChunkSamples - 1) / kChunkSamples;
-    std::size_t chunk = 0;
-    int batchChunks = 1;
-    while (chunk < nChunks) {
-        task.checkCancel();
-        const std::size_t c0 = chunk, c1 = std::min(nChunks, chunk + std::size_t(batchChunks));
-        std::vector<ChunkOut> outs(c1 - c0);
-        tbb::parallel_for(c0, c1, [&](std::size_t c) {
-            if (task.cancelled())
-                return;
+    std::vector<ChunkOut> outs;
+    res.earlyStopped = selection::runChunkBatches(
+        nChunks, target, task, [&](std::size_t n) { outs.assign(n, ChunkOut{}); },
+        [&](std::size_t c, std::size_t slot) {
             const std::size_t b = c * kChunkSamples, e = std::min(N, b + kChunkSamples);
-            search.processChunk(order, b, e, outs[c - c0]);
-        });
-        task.checkCancel();
-        for (ChunkOut& co : outs) { // chunk order: deterministic
+            search.processChunk(order, b, e, outs[slot]);
+        },
+        [&](std::size_t slot) {
+            ChunkOut& co = outs[slot];
             for (int f = 0; f < kFilterCount; ++f) {
                 res.funnel[std::size_t(f)].in += co.in[f];
                 res.funnel[std::size_t(f)].out += co.out[f];
@@ -502,36 +481,19 @@ SelectionResult ParallelJawGripper::select(const SelectionInput& in,
                     break;
                 res.rejected.push_back(r);
             }
-        }
-        chunk = c1;
-        batchChunks = std::min(kMaxBatchChunks, batchChunks * 2);
-        task.progress(0.95 * double(chunk) / double(nChunks));
-        if (target > 0 && (long long)survivors.size() >= target) {
-            res.earlyStopped = chunk < nChunks;
-            break;
-        }
-    }
+            return (long long)survivors.size();
+        });
     res.survivedBeforeCap = (long long)survivors.size();
 
     // The cap: a farthest-point subset over centres and axes.
-    std::vector<int> keep;
-    if (maxCand > 0 && (long long)survivors.size() > maxCand) {
-        std::vector<Vec3> centers(survivors.size()), axes(survivors.size());
-        for (std::size_t k = 0; k < survivors.size(); ++k) {
-            const Vec3& a = pos[std::size_t(survivors[k].i)];
-            const Vec3& b = pos[std::size_t(survivors[k].j)];
-            centers[k] = 0.5 * (a + b);
-            axes[k] = (b - a).normalized();
-        }
-        double L = in.mesh.mass.characteristicLength;
-        if (!(L > 0))
-            L = 0.5 * in.mesh.mesh.bboxDiagonal();
-        keep = farthestPointSubset(centers, axes, maxCand, L);
-    } else {
-        keep.resize(survivors.size());
-        for (std::size_t k = 0; k < keep.size(); ++k)
-            keep[k] = int(k);
+    std::vector<Vec3> centers(survivors.size()), axes(survivors.size());
+    for (std::size_t k = 0; k < survivors.size(); ++k) {
+        const Vec3& a = pos[std::size_t(survivors[k].i)];
+        const Vec3& b = pos[std::size_t(survivors[k].j)];
+        centers[k] = 0.5 * (a + b);
+        axes[k] = (b - a).normalized();
     }
+    std::vector<int> keep = selection::capSurvivors(centers, axes, maxCand, in.mesh);
     std::sort(keep.begin(), keep.end(), [&](int a, int b) {
         const Survivor& x = survivors[std::size_t(a)];
         const Survivor& y = survivors[std::size_t(b)];

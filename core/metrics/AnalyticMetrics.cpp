@@ -22,18 +22,11 @@ std::vector<Vec3> inward(const GraspCandidate& c) {
     return out;
 }
 
-// Force closure of point contacts with friction: closed form for two contacts (Nguyen 1988), and
-// "origin strictly inside the hull of the linearized cone wrenches" for three or more.
+// Force closure of point contacts with friction at the metrics' cone linearization.
 bool forceClosure(const std::vector<Vec3>& contacts, const std::vector<Vec3>& inwardNormals,
                   double mu, const PreparedMesh& mesh, const Config& cfg) {
-    if (contacts.size() < 2 || inwardNormals.size() != contacts.size())
-        return false;
-    if (contacts.size() == 2)
-        return twoContactForceClosure(contacts[0], inwardNormals[0], contacts[1], inwardNormals[1],
-                                      mu);
-    return epsilonQuality(contactWrenches(contacts, inwardNormals, mu,
-                                          cfg.metrics.epsilon.cone_edges, mesh.mass.com,
-                                          torqueLength(mesh))) > 0;
+    return pointContactForceClosure(contacts, inwardNormals, mu, cfg.metrics.epsilon.cone_edges,
+                                    mesh.mass.com, torqueLength(mesh));
 }
 
 // A function, not a global: metric infos may be built during another translation unit's static
@@ -156,13 +149,14 @@ class ComDistanceMetric : public Metric {
 public:
     MetricInfo info() const override {
         return {"com_distance",
-                "Distance from the centre of mass to the grasp axis line (parallel jaw) or the "
-                "cup axis (vacuum): the lever arm of gravity",
+                "Distance from the centre of mass to the grasp axis line (parallel jaw), the cup "
+                "axis (vacuum: the normal line through the contact) or the approach axis through "
+                "the contacts' centroid (three finger): the lever arm of gravity",
                 0,
                 kInf,
                 false,
                 "m",
-                {"parallel_jaw", "vacuum"}};
+                {"parallel_jaw", "vacuum", "three_finger"}};
     }
     double evaluate(const GraspCandidate& c, const MetricContext& ctx) const override {
         const double len = c.axis.norm();
@@ -176,8 +170,27 @@ public:
 
 } // namespace
 
+bool pointContactForceClosure(const std::vector<Vec3>& contacts,
+                              const std::vector<Vec3>& inwardNormals, double mu, int edges,
+                              const Vec3& com, double length) {
+    if (contacts.size() < 2 || inwardNormals.size() != contacts.size())
+        return false;
+    if (contacts.size() == 2)
+        return twoContactForceClosure(contacts[0], inwardNormals[0], contacts[1], inwardNormals[1],
+                                      mu);
+    // frictionConeEdges(n, mu, 4) are edges 0, E/4, E/2, 3E/4 of frictionConeEdges(n, mu, E) (same
+    // tangent basis): their hull lies inside the E-edge hull, so closure with 4 edges implies
+    // closure with E. Qhull is ~6x faster on the 12 points than on the 24 of 8 edges.
+    if (edges > 4 && edges % 4 == 0 &&
+        epsilonQuality(contactWrenches(contacts, inwardNormals, mu, 4, com, length)) > 0)
+        return true;
+    return epsilonQuality(contactWrenches(contacts, inwardNormals, mu, edges, com, length)) > 0;
+}
+
 double gripperFriction(const Config& config) {
-    // Only the parallel jaw exists so far; grippers added later bring their own mu here.
+    // The vacuum cup holds by suction, not friction: it has no mu (and no friction metric).
+    if (config.gripper.type == "three_finger")
+        return config.gripper.three_finger.friction;
     return config.gripper.parallel_jaw.friction;
 }
 

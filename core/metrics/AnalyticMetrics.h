@@ -14,6 +14,14 @@ std::unique_ptr<Metric> makeEpsilonMetric();            ///< "epsilon"
 std::unique_ptr<Metric> makeRobustForceClosureMetric(); ///< "robust_force_closure"
 std::unique_ptr<Metric> makeComDistanceMetric();        ///< "com_distance"
 
+/// Force closure of point contacts with friction (hard fingers): closed form for two contacts
+/// (Nguyen 1988); for three or more, the origin strictly inside the convex hull of the contact
+/// wrenches with `edges`-edge cones (Qhull). When edges is a multiple of 4 the 4-edge cones (a
+/// subset of the edges, so a sufficient condition) are tried first: 6x faster, same answer.
+bool pointContactForceClosure(const std::vector<Vec3>& contacts,
+                              const std::vector<Vec3>& inwardNormals, double mu, int edges,
+                              const Vec3& com, double length);
+
 /// Friction coefficient of the configured gripper's pads (the mu the metrics evaluate at).
 double gripperFriction(const Config& config);
 

@@ -1,6 +1,7 @@
 // The metric catalogue and the evaluation loop (DESIGN.md 3.4).
 #include "core/metrics/AnalyticMetrics.h"
 #include "core/metrics/Metric.h"
+#include "core/metrics/VacuumMetrics.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -21,6 +22,8 @@ const std::vector<std::unique_ptr<Metric>>& metricRegistry() {
         v.push_back(makeEpsilonMetric());
         v.push_back(makeRobustForceClosureMetric());
         v.push_back(makeComDistanceMetric());
+        v.push_back(makeSealQualityMetric());
+        v.push_back(makeWrenchResistanceMetric());
         return v;
     }();
     return r;

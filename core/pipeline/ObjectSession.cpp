@@ -152,7 +152,7 @@ std::shared_ptr<const SelectionResult> ObjectSession::filtered(const Config& cfg
     if (!gripper)
         throw ConfigError("config: unknown gripper.type \"" + cfg.gripper.type + "\"");
     const auto t0 = std::chrono::steady_clock::now();
-    SelectionInput in{obj->mesh, *obj->scene, *samp, cfg, deriveSeed(obj->seed, "selection"),
+    SelectionInput in{obj->mesh,    *obj->scene, *samp, cfg, deriveSeed(obj->seed, "selection"),
                       keepRejected_};
     selected_ = std::make_shared<SelectionResult>(gripper->select(in, task));
     timing.select = secondsSince(t0);

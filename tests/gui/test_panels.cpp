@@ -17,6 +17,7 @@
 #include <QAction>
 #include <QCheckBox>
 #include <QComboBox>
+#include <QDir>
 #include <QDoubleSpinBox>
 #include <QPushButton>
 #include <QTemporaryDir>
@@ -130,7 +131,10 @@ private slots:
     void presetsAndReset() {
         ParameterPanel* panel = w_->parameters();
         const QStringList names = panel->presetNames();
-        QCOMPARE(names.size(), 3);
+        // Every preset file of resources/presets/ is offered, the paper's settings first.
+        QCOMPARE(names.size(),
+                 int(QDir(GF_SOURCE_DIR "/resources/presets").entryList({"*.json"}).size()));
+        QCOMPARE(names.size(), 6);
         QVERIFY(names.first().startsWith("Paper"));
         QString franka;
         for (const QString& n : names)

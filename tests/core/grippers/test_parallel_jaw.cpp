@@ -161,7 +161,8 @@ private slots:
         QCOMPARE(g->name(), std::string("parallel_jaw"));
         QCOMPARE(g->contactCount(), 2);
         QVERIFY(!makeGripper("no_such_gripper"));
-        QCOMPARE(gripperTypes(), std::vector<std::string>{"parallel_jaw"});
+        QCOMPARE(gripperTypes(),
+                 (std::vector<std::string>{"parallel_jaw", "vacuum", "three_finger"}));
         const auto f = g->filters();
         const std::vector<std::string> names = {"pair_search", "width", "normal_opposition",
                                                 "force_closure", "approach_collision"};

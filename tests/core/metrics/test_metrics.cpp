@@ -3,11 +3,13 @@
 // friction, robust force closure and the COM lever; the registry and the evaluation loop.
 #include "core/common/Error.h"
 #include "core/geometry/RayScene.h"
+#include "core/grippers/Gripper.h"
 #include "core/mesh/Mesh.h"
 #include "core/mesh/Primitives.h"
 #include "core/metrics/AnalyticMetrics.h"
 #include "core/metrics/Metric.h"
 #include "core/metrics/Wrench.h"
+#include "core/options/Options.h"
 
 // TBB before Qt: Qt's `emit` macro breaks TBB's headers.
 #include <tbb/task_arena.h>
@@ -230,17 +232,27 @@ private slots:
     }
 
     void registryMatchesTheOptions() {
-        const Config cfg;
+        // Every registered metric is a choice of metrics.enabled (and vice versa, in order),
+        // with a definition, a range and at least one gripper type that exists.
+        const OptionSpec* enabled = findOption("metrics.enabled");
+        QVERIFY(enabled);
         const auto& reg = metricRegistry();
-        QCOMPARE(reg.size(), cfg.metrics.enabled.size());
+        QCOMPARE(reg.size(), enabled->choices.size());
+        const auto types = gripperTypes();
         for (std::size_t i = 0; i < reg.size(); ++i) {
             const MetricInfo info = reg[i]->info();
-            QCOMPARE(info.name, cfg.metrics.enabled[i]);
+            QCOMPARE(info.name, enabled->choices[i]);
             QVERIFY(!info.definition.empty());
             QVERIFY(info.min < info.max);
-            QVERIFY(std::find(info.grippers.begin(), info.grippers.end(), "parallel_jaw") !=
-                    info.grippers.end());
+            QVERIFY(!info.grippers.empty());
+            for (const auto& g : info.grippers)
+                QVERIFY2(std::find(types.begin(), types.end(), g) != types.end(), g.c_str());
             QCOMPARE(findMetric(info.name), reg[i].get());
+        }
+        // The default list holds the parallel-jaw metrics.
+        for (const auto& name : Config().metrics.enabled) {
+            const auto g = findMetric(name)->info().grippers;
+            QVERIFY(std::find(g.begin(), g.end(), "parallel_jaw") != g.end());
         }
         QVERIFY(findMetric("no_such_metric") == nullptr);
         QVERIFY(!findMetric("min_friction")->info().higherIsBetter);

@@ -1,0 +1,126 @@
+// bench_grippers: selection + metric evaluation time of each gripper on the demo shapes and a
+// 20k-triangle scan (CGAL's ChineseDragon-10kv from libcgal-demo's data.tar.gz, scaled to a
+// 0.1 m largest extent), 1000 Poisson samples, default parameters and each gripper's own metrics,
+// median of N repetitions (default 5). Never a pass/fail test: results go to docs/PERFORMANCE.md.
+//   build/bench/bench_grippers [--reps N] [--scan FILE]
+#include "core/options/Options.h"
+#include "core/pipeline/ObjectSession.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <malloc.h>
+#include <string>
+#include <thread>
+#include <vector>
+
+using namespace gf;
+namespace fs = std::filesystem;
+
+namespace {
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0 : v[v.size() / 2];
+}
+
+/// Extract a mesh from libcgal-demo's data archive into a temporary folder; empty if absent.
+fs::path cgalMesh(const std::string& name) {
+    const fs::path archive = "/usr/share/doc/libcgal-dev/data.tar.gz";
+    const fs::path dir = fs::temp_directory_path() / "graspforge-bench";
+    const fs::path file = dir / "data" / "meshes" / name;
+    if (fs::exists(file))
+        return file;
+    if (!fs::exists(archive))
+        return {};
+    fs::create_directories(dir);
+    const std::string cmd = "tar xzf " + archive.string() + " -C " + dir.string() +
+                            " data/meshes/" + name + " 2>/dev/null";
+    if (std::system(cmd.c_str()) != 0 || !fs::exists(file))
+        return {};
+    return file;
+}
+
+struct Gripper {
+    std::string type;
+    std::vector<std::string> metrics;
+};
+
+} // namespace
+
+int main(int argc, char** argv) {
+    mallopt(M_MMAP_THRESHOLD, 64 << 20); // as graspforge's main(): see app/main.cpp
+    mallopt(M_TRIM_THRESHOLD, 128 << 20);
+    int reps = 5;
+    fs::path scan;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--reps" && i + 1 < argc)
+            reps = std::max(1, std::atoi(argv[++i]));
+        else if (a == "--scan" && i + 1 < argc)
+            scan = argv[++i];
+        else {
+            std::cerr << "usage: bench_grippers [--reps N] [--scan FILE]\n";
+            return 2;
+        }
+    }
+    if (scan.empty())
+        scan = cgalMesh("ChineseDragon-10kv.off");
+    std::vector<std::pair<ObjectSource, double>> objects; // source, mesh.fit_size
+    for (const auto& src : demoObjects())
+        objects.push_back({src, 0.0});
+    if (scan.empty())
+        std::cerr << "bench_grippers: ChineseDragon-10kv.off not found (install libcgal-demo); "
+                     "skipped\n";
+    else
+        objects.push_back({{scan.stem().string(), scan, ""}, 0.1});
+
+    const std::vector<Gripper> grippers = {
+        {"parallel_jaw",
+         {"force_closure", "min_friction", "epsilon", "robust_force_closure", "com_distance"}},
+        {"vacuum", {"seal_quality", "wrench_resistance", "com_distance"}},
+        {"three_finger", {"force_closure", "epsilon", "robust_force_closure", "com_distance"}},
+    };
+    std::printf("GraspForge bench_grippers: 1000 Poisson samples, default gripper parameters, "
+                "max_candidates 1000, %u hardware threads, median of %d runs\n\n",
+                std::thread::hardware_concurrency(), reps);
+    std::printf("%-14s %-24s %6s | %8s %8s %8s | %7s %7s %6s\n", "gripper", "object", "tris",
+                "select", "metrics", "total", "passed", "kept", "early");
+    for (const Gripper& g : grippers) {
+        for (const auto& [src, fit] : objects) {
+            Config cfg;
+            cfg.gripper.type = g.type;
+            cfg.metrics.enabled = g.metrics;
+            cfg.mesh.fit_size = fit;
+            ObjectSession s(src);
+            const auto obj = s.prepared(cfg);
+            s.samples(cfg);
+            std::vector<double> tsel, tev, ttot;
+            long long passed = 0, kept = 0;
+            bool early = false;
+            for (int r = 0; r < reps; ++r) {
+                // A negligible change of selection.* invalidates the cached selection: each run
+                // recomputes on the same samples.
+                cfg.selection.early_stop = 4.0 + 1e-9 * r;
+                const auto sel = s.selection(cfg);
+                tsel.push_back(s.timing.select);
+                tev.push_back(s.timing.evaluate);
+                ttot.push_back(s.timing.select + s.timing.evaluate);
+                passed = sel->survivedBeforeCap;
+                kept = (long long)sel->candidates.size();
+                early = sel->earlyStopped;
+            }
+            const std::string name = src.name + (fit > 0 ? " (0.1 m)" : "");
+            std::printf("%-14s %-24s %6d | %8.4f %8.4f %8.4f | %7lld %7lld %6s\n", g.type.c_str(),
+                        name.c_str(), obj->mesh.report.triangles, median(tsel), median(tev),
+                        median(ttot), passed, kept, early ? "yes" : "no");
+            std::fflush(stdout);
+        }
+    }
+    std::printf("\nseconds per object; select = the gripper's filters, early stop and cap; metrics "
+                "= its metrics on the kept candidates\n");
+    return 0;
+}

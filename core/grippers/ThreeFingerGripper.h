@@ -1,0 +1,51 @@
+// Three-finger gripper, g = (p1, p2, p3) plus an approach axis (DESIGN.md 3.3; the paper leaves
+// it open, this is our definition). Fingers close radially in the plane of the three contacts,
+// like a Robotiq 3F or a Barrett hand; the approach axis is that plane's normal, from either side.
+//
+// Candidate generation (filter triple_search), bounded and linear in the sample count: for each
+// sample p1 (seeded order, chunked, deterministic early stop as the parallel jaw), one ray along
+// the inward normal -n1 finds the opposite side q; the grasp centre guess is c = (p1 + q) / 2.
+// For plane_count planes through the line p1 q (evenly spread over 180 degrees), two rays from c
+// at +-120 degrees from c -> p1 within the plane give p2 and p3 with their face normals, and two
+// more at +-90 degrees (a "T", the grasp a box admits). So each sample costs 1 + 4 plane_count
+// rays and yields at most 2 plane_count triples: never N^3 triples (nor N^2 pairs). Filters, in
+// order:
+//   triangle_geometry  circumradius <= max_aperture, smallest angle >= min_contact_angle
+//   inward_normals     each inward normal -n_i within the friction cone (atan mu) of the in-plane
+//                      direction from p_i to the centroid, and within max_normal_plane_angle of
+//                      the contact plane
+//   approach_collision at least one of the two approach directions (+a, -a; a = the contact plane
+//                      normal) lets the three fingers (finger_length long, opened to max_aperture
+//                      around the centroid) come in along the axis and close radially onto the
+//                      contacts, and the palm (finger_length behind the contacts) clear the mesh
+//   force_closure      three frictional point contacts (hard fingers, mu, cones linearized with 8
+//                      edges): the origin strictly inside the convex hull of the contact wrenches
+//                      (Qhull, torques / characteristic length), i.e. epsilonQuality > 0
+// Candidate: contacts {p1, p2, p3}, samples {i, -1, -1} (p2, p3 are ray hits, not samples),
+// center = centroid, axis = a (unit normal of the contact plane, (p2-p1) x (p3-p1)), approach =
+// the first free direction (+a: index 0, -a: index 1), freeApproaches = the free indices.
+#pragma once
+
+#include "core/grippers/Gripper.h"
+
+#include <array>
+
+namespace gf {
+
+class ThreeFingerGripper : public Gripper {
+public:
+    std::string name() const override { return "three_finger"; }
+    int contactCount() const override { return 3; }
+    std::vector<FilterStats> filters() const override;
+    SelectionResult select(const SelectionInput& in, const TaskContext& task) const override;
+
+    /// Run the filters after triple_search on an explicit triple (contacts with outward
+    /// normals). Returns the first failing filter's index (into filters()) or -1; fills `out`
+    /// (samples {-1, -1, -1}) when the triple survives. The mesh gives the COM and torque
+    /// length of the force-closure test.
+    int classifyTriple(const std::array<Vec3, 3>& p, const std::array<Vec3, 3>& n,
+                       const RayScene& scene, const PreparedMesh& mesh, const Config& cfg,
+                       GraspCandidate* out) const;
+};
+
+} // namespace gf

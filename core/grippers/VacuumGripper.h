@@ -1,0 +1,61 @@
+// Vacuum (suction-cup) gripper, g = (p1) (DESIGN.md 3.3). The cup comes in along -n and seals on
+// a ring of radius cup_radius around p1. Filters, cheapest first:
+//   contact_ring       ring_samples points on the circle of cup_radius around p1 in its tangent
+//                      plane, lifted by `compliance` along n; a ray from each along -n must hit
+//                      the surface (a face oriented like n) within 2 x compliance: a miss is a
+//                      hole or an edge under the lip, so no seal
+//   plane_fit          least-squares plane through the ring hits; every ring hit and the surface
+//                      point under the cup centre lie within max_plane_deviation of it (on a
+//                      sphere of radius R the centre lies the sagitta R - sqrt(R^2 - r^2) ~ r^2/2R
+//                      above the ring plane)
+//   normal_angle       angle(fitted plane normal, n) <= max_normal_angle
+//   approach_collision the cup and its shaft (a cylinder of cup_radius along +n for
+//                      approach_length) are free of the mesh: rays along +n from every ring hit
+//                      and from the centre, started `clearance` above the surface
+// Candidate: contacts {p1}, normals {n}, center p1, axis n (the cup axis), approach -n,
+// freeApproaches {0} (one approach direction), no width or mode.
+#pragma once
+
+#include "core/grippers/Gripper.h"
+
+namespace gf {
+
+/// Everything the filters measured for one cup placement (also drawn by the GUI: ring hits and
+/// the fitted plane; and used by the seal_quality metric).
+struct CupAnalysis {
+    int failedFilter = -1;       ///< index into VacuumGripper::filters(); -1 = the cup seals
+    std::vector<Vec3> ringStart; ///< ring ray origins (lifted ring points), ring_samples of them
+    std::vector<Vec3> ringHits;  ///< hit per ring ray (the ray's far end for a miss)
+    std::vector<char> ringHit;   ///< per ring ray: hit within 2 x compliance
+    std::vector<double> ringDistance; ///< hit distance along -n from the origin (compliance on a
+                                      ///< flat face); infinity for a miss
+    int ringMisses = 0;
+    Vec3 centerHit = Vec3::Zero(); ///< surface under the cup centre (p1 when the ray misses)
+    Vec3 planePoint = Vec3::Zero(), planeNormal = Vec3::UnitZ(); ///< fitted plane (normal . n >= 0)
+    double maxDeviation = 0;        ///< max distance from the plane (ring hits and centre hit)
+    double meanSquaredResidual = 0; ///< mean squared distance of the ring hits from the plane
+    double normalAngle = 0;         ///< degrees, fitted plane normal vs n
+    bool fitted = false;            ///< the plane was fitted (all ring rays hit)
+};
+
+class VacuumGripper : public Gripper {
+public:
+    std::string name() const override { return "vacuum"; }
+    int contactCount() const override { return 1; }
+    std::vector<FilterStats> filters() const override;
+    SelectionResult select(const SelectionInput& in, const TaskContext& task) const override;
+
+    /// Run the filter chain on a cup at `p` with outward normal `n` (normalized here). Fills
+    /// `out` (a candidate with samples {-1}) when it survives. Returns the first failing filter's
+    /// index or -1.
+    int classifyContact(const Vec3& p, const Vec3& n, const RayScene& scene, const Config& cfg,
+                        GraspCandidate* out) const;
+
+    /// The measurements of the filters for a cup at (p, n). With `full`, the plane is fitted
+    /// and the approach tested even when an earlier filter fails (as far as the data allow);
+    /// otherwise it stops at the first failing filter. Throws ConfigError for bad parameters.
+    static CupAnalysis analyzeCup(const Vec3& p, const Vec3& n, const RayScene& scene,
+                                  const Config& cfg, bool full = false);
+};
+
+} // namespace gf
