@@ -20,6 +20,7 @@
 #include <QDir>
 #include <QDoubleSpinBox>
 #include <QPushButton>
+#include <QTableWidget>
 #include <QTemporaryDir>
 #include <QToolBar>
 #include <QtTest>
@@ -126,6 +127,36 @@ private slots:
         capture("05-curvature-wireframe");
         action("Curvature")->setChecked(false);
         w_->findChild<QComboBox*>("meshStyle")->setCurrentIndex(1);
+    }
+
+    void gripperSwitchChangesTheFunnel() {
+        // Switching gripper.type in the panel recomputes with that gripper: the funnel lists its
+        // own filters and the candidates have its number of contacts. Nothing crashes on the way.
+        auto* type = w_->findChild<QComboBox*>("opt:gripper.type");
+        QVERIFY(type);
+        auto* funnel = w_->findChild<QTableWidget*>("funnelTable");
+        QVERIFY(funnel);
+        const std::vector<std::pair<QString, std::pair<QString, std::size_t>>> cases = {
+            {"vacuum", {"contact_ring", 1}},
+            {"three_finger", {"triple_search", 3}},
+            {"parallel_jaw", {"pair_search", 2}}};
+        for (const auto& [name, expect] : cases) {
+            const int idx = type->findText(name);
+            QVERIFY2(idx >= 0, qPrintable(name));
+            type->setCurrentIndex(idx);
+            QTRY_VERIFY_WITH_TIMEOUT(w_->controller()->object(0).selection &&
+                                         w_->controller()->object(0).selection->gripper ==
+                                             name.toStdString() &&
+                                         !w_->controller()->busy(),
+                                     60000);
+            QTRY_COMPARE_WITH_TIMEOUT(funnel->item(0, 0) ? funnel->item(0, 0)->text() : QString(),
+                                      expect.first, 10000);
+            const auto sel = w_->controller()->object(0).selection;
+            QVERIFY(!sel->candidates.empty());
+            for (const auto& c : sel->candidates)
+                QCOMPARE(c.contacts.size(), expect.second);
+            capture("06-gripper-" + name);
+        }
     }
 
     void presetsAndReset() {
