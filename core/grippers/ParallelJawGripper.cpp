@@ -434,17 +434,10 @@ SelectionResult ParallelJawGripper::select(const SelectionInput& in,
     res.funnel = filters();
 
     const std::size_t N = in.samples.samples.size();
-    std::vector<Vec3> pos(N), nrm(N);
-    std::vector<char> valid(N, 0);
-    for (std::size_t i = 0; i < N; ++i) {
-        const SurfaceSample& s = in.samples.samples[i];
-        pos[i] = s.position;
-        const double len = s.normal.norm();
-        valid[i] = s.position.allFinite() && s.normal.allFinite() && len > 0.5;
-        nrm[i] = valid[i] ? Vec3(s.normal / len) : Vec3::UnitZ();
-        if (!valid[i])
-            pos[i] = Vec3::Zero(); // keep the grid bounds finite; the sample never pairs
-    }
+    const selection::SampleArrays arrays = selection::sampleArrays(in.samples);
+    const auto& pos = arrays.pos;
+    const auto& nrm = arrays.nrm;
+    const auto& valid = arrays.valid;
     const SpatialGrid grid(pos, P.searchRadius);
 
     // Seeded visiting order: early stopping then samples the whole surface evenly.

@@ -84,4 +84,20 @@ void mergeFunnel(SelectionResult& res, const ChunkFunnel& f) {
     }
 }
 
+SampleArrays sampleArrays(const SampleSet& samples) {
+    const std::size_t n = samples.samples.size();
+    SampleArrays a;
+    a.pos.resize(n);
+    a.nrm.resize(n);
+    a.valid.assign(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        const SurfaceSample& s = samples.samples[i];
+        const double len = s.normal.norm();
+        a.valid[i] = s.position.allFinite() && s.normal.allFinite() && len > 0.5;
+        a.pos[i] = a.valid[i] ? s.position : Vec3::Zero();
+        a.nrm[i] = a.valid[i] ? Vec3(s.normal / len) : Vec3::UnitZ();
+    }
+    return a;
+}
+
 } // namespace gf::selection

@@ -11,6 +11,7 @@
 #include "core/grippers/Candidate.h"
 #include "core/mesh/Mesh.h"
 #include "core/options/Config.h"
+#include "core/sampling/Sampler.h"
 
 #include <chrono>
 #include <cstddef>
@@ -34,6 +35,15 @@ inline double since(Clock::time_point t0) {
 /// deriveSeed(seed, stream)): early stopping then samples the whole surface evenly instead of the
 /// first faces of the mesh.
 std::vector<int> seededOrder(std::size_t n, std::uint64_t seed, const char* stream);
+
+/// Sample positions and unit normals for the grippers' searches. `valid` is false for samples
+/// with non-finite coordinates or a zero normal; their position is set to the origin so spatial
+/// indexes stay finite, and they never form a candidate.
+struct SampleArrays {
+    std::vector<Vec3> pos, nrm;
+    std::vector<char> valid;
+};
+SampleArrays sampleArrays(const SampleSet& samples);
 
 /// ceil(selection.early_stop x selection.max_candidates), or -1 when there is no early stop.
 long long earlyStopTarget(const Config& cfg);

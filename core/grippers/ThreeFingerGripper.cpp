@@ -259,15 +259,10 @@ SelectionResult ThreeFingerGripper::select(const SelectionInput& in,
     res.funnel = filters();
 
     const std::size_t N = in.samples.samples.size();
-    std::vector<Vec3> pos(N), nrm(N);
-    std::vector<char> valid(N, 0);
-    for (std::size_t i = 0; i < N; ++i) {
-        const SurfaceSample& s = in.samples.samples[i];
-        const double len = s.normal.norm();
-        valid[i] = s.position.allFinite() && s.normal.allFinite() && len > 0.5;
-        pos[i] = s.position;
-        nrm[i] = valid[i] ? Vec3(s.normal / len) : Vec3::UnitZ();
-    }
+    const selection::SampleArrays arrays = selection::sampleArrays(in.samples);
+    const auto& pos = arrays.pos;
+    const auto& nrm = arrays.nrm;
+    const auto& valid = arrays.valid;
     const std::vector<int> order = selection::seededOrder(N, in.seed, "three_finger.order");
     const std::size_t chunkSize = selection::kChunkSamples;
     const std::size_t nChunks = (N + chunkSize - 1) / chunkSize;
