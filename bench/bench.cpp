@@ -4,6 +4,7 @@
 // and bunny00, 75k, from libcgal-demo's data.tar.gz) scaled to a 0.1 m largest extent. Prints
 // the median of N repetitions for each stage, then the selection time against the sample count.
 // Never a pass/fail test: results go to docs/PERFORMANCE.md by hand.
+#include "bench/BenchUtil.h"
 #include "core/common/Rng.h"
 #include "core/dataset/DatasetWriter.h"
 #include "core/dataset/ImageIO.h"
@@ -25,34 +26,14 @@
 
 using namespace gf;
 namespace fs = std::filesystem;
+using gf::bench::cgalMesh;
+using gf::bench::median;
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0 : v[v.size() / 2];
-}
-
-/// Extract a mesh from libcgal-demo's data archive into a temporary folder; empty if absent.
-fs::path cgalMesh(const std::string& name) {
-    const fs::path archive = "/usr/share/doc/libcgal-dev/data.tar.gz";
-    const fs::path dir = fs::temp_directory_path() / "graspforge-bench";
-    const fs::path file = dir / "data" / "meshes" / name;
-    if (fs::exists(file))
-        return file;
-    if (!fs::exists(archive))
-        return {};
-    fs::create_directories(dir);
-    const std::string cmd = "tar xzf " + archive.string() + " -C " + dir.string() +
-                            " data/meshes/" + name + " 2>/dev/null";
-    if (std::system(cmd.c_str()) != 0 || !fs::exists(file))
-        return {};
-    return file;
 }
 
 struct StageTimes {

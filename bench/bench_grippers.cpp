@@ -3,6 +3,7 @@
 // 0.1 m largest extent), 1000 Poisson samples, default parameters and each gripper's own metrics,
 // median of N repetitions (default 5). Never a pass/fail test: results go to docs/PERFORMANCE.md.
 //   build/bench/bench_grippers [--reps N] [--scan FILE]
+#include "bench/BenchUtil.h"
 #include "core/options/Options.h"
 #include "core/pipeline/ObjectSession.h"
 
@@ -19,30 +20,10 @@
 
 using namespace gf;
 namespace fs = std::filesystem;
+using gf::bench::cgalMesh;
+using gf::bench::median;
 
 namespace {
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0 : v[v.size() / 2];
-}
-
-/// Extract a mesh from libcgal-demo's data archive into a temporary folder; empty if absent.
-fs::path cgalMesh(const std::string& name) {
-    const fs::path archive = "/usr/share/doc/libcgal-dev/data.tar.gz";
-    const fs::path dir = fs::temp_directory_path() / "graspforge-bench";
-    const fs::path file = dir / "data" / "meshes" / name;
-    if (fs::exists(file))
-        return file;
-    if (!fs::exists(archive))
-        return {};
-    fs::create_directories(dir);
-    const std::string cmd = "tar xzf " + archive.string() + " -C " + dir.string() +
-                            " data/meshes/" + name + " 2>/dev/null";
-    if (std::system(cmd.c_str()) != 0 || !fs::exists(file))
-        return {};
-    return file;
-}
 
 struct Gripper {
     std::string type;

@@ -1,0 +1,35 @@
+// Shared pieces of the benchmark executables: medians and the real scans from CGAL's data set.
+#pragma once
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace gf::bench {
+
+inline double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0 : v[v.size() / 2];
+}
+
+/// Extract a mesh from libcgal-demo's data archive into a temporary folder; empty if absent.
+inline std::filesystem::path cgalMesh(const std::string& name) {
+    namespace fs = std::filesystem;
+    const fs::path archive = "/usr/share/doc/libcgal-dev/data.tar.gz";
+    const fs::path dir = fs::temp_directory_path() / "graspforge-bench";
+    const fs::path file = dir / "data" / "meshes" / name;
+    if (fs::exists(file))
+        return file;
+    if (!fs::exists(archive))
+        return {};
+    fs::create_directories(dir);
+    const std::string cmd = "tar xzf " + archive.string() + " -C " + dir.string() +
+                            " data/meshes/" + name + " 2>/dev/null";
+    if (std::system(cmd.c_str()) != 0 || !fs::exists(file))
+        return {};
+    return file;
+}
+
+} // namespace gf::bench
