@@ -354,18 +354,18 @@ private slots:
         }
         for (std::size_t k = 0; k < a.funnel.size(); ++k)
             QCOMPARE(a.funnel[k].out, b.funnel[k].out);
-        // The default metric list only has com_distance for a cup; the friction metrics are
-        // skipped silently.
+        // With the default metric list a cup gets exactly its own three metrics; the friction
+        // metrics of the finger grippers are skipped silently.
         Config def;
         def.gripper.type = "vacuum";
         std::vector<GraspCandidate> c = a.candidates;
-        evaluateMetrics(c, "vacuum", MetricContext{*o.mesh, *o.scene, def, 12});
-        QCOMPARE(c[0].metrics.size(), std::size_t(3)); // the old values stay; ...
         for (auto& x : c)
             x.metrics.clear();
         evaluateMetrics(c, "vacuum", MetricContext{*o.mesh, *o.scene, def, 12});
-        QCOMPARE(c[0].metrics.size(), std::size_t(1)); // ... only com_distance is computed
-        QVERIFY(c[0].metrics.count("com_distance"));
+        QCOMPARE(c[0].metrics.size(), std::size_t(3));
+        QVERIFY(c[0].metrics.count("com_distance") && c[0].metrics.count("seal_quality") &&
+                c[0].metrics.count("wrench_resistance"));
+        QVERIFY(!c[0].metrics.count("epsilon"));
     }
 
     // Headless export of the demo shapes with the vacuum gripper: one contact per candidate and

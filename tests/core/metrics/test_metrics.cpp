@@ -249,11 +249,8 @@ private slots:
                 QVERIFY2(std::find(types.begin(), types.end(), g) != types.end(), g.c_str());
             QCOMPARE(findMetric(info.name), reg[i].get());
         }
-        // The default list holds the parallel-jaw metrics.
-        for (const auto& name : Config().metrics.enabled) {
-            const auto g = findMetric(name)->info().grippers;
-            QVERIFY(std::find(g.begin(), g.end(), "parallel_jaw") != g.end());
-        }
+        // The default list enables every metric; the parallel-jaw ones are among them.
+        QCOMPARE(Config().metrics.enabled, enabled->choices);
         QVERIFY(findMetric("no_such_metric") == nullptr);
         QVERIFY(!findMetric("min_friction")->info().higherIsBetter);
         QVERIFY(!findMetric("com_distance")->info().higherIsBetter);

@@ -35,7 +35,8 @@ private slots:
         QCOMPARE(c.gripper.parallel_jaw.friction, 0.5);
         QCOMPARE(c.gripper.parallel_jaw.modes, std::vector<std::string>{"squeeze"});
         QCOMPARE(c.export_.depth_scale, 0.0001);
-        QCOMPARE(c.metrics.enabled.size(), std::size_t(5));
+        QCOMPARE(c.metrics.enabled.size(),
+                 std::size_t(7)); // every metric; each gripper uses its own
     }
 
     void tableCoversEveryKeyOnce() {
