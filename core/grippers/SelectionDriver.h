@@ -13,6 +13,7 @@
 #include "core/options/Config.h"
 #include "core/sampling/Sampler.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -91,5 +92,32 @@ struct ChunkFunnel {
 
 /// Add a chunk's counts, times and (bounded) rejections to the result's funnel, in chunk order.
 void mergeFunnel(SelectionResult& res, const ChunkFunnel& f);
+
+/// The driver loop of a gripper whose chunk result is a `funnel` (ChunkFunnel) and a list of
+/// `survivors`: runs process(begin, end, out) over the chunks of samples [0, n) in batches
+/// (runChunkBatches), merges funnels into `res` and survivors in chunk order, stops early per
+/// selection.early_stop. Sets res.earlyStopped and res.survivedBeforeCap.
+template <class ChunkOut, class Process>
+auto collectSurvivors(std::size_t n, const Config& cfg, const TaskContext& task,
+                      SelectionResult& res, Process&& process) {
+    decltype(ChunkOut{}.survivors) survivors;
+    std::vector<ChunkOut> outs;
+    const std::size_t chunk = std::size_t(kChunkSamples);
+    res.earlyStopped =
+        runChunkBatches((n + chunk - 1) / chunk, earlyStopTarget(cfg), task,
+                        [&](std::size_t k) { outs.assign(k, ChunkOut{}); },
+                        [&](std::size_t c, std::size_t slot) {
+                            const std::size_t b = c * chunk;
+                            process(b, std::min(n, b + chunk), outs[slot]);
+                        },
+                        [&](std::size_t slot) {
+                            mergeFunnel(res, outs[slot].funnel);
+                            survivors.insert(survivors.end(), outs[slot].survivors.begin(),
+                                             outs[slot].survivors.end());
+                            return (long long)survivors.size();
+                        });
+    res.survivedBeforeCap = (long long)survivors.size();
+    return survivors;
+}
 
 } // namespace gf::selection

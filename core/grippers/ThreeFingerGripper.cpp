@@ -264,8 +264,6 @@ SelectionResult ThreeFingerGripper::select(const SelectionInput& in,
     const auto& nrm = arrays.nrm;
     const auto& valid = arrays.valid;
     const std::vector<int> order = selection::seededOrder(N, in.seed, "three_finger.order");
-    const std::size_t chunkSize = selection::kChunkSamples;
-    const std::size_t nChunks = (N + chunkSize - 1) / chunkSize;
     const double reach = 2.0 * P.aperture;  // contacts of an admissible triangle are this close
     const double tnear = 1e-4 * P.aperture; // past the own face (single-precision rays)
 
@@ -349,22 +347,9 @@ SelectionResult ThreeFingerGripper::select(const SelectionInput& in,
             co.survivors.push_back({r.sample, r.plane, r.freeMask, r.t});
     };
 
-    std::vector<ChunkOut> outs;
-    std::vector<Survivor> survivors;
-    res.earlyStopped = selection::runChunkBatches(
-        nChunks, selection::earlyStopTarget(in.config), task,
-        [&](std::size_t n) { outs.assign(n, ChunkOut{}); },
-        [&](std::size_t c, std::size_t slot) {
-            const std::size_t b = c * chunkSize, e = std::min(N, b + chunkSize);
-            processChunk(b, e, outs[slot]);
-        },
-        [&](std::size_t slot) {
-            selection::mergeFunnel(res, outs[slot].funnel);
-            survivors.insert(survivors.end(), outs[slot].survivors.begin(),
-                             outs[slot].survivors.end());
-            return (long long)survivors.size();
-        });
-    res.survivedBeforeCap = (long long)survivors.size();
+    const auto survivors = selection::collectSurvivors<ChunkOut>(
+        N, in.config, task, res,
+        [&](std::size_t b, std::size_t e, ChunkOut& co) { processChunk(b, e, co); });
 
     std::vector<Vec3> centers(survivors.size()), axes(survivors.size());
     for (std::size_t k = 0; k < survivors.size(); ++k) {

@@ -253,8 +253,6 @@ SelectionResult VacuumGripper::select(const SelectionInput& in, const TaskContex
     const auto& nrm = arrays.nrm;
     const auto& valid = arrays.valid;
     const std::vector<int> order = selection::seededOrder(N, in.seed, "vacuum.order");
-    const std::size_t chunkSize = selection::kChunkSamples;
-    const std::size_t nChunks = (N + chunkSize - 1) / chunkSize;
 
     // Each chunk runs the filters stage by stage over its remaining samples, so the funnel
     // reports per-filter times; the per-sample analyses live only for the chunk.
@@ -308,22 +306,9 @@ SelectionResult VacuumGripper::select(const SelectionInput& in, const TaskContex
         co.survivors = std::move(idx);
     };
 
-    std::vector<ChunkOut> outs;
-    std::vector<int> survivors;
-    res.earlyStopped = selection::runChunkBatches(
-        nChunks, selection::earlyStopTarget(in.config), task,
-        [&](std::size_t n) { outs.assign(n, ChunkOut{}); },
-        [&](std::size_t c, std::size_t slot) {
-            const std::size_t b = c * chunkSize, e = std::min(N, b + chunkSize);
-            processChunk(b, e, outs[slot]);
-        },
-        [&](std::size_t slot) {
-            selection::mergeFunnel(res, outs[slot].funnel);
-            survivors.insert(survivors.end(), outs[slot].survivors.begin(),
-                             outs[slot].survivors.end());
-            return (long long)survivors.size();
-        });
-    res.survivedBeforeCap = (long long)survivors.size();
+    const auto survivors = selection::collectSurvivors<ChunkOut>(
+        N, in.config, task, res,
+        [&](std::size_t b, std::size_t e, ChunkOut& co) { processChunk(b, e, co); });
 
     std::vector<Vec3> centers(survivors.size()), axes(survivors.size());
     for (std::size_t k = 0; k < survivors.size(); ++k) {
