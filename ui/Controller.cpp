@@ -182,36 +182,25 @@ void Controller::runJob(const Job& job) {
             try {
                 auto prep = s->prepared(job.cfg, task);
                 auto samp = s->samples(job.cfg, task);
-                if (index == job.current) {
-                    // Show the filtered candidates at once; metric colours follow when the
-                    // (slower) metrics are done.
-                    auto fil = s->filtered(job.cfg, task);
+                auto publish = [&](std::shared_ptr<const SelectionResult> sel) {
                     auto poses = s->cameraPoses(job.cfg, task);
                     const ObjectSession::Timing timing = s->timing;
-                    withObject(s, [this, prep, samp, fil, poses, timing](int i, ObjectState& o) {
+                    withObject(s, [this, prep, samp, sel, poses, timing](int i, ObjectState& o) {
                         o.prepared = prep;
                         o.samples = samp;
-                        o.selection = fil;
+                        o.selection = sel;
                         o.poses = poses;
                         o.timing = timing;
                         o.error.clear();
                         o.failedHash.clear();
                         emit objectUpdated(i);
                     });
-                }
-                auto sel = s->selection(job.cfg, task);
-                auto poses = s->cameraPoses(job.cfg, task);
-                const ObjectSession::Timing timing = s->timing;
-                withObject(s, [this, prep, samp, sel, poses, timing](int i, ObjectState& o) {
-                    o.prepared = prep;
-                    o.samples = samp;
-                    o.selection = sel;
-                    o.poses = poses;
-                    o.timing = timing;
-                    o.error.clear();
-                    o.failedHash.clear();
-                    emit objectUpdated(i);
-                });
+                };
+                // The current object shows its filtered candidates at once; metric colours
+                // follow when the (slower) metrics are done.
+                if (index == job.current)
+                    publish(s->filtered(job.cfg, task));
+                publish(s->selection(job.cfg, task));
             } catch (const Error& e) {
                 const QString msg = QString::fromStdString(e.what());
                 const std::string hash = configHash(job.cfg, ObjectSession::prepareKeys());
