@@ -9,8 +9,13 @@ target_compile_definitions(graspforge_core PUBLIC GRASPFORGE_VERSION="${PROJECT_
 # CGAL is header-only and slow to compile; only a few .cpp files include it. Its warnings are
 # not ours.
 target_include_directories(graspforge_core SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})
+# Bullet in double precision (Debian ships the -float64 builds): our objects are centimetres
+# across and contacts must be resolved to well below a millimetre. Only core/physics includes it.
+target_compile_definitions(graspforge_core PRIVATE BT_USE_DOUBLE_PRECISION)
+set(GF_BULLET_LIBRARIES BulletDynamics-float64 BulletCollision-float64 LinearMath-float64
+    HACD-float64)
 target_link_libraries(graspforge_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json TBB::tbb Threads::Threads
   PRIVATE CGAL::CGAL assimp::assimp embree OpenEXR::OpenEXR Qhull::qhull_r PNG::PNG
-          ${BULLET_LIBRARIES})
+          ${GF_BULLET_LIBRARIES})
 set_target_properties(graspforge_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

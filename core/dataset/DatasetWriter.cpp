@@ -124,6 +124,16 @@ json objectRecord(int id, const ObjectSource& src, const PreparedObject& obj,
         }
         cj["free_approaches"] = c.freeApproaches;
         cj["metrics"] = metricsJson(c.metrics);
+        if (!c.trials.empty()) {
+            json trials = json::array();
+            for (const TrialOutcome& t : c.trials)
+                trials.push_back({{"gravity", jsonVec(t.gravity, kUnit)},
+                                  {"success", t.success},
+                                  {"result", t.result},
+                                  {"translation", roundTo(t.translation, kPos)},
+                                  {"rotation", roundTo(t.rotation, 1e-4)}});
+            cj["trials"] = std::move(trials);
+        }
         cj["status"] = c.status;
         cands.push_back(std::move(cj));
     }

@@ -9,6 +9,18 @@
 
 namespace gf {
 
+/// The outcome of one physics trial of a grasp (simulated_success): gravity along one direction.
+struct TrialOutcome {
+    Vec3 gravity = Vec3::Zero(); ///< unit direction of gravity, object frame
+    bool success = false;
+    double translation = 0; ///< m, largest centre-of-mass displacement after the grip settled
+    double rotation = 0;    ///< deg, largest rotation after the grip settled
+    /// "held"; "slipped" / "rotated" (moved or turned beyond the tolerance under gravity);
+    /// "missed" (a fingertip never touched the object); "escaped" (the squeeze pushed the
+    /// object out of the grip before gravity was applied); "released" (the suction broke)
+    std::string result;
+};
+
 /// One grasp in the object frame: g = (p1), (p1, p2) or (p1, p2, p3) by gripper.
 struct GraspCandidate {
     int id = -1;                     ///< stable index within the object after the cap
@@ -22,6 +34,7 @@ struct GraspCandidate {
     std::string mode;                ///< parallel jaw: "squeeze" or "expand"
     std::vector<int> freeApproaches; ///< indices (of approach_count) of collision-free approaches
     std::map<std::string, double> metrics; ///< by metric name (ordered: deterministic output)
+    std::vector<TrialOutcome> trials;      ///< per gravity direction, when simulated_success ran
     std::string status = "kept";           ///< "kept" or "pruned" (review)
 };
 

@@ -17,6 +17,7 @@
 namespace gf {
 
 class RayScene;
+class CollisionModel;
 
 struct MetricInfo {
     std::string name;
@@ -32,6 +33,8 @@ struct MetricContext {
     const RayScene& scene;
     const Config& config;
     std::uint64_t seed = 0; ///< per-object metric seed; per-candidate streams derive from it
+    /// The object's collision model for physics metrics; null when none is enabled.
+    const CollisionModel* physics = nullptr;
 };
 
 class Metric {
@@ -40,7 +43,17 @@ public:
     virtual MetricInfo info() const = 0;
     /// `rng` seed is deriveSeed(ctx.seed, candidate.id) so results never depend on thread count.
     virtual double evaluate(const GraspCandidate& c, const MetricContext& ctx) const = 0;
+    /// The value, with any per-candidate details the metric records on the candidate (the
+    /// physics trials of simulated_success). Defaults to evaluate().
+    virtual double evaluateInto(GraspCandidate& c, const MetricContext& ctx) const {
+        return evaluate(c, ctx);
+    }
+    /// Costly metrics (physics) are scheduled one candidate per task.
+    virtual bool expensive() const { return false; }
 };
+
+/// Whether `cfg` enables a metric that needs the physics collision model for `gripper`.
+bool needsPhysics(const Config& cfg, const std::string& gripper);
 
 /// All registered metrics, in catalogue order.
 const std::vector<std::unique_ptr<Metric>>& metricRegistry();

@@ -1,6 +1,7 @@
 // The metric catalogue and the evaluation loop (DESIGN.md 3.4).
 #include "core/metrics/AnalyticMetrics.h"
 #include "core/metrics/Metric.h"
+#include "core/metrics/PhysicsMetrics.h"
 #include "core/metrics/VacuumMetrics.h"
 
 #include <tbb/blocked_range.h>
@@ -24,6 +25,7 @@ const std::vector<std::unique_ptr<Metric>>& metricRegistry() {
         v.push_back(makeComDistanceMetric());
         v.push_back(makeSealQualityMetric());
         v.push_back(makeWrenchResistanceMetric());
+        v.push_back(makeSimulatedSuccessMetric());
         return v;
     }();
     return r;
@@ -34,6 +36,18 @@ const Metric* findMetric(const std::string& name) {
         if (m->info().name == name)
             return m.get();
     return nullptr;
+}
+
+bool needsPhysics(const Config& cfg, const std::string& gripper) {
+    for (const std::string& name : cfg.metrics.enabled) {
+        const Metric* m = findMetric(name);
+        if (!m || !m->expensive())
+            continue;
+        const MetricInfo info = m->info();
+        if (std::find(info.grippers.begin(), info.grippers.end(), gripper) != info.grippers.end())
+            return true;
+    }
+    return false;
 }
 
 void evaluateMetrics(std::vector<GraspCandidate>& candidates, const std::string& gripper,
@@ -60,16 +74,18 @@ void evaluateMetrics(std::vector<GraspCandidate>& candidates, const std::string&
     }
     // Each candidate is written by exactly one task and every metric draws from its own
     // per-candidate stream, so the result does not depend on the thread count or the partition.
+    const bool expensive = std::any_of(active.begin(), active.end(),
+                                       [](const Active& a) { return a.metric->expensive(); });
     std::atomic<long long> done{0};
     const long long total = (long long)candidates.size();
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, candidates.size(), 16),
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, candidates.size(), expensive ? 1 : 16),
                       [&](const tbb::blocked_range<std::size_t>& r) {
-                          if (task.cancelled())
-                              return;
                           for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                              if (task.cancelled())
+                                  return;
                               GraspCandidate& c = candidates[i];
                               for (const Active& a : active)
-                                  c.metrics[a.name] = a.metric->evaluate(c, ctx);
+                                  c.metrics[a.name] = a.metric->evaluateInto(c, ctx);
                           }
                           const long long d =
                               done.fetch_add((long long)r.size()) + (long long)r.size();

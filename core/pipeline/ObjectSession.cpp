@@ -66,7 +66,7 @@ const std::vector<std::string>& ObjectSession::selectKeys() {
     return k;
 }
 const std::vector<std::string>& ObjectSession::evaluateKeys() {
-    static const std::vector<std::string> k = concat(selectKeys(), {"metrics."});
+    static const std::vector<std::string> k = concat(selectKeys(), {"metrics.", "physics."});
     return k;
 }
 const std::vector<std::string>& ObjectSession::renderKeys() {
@@ -169,14 +169,44 @@ std::shared_ptr<const SelectionResult> ObjectSession::selection(const Config& cf
     if (evaluated_ && he == evalHash_)
         return evaluated_;
     task.checkCancel();
-    const auto t0 = std::chrono::steady_clock::now();
     auto result = std::make_shared<SelectionResult>(*sel);
     MetricContext ctx{obj->mesh, *obj->scene, cfg, deriveSeed(obj->seed, "metrics")};
+    std::shared_ptr<const CollisionModel> physics;
+    if (needsPhysics(cfg, cfg.gripper.type)) {
+        physics = collisionModel(cfg, task);
+        ctx.physics = physics.get();
+    }
+    const auto t1 = std::chrono::steady_clock::now();
     evaluateMetrics(result->candidates, cfg.gripper.type, ctx, task);
-    timing.evaluate = secondsSince(t0);
+    timing.evaluate = secondsSince(t1);
     evaluated_ = std::move(result);
     evalHash_ = he;
     return evaluated_;
+}
+
+const std::vector<std::string>& ObjectSession::collisionKeys() {
+    static const std::vector<std::string> k = concat(
+        prepareKeys(), {"physics.collision", "physics.convexity_tolerance", "physics.hacd_"});
+    return k;
+}
+
+std::shared_ptr<const CollisionModel> ObjectSession::collisionModel(const Config& cfg,
+                                                                    const TaskContext& task) {
+    auto obj = prepared(cfg, task);
+    const std::string h = configHash(cfg, collisionKeys());
+    if (collision_ && h == collisionHash_)
+        return collision_;
+    task.checkCancel();
+    try {
+        collision_ = CollisionModel::build(obj->mesh, cfg, task);
+    } catch (const Cancelled&) {
+        throw;
+    } catch (const Error& e) {
+        throw Error(source_.name + ": " + e.what());
+    }
+    collisionHash_ = h;
+    timing.collision = collision_->seconds();
+    return collision_;
 }
 
 std::vector<CameraPose> ObjectSession::cameraPoses(const Config& cfg, const TaskContext& task) {

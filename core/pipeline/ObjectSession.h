@@ -12,6 +12,7 @@
 #include "core/grippers/Candidate.h"
 #include "core/mesh/Mesh.h"
 #include "core/options/Config.h"
+#include "core/physics/Physics.h"
 #include "core/render/DepthRenderer.h"
 #include "core/render/Visibility.h"
 #include "core/sampling/Sampler.h"
@@ -71,6 +72,10 @@ public:
     /// Selection with every enabled metric evaluated on the kept candidates.
     std::shared_ptr<const SelectionResult> selection(const Config& cfg,
                                                      const TaskContext& task = noTask());
+    /// The physics collision model (hull or HACD decomposition), built once per mesh and
+    /// collision settings; selection() asks for it only when a physics metric is enabled.
+    std::shared_ptr<const CollisionModel> collisionModel(const Config& cfg,
+                                                         const TaskContext& task = noTask());
     std::vector<CameraPose> cameraPoses(const Config& cfg, const TaskContext& task = noTask());
     /// One view (depth, noise, labels); views are cached individually.
     std::shared_ptr<const ViewResult> view(const Config& cfg, int index,
@@ -82,6 +87,7 @@ public:
     /// Seconds spent in the last computation of each stage (0 when served from cache).
     struct Timing {
         double load = 0, prepare = 0, sample = 0, select = 0, evaluate = 0;
+        double collision = 0; ///< collision model (convex hull or decomposition)
     } timing;
 
     /// Option prefixes each stage depends on (for hashing), exposed for tests and the GUI.
@@ -90,6 +96,7 @@ public:
     static const std::vector<std::string>& selectKeys();
     static const std::vector<std::string>& evaluateKeys();
     static const std::vector<std::string>& renderKeys();
+    static const std::vector<std::string>& collisionKeys();
 
 private:
     ObjectSource source_;
@@ -99,6 +106,8 @@ private:
     std::shared_ptr<SampleSet> samples_;
     std::shared_ptr<SelectionResult> selected_;  ///< filters only
     std::shared_ptr<SelectionResult> evaluated_; ///< with metrics
+    std::string collisionHash_;
+    std::shared_ptr<const CollisionModel> collision_;
     std::vector<CameraPose> poses_;
     struct CachedView {
         std::string depthHash, labelHash;

@@ -1,0 +1,89 @@
+// The physics stage behind simulated_success (DESIGN.md 3.4): a collision model of the object,
+// built once per mesh and shared read-only by every trial, and the grasp trials themselves.
+// Bullet stays inside core/physics/*.cpp; this header exposes only our types and Eigen.
+#pragma once
+
+#include "core/common/Task.h"
+#include "core/common/Types.h"
+#include "core/grippers/Candidate.h"
+#include "core/mesh/Mesh.h"
+#include "core/options/Config.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace gf {
+
+/// The object as the physics engine sees it: one convex hull, or a HACD convex decomposition,
+/// with the mass and inertia of the mesh (DESIGN.md 3.1). Immutable once built; thread-safe to
+/// share between trials.
+class CollisionModel {
+public:
+    struct Piece {
+        std::vector<Vec3> vertices; ///< object frame, hull vertices
+        std::vector<Face> faces;    ///< hull triangles (for drawing)
+    };
+
+    /// Build from the prepared mesh per physics.collision ("auto" picks the hull for convex
+    /// meshes, HACD for the others). Throws Error when the mesh has no volume to simulate.
+    static std::shared_ptr<const CollisionModel> build(const PreparedMesh& mesh, const Config& cfg,
+                                                       const TaskContext& task = noTask());
+    ~CollisionModel();
+
+    const std::string& kind() const { return kind_; } ///< "hull" or "hacd"
+    const std::vector<Piece>& pieces() const { return pieces_; }
+    bool convex() const { return convex_; }
+    double volumeRatio() const { return volumeRatio_; } ///< mesh volume / hull volume (0 if open)
+    double seconds() const { return seconds_; }         ///< build time (reported, not exported)
+    double mass() const { return mass_; }
+    Vec3 com() const { return com_; }
+    /// Body frame of the simulation: origin at the centre of mass, axes the principal axes.
+    const Isometry& bodyFrame() const { return bodyFrame_; }
+    Vec3 principalInertia() const { return principalInertia_; }
+
+    struct Impl; ///< the Bullet shape (core/physics only)
+    const Impl& impl() const { return *impl_; }
+
+private:
+    CollisionModel() = default;
+    std::string kind_;
+    std::vector<Piece> pieces_;
+    bool convex_ = false;
+    double volumeRatio_ = 0, seconds_ = 0, mass_ = 0;
+    Vec3 com_ = Vec3::Zero(), principalInertia_ = Vec3::Ones();
+    Isometry bodyFrame_ = Isometry::Identity();
+    std::unique_ptr<Impl> impl_;
+};
+
+/// Gravity directions of the trials (unit, object frame), per physics.gravity_directions.
+std::vector<Vec3> gravityDirections(const Config& cfg);
+
+/// One recorded frame of a trial, for replay.
+struct TrialFrame {
+    double time = 0;               ///< s since the trial started (settle included)
+    Isometry object;               ///< object frame -> world (world = object frame at start)
+    std::vector<Isometry> fingers; ///< each fingertip's pose (cube centre, x = closing axis)
+    bool gravityOn = false;
+};
+
+/// One trial (one gravity direction) with, when asked for, its trajectory.
+struct TrialRun {
+    TrialOutcome outcome;
+    std::vector<TrialFrame> frames; ///< empty unless recorded
+};
+
+/// Run the trial of `c` with gravity along `gravity` (unit, object frame). Deterministic: the
+/// same inputs give the same outcome bit for bit, whatever thread runs it.
+TrialRun runTrial(const GraspCandidate& c, const Vec3& gravity, const CollisionModel& model,
+                  const Config& cfg, const std::string& gripper, int recordEvery = 0);
+
+/// Every direction of `c` in sequence (one world each).
+std::vector<TrialRun> runTrials(const GraspCandidate& c, const CollisionModel& model,
+                                const Config& cfg, const std::string& gripper, int recordEvery = 0,
+                                const TaskContext& task = noTask());
+
+/// The friction coefficient of the trials: physics.friction, or the gripper's when it is -1.
+double trialFriction(const Config& cfg, const std::string& gripper);
+
+} // namespace gf
