@@ -150,8 +150,42 @@ std::vector<Vec3> gravityDirections(const Config& cfg) {
     return d;
 }
 
-TrialRun runTrial(const GraspCandidate& c, const Vec3& gravityDir, const CollisionModel& model,
-                  const Config& cfg, const std::string& gripper, int recordEvery) {
+namespace {
+
+/// The state of a trial world when the grip has settled: every direction's hold starts from it
+/// in a fresh world (the settle phase has no gravity, so it is the same for all directions).
+struct Settled {
+    bool ok = true;
+    TrialOutcome failure; ///< when !ok: "missed" or "escaped"
+    struct Body {
+        btTransform pose;
+        btVector3 v, w;
+    };
+    Body object;
+    std::vector<Body> fingers;
+    double lock = 0; ///< slider position of the first finger
+    int step = 0;
+    double time = 0;
+    std::vector<TrialFrame> frames;
+};
+
+Settled::Body stateOf(const btRigidBody& b) {
+    return {b.getWorldTransform(), b.getLinearVelocity(), b.getAngularVelocity()};
+}
+void restore(btRigidBody& b, const Settled::Body& s) {
+    b.setWorldTransform(s.pose);
+    b.setInterpolationWorldTransform(s.pose);
+    b.setLinearVelocity(s.v);
+    b.setAngularVelocity(s.w);
+    b.setInterpolationLinearVelocity(s.v);
+    b.setInterpolationAngularVelocity(s.w);
+}
+
+/// One trial world. With `capture`, only the settle phase runs and its end state is stored;
+/// with `from`, the world starts in that state and only the hold phase runs.
+TrialRun simulate(const GraspCandidate& c, const Vec3& gravityDir, const CollisionModel& model,
+                  const Config& cfg, const std::string& gripper, int recordEvery,
+                  const TaskContext& task, Settled* capture, const Settled* from) {
     const auto& P = cfg.physics;
     const double dt = P.time_step;
     const double mu = trialFriction(cfg, gripper);
@@ -270,19 +304,29 @@ TrialRun runTrial(const GraspCandidate& c, const Vec3& gravityDir, const Collisi
             fingerPoses[i] = fromBt(fingers[i].body->getWorldTransform());
     };
 
-    int step = 0;
-    double time = 0;
+    int step = from ? from->step : 0;
+    double time = from ? from->time : 0.0;
     auto advance = [&](bool gravityOn) {
         w.world.stepSimulation(dt, 0, dt);
         ++step;
+        if (step % 256 == 0)
+            task.checkCancel();
         time += dt;
         updateFingerPoses();
         rec(step, time, obj, fingerPoses, gravityOn);
     };
-    rec(0, 0.0, obj, fingerPoses, false);
+    if (from && !vacuum) {
+        restore(obj, from->object);
+        for (std::size_t i = 0; i < fingers.size(); ++i)
+            restore(*fingers[i].body, from->fingers[i]);
+        updateFingerPoses();
+        run.frames = from->frames;
+    } else {
+        rec(0, 0.0, obj, fingerPoses, false);
+    }
 
     // Settle: close and squeeze without gravity.
-    if (!vacuum) {
+    if (!vacuum && !from) {
         auto touchingNow = [&] {
             std::vector<bool> touching(fingers.size(), false);
             const int nm = w.dispatcher.getNumManifolds();
@@ -326,19 +370,30 @@ TrialRun runTrial(const GraspCandidate& c, const Vec3& gravityDir, const Collisi
         // Every fingertip must touch the object when the grip has settled: one that never did
         // missed it; otherwise the squeeze pushed the object out of the grip.
         const std::vector<bool> touching = touchingNow();
+        Settled& out = *capture;
         if (std::find(touching.begin(), touching.end(), false) != touching.end()) {
             const bool missed =
                 std::find(everTouched.begin(), everTouched.end(), false) != everTouched.end();
-            run.outcome.success = false;
-            run.outcome.result = missed ? "missed" : "escaped";
-            return run;
+            out.ok = false;
+            out.failure.success = false;
+            out.failure.result = missed ? "missed" : "escaped";
         }
-        // The hand holds the first finger where it is; the others keep squeezing.
+        out.object = stateOf(obj);
+        for (const Finger& f : fingers)
+            out.fingers.push_back(stateOf(*f.body));
+        out.lock = (fromBt(fingers[0].body->getWorldTransform().getOrigin()) - fingers[0].start)
+                       .dot(fingers[0].dir);
+        out.step = step;
+        out.time = time;
+        out.frames = std::move(run.frames);
+        return run;
+    }
+    if (!vacuum) {
+        // The hand holds the first finger where the grip left it; the others keep squeezing.
         Finger& f0 = fingers[0];
-        const double s = (fromBt(f0.body->getWorldTransform().getOrigin()) - f0.start).dot(f0.dir);
         f0.slider->setPoweredLinMotor(false);
-        f0.slider->setLowerLinLimit(s);
-        f0.slider->setUpperLinLimit(s);
+        f0.slider->setLowerLinLimit(from->lock);
+        f0.slider->setUpperLinLimit(from->lock);
     }
 
     // Hold: gravity along the trial direction.
@@ -409,14 +464,46 @@ TrialRun runTrial(const GraspCandidate& c, const Vec3& gravityDir, const Collisi
     return run;
 }
 
+/// The settle phase of `c` (nothing for vacuum: the cup attaches at once).
+Settled settle(const GraspCandidate& c, const CollisionModel& model, const Config& cfg,
+               const std::string& gripper, int recordEvery, const TaskContext& task) {
+    Settled s;
+    if (gripper != "vacuum") // the cup attaches at once: nothing to settle
+        simulate(c, Vec3::UnitZ(), model, cfg, gripper, recordEvery, task, &s, nullptr);
+    return s;
+}
+
+TrialRun hold(const GraspCandidate& c, const Vec3& gravity, const CollisionModel& model,
+              const Config& cfg, const std::string& gripper, int recordEvery,
+              const TaskContext& task, const Settled& settled) {
+    if (!settled.ok) {
+        TrialRun r;
+        r.outcome = settled.failure;
+        r.outcome.gravity = gravity.normalized();
+        r.frames = settled.frames;
+        return r;
+    }
+    return simulate(c, gravity, model, cfg, gripper, recordEvery, task, nullptr, &settled);
+}
+
+} // namespace
+
+TrialRun runTrial(const GraspCandidate& c, const Vec3& gravity, const CollisionModel& model,
+                  const Config& cfg, const std::string& gripper, int recordEvery,
+                  const TaskContext& task) {
+    const Settled s = settle(c, model, cfg, gripper, recordEvery, task);
+    return hold(c, gravity, model, cfg, gripper, recordEvery, task, s);
+}
+
 std::vector<TrialRun> runTrials(const GraspCandidate& c, const CollisionModel& model,
                                 const Config& cfg, const std::string& gripper, int recordEvery,
                                 const TaskContext& task) {
     std::vector<TrialRun> runs;
+    const Settled s = settle(c, model, cfg, gripper, recordEvery, task);
     const std::vector<Vec3> dirs = gravityDirections(cfg);
     for (std::size_t i = 0; i < dirs.size(); ++i) {
         task.checkCancel();
-        runs.push_back(runTrial(c, dirs[i], model, cfg, gripper, recordEvery));
+        runs.push_back(hold(c, dirs[i], model, cfg, gripper, recordEvery, task, s));
         task.progress(double(i + 1) / double(dirs.size()));
     }
     return runs;

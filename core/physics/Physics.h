@@ -75,8 +75,10 @@ struct TrialRun {
 
 /// Run the trial of `c` with gravity along `gravity` (unit, object frame). Deterministic: the
 /// same inputs give the same outcome bit for bit, whatever thread runs it.
+/// `task` is polled every few hundred steps (throws Cancelled).
 TrialRun runTrial(const GraspCandidate& c, const Vec3& gravity, const CollisionModel& model,
-                  const Config& cfg, const std::string& gripper, int recordEvery = 0);
+                  const Config& cfg, const std::string& gripper, int recordEvery = 0,
+                  const TaskContext& task = noTask());
 
 /// Every direction of `c` in sequence (one world each).
 std::vector<TrialRun> runTrials(const GraspCandidate& c, const CollisionModel& model,

@@ -334,6 +334,17 @@ void TestPhysics::sameResultsWithOneAndTwoThreads() {
         return cs;
     };
     const auto one = run(1), two = run(2);
+    // Recording a trial (the GUI replay) or running one direction alone decides the same.
+    const auto recorded = runTrials(cands[3], *o.model, cfg, "parallel_jaw", 5);
+    const auto dirs = gf::gravityDirections(cfg);
+    for (std::size_t k = 0; k < recorded.size(); ++k) {
+        QVERIFY(!recorded[k].frames.empty());
+        QCOMPARE(recorded[k].outcome.result, one[3].trials[k].result);
+        QCOMPARE(recorded[k].outcome.translation, one[3].trials[k].translation);
+        const TrialRun single = runTrial(cands[3], dirs[k], *o.model, cfg, "parallel_jaw");
+        QCOMPARE(single.outcome.rotation, one[3].trials[k].rotation);
+        QVERIFY(single.frames.empty());
+    }
     for (std::size_t i = 0; i < one.size(); ++i) {
         QCOMPARE(one[i].metrics.at("simulated_success"), two[i].metrics.at("simulated_success"));
         QCOMPARE(one[i].trials.size(), std::size_t(5));
