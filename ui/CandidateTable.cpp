@@ -23,7 +23,10 @@ void CandidateModel::setData(std::shared_ptr<const SelectionResult> sel,
     beginResetModel();
     sel_ = std::move(sel);
     visible_ = std::move(visibleViews);
-    columns_ = {"id", "width", "mode"};
+    // Width and mode describe a jaw pair; a cup or a three-finger grasp has neither.
+    columns_ = {"id"};
+    if (!sel_ || sel_->gripper == "parallel_jaw")
+        columns_.insert(columns_.end(), {"width", "mode"});
     if (sel_) {
         // Metric columns in registry (catalogue) order, those present on the candidates.
         for (const auto& m : metricRegistry()) {

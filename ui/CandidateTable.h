@@ -1,5 +1,5 @@
-// The candidate table: id, width, mode, each metric, visible-in-N-views; sortable by any column
-// (QSortFilterProxyModel) and filtered by a metric range.
+// The candidate table: id, width and mode (parallel jaw only), each metric, visible-in-N-views;
+// sortable by any column (QSortFilterProxyModel) and filtered by a metric range.
 #pragma once
 
 #include "core/grippers/Candidate.h"
@@ -30,7 +30,7 @@ public:
     int columnCount(const QModelIndex& = {}) const override;
     QVariant data(const QModelIndex& index, int role) const override;
     QVariant headerData(int section, Qt::Orientation o, int role) const override;
-    /// Column names: "id", "width", "mode", metrics..., "views".
+    /// Column names: "id", "width", "mode" (parallel jaw only), metrics..., "views".
     const std::vector<std::string>& columns() const { return columns_; }
     int rowOfId(int id) const;
     int idOfRow(int row) const;

@@ -9,6 +9,7 @@
 #include "ui/FunnelPanel.h"
 #include "ui/ParameterPanel.h"
 #include "ui/Scene3D.h"
+#include "ui/TrialPanel.h"
 #include "ui/VtkView.h"
 
 #include <QAction>
@@ -38,6 +39,7 @@
 #include <QVBoxLayout>
 #include <QtConcurrent/QtConcurrent>
 
+#include <algorithm>
 #include <fstream>
 
 namespace gf::ui {
@@ -167,7 +169,8 @@ void MainWindow::buildToolbar() {
     connect(curvature_, &QAction::toggled, scene_, &Scene3D::setColorSamplesByCurvature);
     rejected_ = tb->addAction(tr("Rejected"));
     rejected_->setCheckable(true);
-    rejected_->setToolTip(tr("Show rejected pairs coloured by the filter that rejected them"));
+    rejected_->setToolTip(tr("Show rejected pairs (parallel jaw) or samples (vacuum, three "
+                             "fingers) coloured by the filter that rejected them"));
     connect(rejected_, &QAction::toggled, scene_, &Scene3D::setShowRejected);
     cameras_ = tb->addAction(tr("Cameras"));
     cameras_->setCheckable(true);
@@ -184,6 +187,8 @@ void MainWindow::buildToolbar() {
     metric_->setCurrentText("epsilon");
     metric_->setToolTip(tr("Metric colouring the candidates (colour bar) and the histogram"));
     connect(metric_, &QComboBox::currentTextChanged, this, [this] {
+        if (!shownGripper_.empty())
+            colorMetricOfGripper_[shownGripper_] = colorMetric();
         scene_->setColorMetric(colorMetric());
         shownSelection_ = nullptr;
         showCurrent();
@@ -234,6 +239,10 @@ void MainWindow::buildDocks() {
     connect(table_, &CandidateTable::candidateSelected, this, &MainWindow::selectCandidate);
     auto* dTable = dock(tr("Candidates"), "candidatesDock", table_, Qt::RightDockWidgetArea);
 
+    trials_ = new TrialPanel(scene_);
+    trials_->setObjectName("trialPanel");
+    auto* dTrials = dock(tr("Physics trials"), "trialsDock", trials_, Qt::RightDockWidgetArea);
+
     auto* depthPanel = new QWidget;
     auto* dl = new QVBoxLayout(depthPanel);
     dl->setContentsMargins(4, 4, 4, 4);
@@ -281,7 +290,9 @@ void MainWindow::buildDocks() {
     resizeDocks({dFunnel, dTable}, {380, 420}, Qt::Vertical);
     resizeDocks({dDepth}, {290}, Qt::Vertical);
     resizeDocks({dDepth, dLog}, {480, 250}, Qt::Horizontal);
-    docks_ = {dObjects, dParams, dFunnel, dTable, dDepth, dLog};
+    tabifyDockWidget(dFunnel, dTrials);
+    dFunnel->raise();
+    docks_ = {dObjects, dParams, dFunnel, dTable, dTrials, dDepth, dLog};
 }
 
 void MainWindow::buildMenus() {
@@ -406,9 +417,55 @@ std::string MainWindow::colorMetric() const {
     return metric_->currentText().toStdString();
 }
 
+void MainWindow::adaptColorMetric(const std::string& gripper) {
+    if (gripper == shownGripper_)
+        return;
+    shownGripper_ = gripper;
+    auto applies = [&](const std::string& m) {
+        if (m == "width")
+            return gripper == "parallel_jaw";
+        const Metric* metric = findMetric(m);
+        if (!metric)
+            return false;
+        const auto g = metric->info().grippers;
+        return std::find(g.begin(), g.end(), gripper) != g.end();
+    };
+    std::string pick;
+    auto it = colorMetricOfGripper_.find(gripper);
+    if (it != colorMetricOfGripper_.end() && applies(it->second))
+        pick = it->second;
+    else if (applies(colorMetric()))
+        pick = colorMetric();
+    else {
+        const auto& enabled = controller_->config().metrics.enabled;
+        for (const auto& m : metricRegistry()) {
+            const std::string n = m->info().name;
+            if (!applies(n))
+                continue;
+            if (std::find(enabled.begin(), enabled.end(), n) != enabled.end()) {
+                pick = n;
+                break;
+            }
+            if (pick.empty())
+                pick = n; // applies but not enabled: only if no enabled one does
+        }
+    }
+    if (pick.empty() || pick == colorMetric()) {
+        colorMetricOfGripper_[gripper] = colorMetric();
+        return;
+    }
+    colorMetricOfGripper_[gripper] = pick;
+    {
+        const QSignalBlocker b(metric_);
+        metric_->setCurrentText(QString::fromStdString(pick));
+    }
+    scene_->setColorMetric(colorMetric());
+}
+
 void MainWindow::showCurrent() {
     const int cur = controller_->current();
     if (cur < 0) {
+        trials_->setCandidate(nullptr, nullptr, cfg_);
         scene_->setObject(nullptr, nullptr, nullptr, cfg_);
         scene_->setCameras({}, cfg_);
         funnel_->setSelection(nullptr, colorMetric(), {});
@@ -422,6 +479,9 @@ void MainWindow::showCurrent() {
         shownSelection_ = o.selection.get();
         QElapsedTimer t;
         t.start();
+        if (o.selection)
+            adaptColorMetric(o.selection->gripper);
+        trials_->setCandidate(nullptr, nullptr, controller_->config());
         scene_->setObject(o.prepared, o.samples, o.selection, controller_->config());
         funnel_->setSelection(o.selection, colorMetric(), name);
         table_->setData(o.selection, o.visibleViews);
@@ -492,6 +552,16 @@ void MainWindow::setCamera(int index) {
 
 void MainWindow::selectCandidate(int id) {
     selected_ = id;
+    {
+        const int cur = controller_->current();
+        const GraspCandidate* chosen = nullptr;
+        if (cur >= 0 && controller_->object(cur).selection)
+            for (const auto& c : controller_->object(cur).selection->candidates)
+                if (c.id == id)
+                    chosen = &c;
+        trials_->setCandidate(cur >= 0 && chosen ? controller_->object(cur).prepared : nullptr,
+                              chosen, controller_->config());
+    }
     scene_->setSelected(id);
     table_->selectCandidate(id);
     depth_->setSelected(id);
@@ -502,12 +572,35 @@ void MainWindow::selectCandidate(int id) {
                 QString m;
                 for (const auto& [k, v] : c.metrics)
                     m += QStringLiteral(", %1 %2").arg(QString::fromStdString(k)).arg(v, 0, 'g', 3);
-                status_->setText(tr("Candidate %1: width %2 m (jaw max %3 m, depth %4 m), %5%6")
-                                     .arg(id)
-                                     .arg(c.width, 0, 'f', 4)
-                                     .arg(controller_->config().gripper.parallel_jaw.max_width)
-                                     .arg(controller_->config().gripper.parallel_jaw.jaw_depth)
-                                     .arg(QString::fromStdString(c.mode), m));
+                const Config& cfg = controller_->config();
+                if (const CupPose* cup = scene_->selectedCup()) {
+                    const CupAnalysis& a = cup->analysis;
+                    status_->setText(tr("Candidate %1: cup radius %2 m, %3 of %4 ring rays hit, "
+                                        "plane deviation %5 mm, tilt %6 deg%7")
+                                         .arg(id)
+                                         .arg(cup->lipRadius)
+                                         .arg(int(a.ringHit.size()) - a.ringMisses)
+                                         .arg(a.ringHit.size())
+                                         .arg(1000 * a.maxDeviation, 0, 'f', 3)
+                                         .arg(a.normalAngle, 0, 'f', 2)
+                                         .arg(m));
+                } else if (c.contacts.size() == 3) {
+                    status_->setText(
+                        tr("Candidate %1: three fingers (length %2 m, aperture %3 m), approach "
+                           "from the %4 side of the contact plane%5")
+                            .arg(id)
+                            .arg(cfg.gripper.three_finger.finger_length)
+                            .arg(cfg.gripper.three_finger.max_aperture)
+                            .arg(c.approach.dot(c.axis) >= 0 ? "+" : "-")
+                            .arg(m));
+                } else {
+                    status_->setText(tr("Candidate %1: width %2 m (jaw max %3 m, depth %4 m), %5%6")
+                                         .arg(id)
+                                         .arg(c.width, 0, 'f', 4)
+                                         .arg(cfg.gripper.parallel_jaw.max_width)
+                                         .arg(cfg.gripper.parallel_jaw.jaw_depth)
+                                         .arg(QString::fromStdString(c.mode), m));
+                }
             }
 }
 

@@ -11,7 +11,9 @@
 #include <QMainWindow>
 
 #include <atomic>
+#include <map>
 #include <memory>
+#include <string>
 #include <vector>
 
 class QAction;
@@ -33,6 +35,7 @@ class Scene3D;
 class ParameterPanel;
 class FunnelPanel;
 class CandidateTable;
+class TrialPanel;
 class DepthView;
 
 class MainWindow : public QMainWindow {
@@ -48,6 +51,7 @@ public:
     ParameterPanel* parameters() const { return params_; }
     FunnelPanel* funnel() const { return funnel_; }
     CandidateTable* table() const { return table_; }
+    TrialPanel* trialPanel() const { return trials_; }
     DepthView* depthView() const { return depth_; }
 
     /// Open files and folders (collectInputs); errors go to a message box.
@@ -93,6 +97,9 @@ private:
     void updateRecentMenu();
     void log(const QString& text);
     std::string colorMetric() const;
+    /// When the shown gripper changes, colour by a metric that applies to it (the one last used
+    /// with that gripper, else the first enabled one that applies).
+    void adaptColorMetric(const std::string& gripper);
 
     Config cfg_;
     Controller* controller_ = nullptr;
@@ -101,6 +108,7 @@ private:
     ParameterPanel* params_ = nullptr;
     FunnelPanel* funnel_ = nullptr;
     CandidateTable* table_ = nullptr;
+    TrialPanel* trials_ = nullptr;
     DepthView* depth_ = nullptr;
     QListWidget* objects_ = nullptr;
     QPlainTextEdit* log_ = nullptr;
@@ -116,6 +124,8 @@ private:
     int selected_ = -1;
     const void* shownSelection_ = nullptr;
     const void* shownPoses_ = nullptr;
+    std::string shownGripper_;                                ///< gripper of the shown selection
+    std::map<std::string, std::string> colorMetricOfGripper_; ///< last colour metric per gripper
     // Change-to-screen latency measurement.
     bool measuring_ = false, awaitingFrame_ = false;
     double latencyMs_ = -1, launchLatencyMs_ = -1, selectMs_ = 0, evaluateMs_ = 0, guiMs_ = 0;

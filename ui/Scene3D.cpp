@@ -1,15 +1,19 @@
 #include "ui/Scene3D.h"
 
+#include "core/common/Error.h"
+#include "core/grippers/ThreeFingerGripper.h"
 #include "core/metrics/Metric.h"
 #include "ui/VtkView.h"
 
 #include <vtkActor.h>
+#include <vtkArrowSource.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkCellPicker.h>
 #include <vtkCoordinate.h>
 #include <vtkCubeSource.h>
+#include <vtkCylinderSource.h>
 #include <vtkDoubleArray.h>
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkLegendBoxActor.h>
@@ -20,11 +24,16 @@
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
+#include <vtkRegularPolygonSource.h>
 #include <vtkRenderer.h>
 #include <vtkScalarBarActor.h>
 #include <vtkTextProperty.h>
+#include <vtkTubeFilter.h>
+#include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -117,6 +126,84 @@ std::pair<double, double> finiteRange(const std::vector<double>& v) {
     return {lo, hi};
 }
 
+/// The grippers' colour (jaws, cup, fingers).
+constexpr double kGripperColor[3] = {0.40, 0.52, 0.78};
+
+/// A circle (polyline) or disk (polygon) of `sides` sides.
+vtkSmartPointer<vtkPolyData> regularPolygon(const Vec3& center, const Vec3& normal, double radius,
+                                            int sides, bool filled) {
+    auto src = vtkSmartPointer<vtkRegularPolygonSource>::New();
+    src->SetCenter(center.data());
+    src->SetNormal(normal.data());
+    src->SetRadius(radius);
+    src->SetNumberOfSides(sides);
+    src->SetGeneratePolygon(filled);
+    src->SetGeneratePolyline(!filled);
+    src->SetOutputPointsPrecision(vtkAlgorithm::DOUBLE_PRECISION);
+    src->Update();
+    return src->GetOutput();
+}
+
+/// A tube along the polyline `pts` whose radius varies linearly between `radii`, closed at its
+/// ends when `capped`.
+vtkSmartPointer<vtkPolyData> tube(const std::vector<Vec3>& pts, const std::vector<double>& radii,
+                                  int sides, bool capped) {
+    auto line = vtkSmartPointer<vtkPolyData>::New();
+    auto p = vtkSmartPointer<vtkPoints>::New();
+    p->SetDataTypeToDouble();
+    auto cells = vtkSmartPointer<vtkCellArray>::New();
+    cells->InsertNextCell(vtkIdType(pts.size()));
+    for (const Vec3& x : pts)
+        cells->InsertCellPoint(p->InsertNextPoint(x.data()));
+    line->SetPoints(p);
+    line->SetLines(cells);
+    line->GetPointData()->SetScalars(scalars(radii, "radius"));
+    auto f = vtkSmartPointer<vtkTubeFilter>::New();
+    f->SetInputData(line);
+    f->SetVaryRadiusToVaryRadiusByAbsoluteScalar();
+    f->SetNumberOfSides(sides);
+    f->SetCapping(capped);
+    f->Update();
+    vtkSmartPointer<vtkPolyData> out = f->GetOutput();
+    out->GetPointData()->SetScalars(nullptr); // the radii are no colours
+    return out;
+}
+
+/// A triangular prism: the triangle `c` and its copy shifted by `d`, closed by three quads.
+vtkSmartPointer<vtkPolyData> prism(const std::array<Vec3, 3>& c, const Vec3& d) {
+    auto p = vtkSmartPointer<vtkPoints>::New();
+    p->SetDataTypeToDouble();
+    for (const Vec3& x : c)
+        p->InsertNextPoint(x.data());
+    for (const Vec3& x : c)
+        p->InsertNextPoint(Vec3(x + d).data());
+    auto polys = vtkSmartPointer<vtkCellArray>::New();
+    const vtkIdType front[3] = {0, 1, 2}, back[3] = {5, 4, 3};
+    polys->InsertNextCell(3, front);
+    polys->InsertNextCell(3, back);
+    for (vtkIdType k = 0; k < 3; ++k) {
+        const vtkIdType q[4] = {k, k + 3, (k + 1) % 3 + 3, (k + 1) % 3};
+        polys->InsertNextCell(4, q);
+    }
+    auto pd = vtkSmartPointer<vtkPolyData>::New();
+    pd->SetPoints(p);
+    pd->SetPolys(polys);
+    return pd;
+}
+
+/// RGB per ring ray: green for a hit, red for a miss.
+vtkSmartPointer<vtkUnsignedCharArray> hitColors(const std::vector<bool>& ok) {
+    auto a = vtkSmartPointer<vtkUnsignedCharArray>::New();
+    a->SetName("hit");
+    a->SetNumberOfComponents(3);
+    a->SetNumberOfTuples(vtkIdType(ok.size()));
+    for (std::size_t i = 0; i < ok.size(); ++i) {
+        const unsigned char hit[3] = {40, 220, 70}, miss[3] = {240, 40, 30};
+        a->SetTypedTuple(vtkIdType(i), ok[i] ? hit : miss);
+    }
+    return a;
+}
+
 /// Distinct colours for the funnel's filters (rejected pairs).
 const double kFilterColors[][3] = {{0.89, 0.10, 0.11}, {0.22, 0.49, 0.72}, {0.30, 0.69, 0.29},
                                    {0.60, 0.31, 0.64}, {1.00, 0.50, 0.00}, {0.65, 0.34, 0.16},
@@ -152,6 +239,8 @@ Scene3D::Scene3D(VtkView* view, QObject* parent) : QObject(parent), view_(view) 
     contacts_->PickableOff();
     rejected_ = makeActor();
     rejected_->GetProperty()->SetLineWidth(1);
+    rejected_->GetProperty()->SetPointSize(7); // rejected samples, over the sample points
+    rejected_->GetProperty()->RenderPointsAsSpheresOn();
     rejected_->GetProperty()->SetOpacity(0.5);
     rejected_->PickableOff();
     highlight_ = makeActor();
@@ -269,6 +358,126 @@ void Scene3D::setObject(std::shared_ptr<const PreparedObject> prepared,
     render();
 }
 
+void Scene3D::showTrialFrame(const TrialFrame& frame, const std::string& gripper, double fingerSize,
+                             double cupRadius, const Vec3& gravity) {
+    vtkRenderer* ren = view_->renderer();
+    if (!replaying_) {
+        replaying_ = true;
+        hiddenForReplay_.clear();
+        for (vtkActor* a : std::initializer_list<vtkActor*>{samplesActor_, rejected_, lines_,
+                                                            contacts_, highlight_, cloud_}) {
+            hiddenForReplay_.push_back({a, a->GetVisibility() != 0});
+            a->VisibilityOff();
+        }
+        for (auto& [role, a] : gripper_)
+            a->VisibilityOff();
+        for (auto& f : frustums_)
+            f->VisibilityOff();
+    }
+    if (trialFingers_.size() != frame.fingers.size()) {
+        for (auto& a : trialFingers_)
+            ren->RemoveActor(a);
+        trialFingers_.clear();
+        for (std::size_t i = 0; i < frame.fingers.size(); ++i) {
+            auto m = vtkSmartPointer<vtkPolyDataMapper>::New();
+            if (gripper == "vacuum") {
+                // The cup: a disk of the lip's radius behind the contact, along the frame's x.
+                auto cyl = vtkSmartPointer<vtkCylinderSource>::New();
+                cyl->SetRadius(cupRadius);
+                cyl->SetHeight(0.3 * cupRadius);
+                cyl->SetResolution(32);
+                cyl->Update();
+                // vtkCylinderSource runs along y; turn it onto x and put it behind the contact.
+                auto pd = vtkSmartPointer<vtkPolyData>::New();
+                pd->DeepCopy(cyl->GetOutput());
+                vtkPoints* pts = pd->GetPoints();
+                for (vtkIdType k = 0; k < pts->GetNumberOfPoints(); ++k) {
+                    double q[3];
+                    pts->GetPoint(k, q);
+                    pts->SetPoint(k, q[1] - 0.15 * cupRadius, q[0], q[2]);
+                }
+                m->SetInputData(pd);
+            } else {
+                auto cube = vtkSmartPointer<vtkCubeSource>::New();
+                cube->SetXLength(fingerSize);
+                cube->SetYLength(fingerSize);
+                cube->SetZLength(fingerSize);
+                cube->Update();
+                m->SetInputData(cube->GetOutput());
+            }
+            auto a = vtkSmartPointer<vtkActor>::New();
+            a->SetMapper(m);
+            a->PickableOff();
+            a->GetProperty()->SetColor(kGripperColor[0], kGripperColor[1], kGripperColor[2]);
+            ren->AddActor(a);
+            trialFingers_.push_back(a);
+        }
+    }
+    for (std::size_t i = 0; i < frame.fingers.size(); ++i)
+        trialFingers_[i]->SetUserMatrix(toVtk(frame.fingers[i].matrix()));
+    mesh_->SetUserMatrix(toVtk(frame.object.matrix()));
+
+    if (!gravityArrow_) {
+        auto arrow = vtkSmartPointer<vtkArrowSource>::New();
+        arrow->SetTipResolution(24);
+        arrow->SetShaftResolution(24);
+        arrow->Update();
+        auto m = vtkSmartPointer<vtkPolyDataMapper>::New();
+        m->SetInputData(arrow->GetOutput());
+        gravityArrow_ = vtkSmartPointer<vtkActor>::New();
+        gravityArrow_->SetMapper(m);
+        gravityArrow_->PickableOff();
+        gravityArrow_->GetProperty()->SetColor(0.85, 0.15, 0.1);
+        ren->AddActor(gravityArrow_);
+    }
+    gravityArrow_->SetVisibility(frame.gravityOn && gravity.norm() > 0);
+    if (prepared_ && gravity.norm() > 0) {
+        // vtkArrowSource points along +x from the origin, length 1: scale to half the object.
+        const Vec3 lo = prepared_->mesh.mesh.bboxMin(), hi = prepared_->mesh.mesh.bboxMax();
+        const double len = 0.5 * (hi - lo).maxCoeff();
+        const Vec3 x = gravity.normalized();
+        const Vec3 y = anyPerpendicular(x), z = x.cross(y);
+        Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
+        t.block<3, 1>(0, 0) = x * len;
+        t.block<3, 1>(0, 1) = y * len;
+        t.block<3, 1>(0, 2) = z * len;
+        t.block<3, 1>(0, 3) = frame.object * prepared_->mesh.mass.com;
+        gravityArrow_->SetUserMatrix(toVtk(t));
+    }
+    render();
+}
+
+void Scene3D::endTrialReplay() {
+    if (!replaying_)
+        return;
+    replaying_ = false;
+    vtkRenderer* ren = view_->renderer();
+    for (auto& a : trialFingers_)
+        ren->RemoveActor(a);
+    trialFingers_.clear();
+    if (gravityArrow_)
+        gravityArrow_->VisibilityOff();
+    mesh_->SetUserMatrix(nullptr);
+    for (auto& [a, visible] : hiddenForReplay_)
+        a->SetVisibility(visible);
+    hiddenForReplay_.clear();
+    rebuildSamples();
+    rebuildCandidates();
+    rebuildRejected();
+    rebuildGripper();
+    for (auto& f : frustums_)
+        f->SetVisibility(showCameras_);
+    render();
+}
+
+vtkActor* Scene3D::meshActor() const {
+    return mesh_;
+}
+
+bool Scene3D::gravityArrowVisible() const {
+    return gravityArrow_ && gravityArrow_->GetVisibility();
+}
+
 void Scene3D::resetCamera() {
     vtkRenderer* ren = view_->renderer();
     if (prepared_) {
@@ -314,24 +523,39 @@ void Scene3D::rebuildSamples() {
 }
 
 void Scene3D::rebuildCandidates() {
+    // One pickable line cell per segment: a cup's tick along its axis (one cell), a pair's
+    // p1 p2 (one cell), a triple's triangle (three cells); cellCandidate_ maps cells to ids.
     std::vector<std::pair<Vec3, Vec3>> segs;
     std::vector<Vec3> pts;
-    std::vector<double> values, pointValues;
+    std::vector<double> values, cellValues, pointValues;
+    cellCandidate_.clear();
+    const double tick = cfg_.gripper.vacuum.cup_radius; // drawn length of a cup's axis tick
     if (selection_)
         for (const auto& c : selection_->candidates) {
-            if (c.contacts.size() < 2)
+            const std::size_t n = c.contacts.size();
+            if (n < 1 || n > 3 || (n == 1 && c.normals.empty()))
                 continue;
-            segs.emplace_back(c.contacts[0], c.contacts[1]);
             const double v = candidateValue(c, metric_);
             values.push_back(v);
-            for (int k = 0; k < 2; ++k) {
-                pts.push_back(c.contacts[std::size_t(k)]);
+            if (n == 1)
+                segs.emplace_back(c.contacts[0], c.contacts[0] + tick * c.normals[0].normalized());
+            else if (n == 2)
+                segs.emplace_back(c.contacts[0], c.contacts[1]);
+            else
+                for (std::size_t k = 0; k < 3; ++k)
+                    segs.emplace_back(c.contacts[k], c.contacts[(k + 1) % 3]);
+            while (cellCandidate_.size() < segs.size()) {
+                cellCandidate_.push_back(c.id);
+                cellValues.push_back(v);
+            }
+            for (std::size_t k = 0; k < n; ++k) {
+                pts.push_back(c.contacts[k]);
                 pointValues.push_back(v);
             }
         }
-    shownCandidates_ = int(segs.size());
+    shownCandidates_ = int(values.size());
     auto pd = segments(segs);
-    pd->GetCellData()->SetScalars(scalars(values, "metric"));
+    pd->GetCellData()->SetScalars(scalars(cellValues, "metric"));
     mapperOf(lines_)->SetInputData(pd);
     auto cp = pointCloud(pts);
     cp->GetPointData()->SetScalars(scalars(pointValues, "metric"));
@@ -357,27 +581,45 @@ void Scene3D::rebuildCandidates() {
 }
 
 void Scene3D::rebuildRejected() {
+    // Pairs (parallel jaw) as lines; grippers that record one sample per rejection (vacuum,
+    // three-finger) as points at the sample. Both coloured by the rejecting filter.
     std::vector<std::pair<Vec3, Vec3>> segs;
-    std::vector<double> filter;
+    std::vector<Vec3> single;
+    std::vector<double> segFilter, singleFilter;
     const int nf = selection_ ? int(selection_->funnel.size()) : 0;
     if (showRejected_ && selection_ && samples_) {
         const auto& rej = selection_->rejected;
         const auto& s = samples_->samples;
+        auto valid = [&](int i) { return i >= 0 && std::size_t(i) < s.size(); };
         // Deterministic stride subsample: at most kMaxRejected lines.
         const std::size_t stride =
             std::max<std::size_t>(1, (rej.size() + kMaxRejected - 1) / kMaxRejected);
         for (std::size_t i = 0; i < rej.size(); i += stride) {
             const Rejection& r = rej[i];
-            if (r.samples[0] < 0 || r.samples[1] < 0 || std::size_t(r.samples[0]) >= s.size() ||
-                std::size_t(r.samples[1]) >= s.size())
+            if (!valid(r.samples[0]))
                 continue;
-            segs.emplace_back(s[std::size_t(r.samples[0])].position,
-                              s[std::size_t(r.samples[1])].position);
-            filter.push_back(r.filter);
+            const Vec3& p0 = s[std::size_t(r.samples[0])].position;
+            if (r.samples[1] < 0) {
+                single.push_back(p0);
+                singleFilter.push_back(r.filter);
+            } else if (valid(r.samples[1])) {
+                segs.emplace_back(p0, s[std::size_t(r.samples[1])].position);
+                segFilter.push_back(r.filter);
+            }
         }
     }
-    shownRejected_ = int(segs.size());
+    shownRejected_ = int(segs.size() + single.size());
+    // One polydata: the segments' points, then the single samples' points as vertex cells.
+    // vtkPolyData orders cells vertices first, then lines: the filter scalars likewise.
     auto pd = segments(segs);
+    auto verts = vtkSmartPointer<vtkCellArray>::New();
+    for (const Vec3& p : single) {
+        verts->InsertNextCell(1);
+        verts->InsertCellPoint(pd->GetPoints()->InsertNextPoint(p.data()));
+    }
+    pd->SetVerts(verts);
+    std::vector<double> filter = singleFilter;
+    filter.insert(filter.end(), segFilter.begin(), segFilter.end());
     pd->GetCellData()->SetScalars(scalars(filter, "filter"));
     mapperOf(rejected_)->SetInputData(pd);
     const int n = std::max(1, nf);
@@ -387,7 +629,7 @@ void Scene3D::rebuildRejected() {
         filterLut_->SetTableValue(i, c[0], c[1], c[2], 1.0);
     }
     filterLut_->SetTableRange(-0.5, n - 0.5);
-    rejected_->SetVisibility(!segs.empty());
+    rejected_->SetVisibility(shownRejected_ > 0);
 
     legend_->SetNumberOfEntries(nf);
     auto square = pointCloud({Vec3(0, 0, 0)});
@@ -399,70 +641,218 @@ void Scene3D::rebuildRejected() {
     legend_->SetVisibility(showRejected_ && nf > 0);
 }
 
+std::vector<std::string> Scene3D::gripperRoles() const {
+    std::vector<std::string> r;
+    for (const auto& [role, a] : gripper_)
+        r.push_back(role);
+    return r;
+}
+
+vtkActor* Scene3D::gripperActor(const std::string& role) const {
+    for (const auto& [name, a] : gripper_)
+        if (name == role)
+            return a;
+    return nullptr;
+}
+
+vtkActor* Scene3D::addBox(const std::string& role, const Vec3& x, const Vec3& y, const Vec3& z,
+                          const Vec3& center, const Vec3& size) {
+    auto cube = vtkSmartPointer<vtkCubeSource>::New();
+    cube->SetXLength(size.x());
+    cube->SetYLength(size.y());
+    cube->SetZLength(size.z());
+    cube->Update();
+    vtkActor* a = addGripperActor(role, cube->GetOutput());
+    Eigen::Matrix4d f = Eigen::Matrix4d::Identity();
+    f.block<3, 1>(0, 0) = x;
+    f.block<3, 1>(0, 1) = y;
+    f.block<3, 1>(0, 2) = z;
+    f.block<3, 1>(0, 3) = center;
+    a->SetUserMatrix(toVtk(f));
+    a->GetProperty()->SetColor(kGripperColor[0], kGripperColor[1], kGripperColor[2]);
+    a->GetProperty()->SetOpacity(0.6);
+    return a;
+}
+
+vtkActor* Scene3D::addGripperActor(const std::string& role, vtkPolyData* pd) {
+    auto a = vtkSmartPointer<vtkActor>::New();
+    auto m = vtkSmartPointer<vtkPolyDataMapper>::New();
+    m->SetInputData(pd);
+    a->SetMapper(m);
+    a->PickableOff();
+    view_->renderer()->AddActor(a);
+    gripper_.emplace_back(role, a);
+    return a;
+}
+
 void Scene3D::rebuildGripper() {
     vtkRenderer* ren = view_->renderer();
-    for (auto& a : gripper_)
+    for (auto& [role, a] : gripper_)
         ren->RemoveActor(a);
     gripper_.clear();
+    cup_.reset();
     const GraspCandidate* c = nullptr;
     if (selection_ && selected_ >= 0)
         for (const auto& k : selection_->candidates)
             if (k.id == selected_)
                 c = &k;
-    if (!c || c->contacts.size() < 2) {
+    const std::size_t n = c ? c->contacts.size() : 0;
+    if (n < 1 || n > 3 || (n == 1 && c->normals.empty())) {
         highlight_->VisibilityOff();
         return;
     }
-    auto hl = segments({{c->contacts[0], c->contacts[1]}});
-    hl->SetVerts(pointCloud({c->contacts[0], c->contacts[1]})->GetVerts());
+    // The selected candidate in the highlight colour, drawn like the others but thicker.
+    std::vector<std::pair<Vec3, Vec3>> segs;
+    if (n == 1)
+        segs.emplace_back(c->contacts[0], c->contacts[0] + cfg_.gripper.vacuum.cup_radius *
+                                                               c->normals[0].normalized());
+    else if (n == 2)
+        segs.emplace_back(c->contacts[0], c->contacts[1]);
+    else
+        for (std::size_t k = 0; k < 3; ++k)
+            segs.emplace_back(c->contacts[k], c->contacts[(k + 1) % 3]);
+    auto hl = segments(segs);
+    hl->SetVerts(pointCloud(c->contacts)->GetVerts());
     mapperOf(highlight_)->SetInputData(hl);
     highlight_->VisibilityOn();
+    if (n == 1)
+        drawCup(*c);
+    else if (n == 2)
+        drawParallelJaw(*c);
+    else
+        drawThreeFinger(*c);
+}
 
+void Scene3D::drawParallelJaw(const GraspCandidate& c) {
     // The parallel-jaw gripper at the candidate's approach: two fingers of length jaw_depth on
     // the contacts (outside for squeeze, inside the hole for expand) and the palm behind them.
     // Frame: x = grasp axis (p1 -> p2), z = approach, y = z x x.
     const auto& pj = cfg_.gripper.parallel_jaw;
-    const Vec3 x = c->axis.normalized();
-    Vec3 z = (c->approach - c->approach.dot(x) * x);
+    const Vec3 x = c.axis.normalized();
+    Vec3 z = (c.approach - c.approach.dot(x) * x);
     z = z.norm() > 1e-9 ? z.normalized() : x.unitOrthogonal();
     const Vec3 y = z.cross(x);
     const double depth = pj.jaw_depth;
     const double t = std::clamp(0.12 * depth, 0.002, 0.01); // finger thickness (drawing only)
     const double breadth = std::clamp(0.3 * depth, 0.006, 0.025);
     const double tip = 0.1 * depth; // fingertips slightly past the contacts
-    const double side = c->mode == "expand" ? -1.0 : 1.0;
-    struct Box {
-        Vec3 center, size;
-    };
-    std::vector<Box> boxes;
+    const double side = c.mode == "expand" ? -1.0 : 1.0;
     const Vec3 alongDepth = z * ((2 * tip - depth) / 2);
-    boxes.push_back({c->contacts[0] - side * x * (t / 2) + alongDepth, {t, breadth, depth}});
-    boxes.push_back({c->contacts[1] + side * x * (t / 2) + alongDepth, {t, breadth, depth}});
-    const double palmWidth = c->width + 2 * t;
-    boxes.push_back({c->center + z * (tip - depth - t / 2), {palmWidth, breadth, t}});
-    boxes.push_back({c->center + z * (tip - depth - t - 0.02), {t * 1.5, t * 1.5, 0.04}}); // wrist
-    Eigen::Matrix4d frame = Eigen::Matrix4d::Identity();
-    frame.block<3, 1>(0, 0) = x;
-    frame.block<3, 1>(0, 1) = y;
-    frame.block<3, 1>(0, 2) = z;
-    for (const Box& b : boxes) {
-        auto cube = vtkSmartPointer<vtkCubeSource>::New();
-        cube->SetXLength(b.size.x());
-        cube->SetYLength(b.size.y());
-        cube->SetZLength(b.size.z());
-        auto m = vtkSmartPointer<vtkPolyDataMapper>::New();
-        m->SetInputConnection(cube->GetOutputPort());
-        auto a = vtkSmartPointer<vtkActor>::New();
-        a->SetMapper(m);
-        Eigen::Matrix4d f = frame;
-        f.block<3, 1>(0, 3) = b.center;
-        a->SetUserMatrix(toVtk(f));
-        a->GetProperty()->SetColor(0.40, 0.52, 0.78);
-        a->GetProperty()->SetOpacity(0.6);
-        a->PickableOff();
-        ren->AddActor(a);
-        gripper_.push_back(a);
+    const double palmWidth = c.width + 2 * t;
+    addBox("finger0", x, y, z, c.contacts[0] - side * x * (t / 2) + alongDepth,
+           {t, breadth, depth});
+    addBox("finger1", x, y, z, c.contacts[1] + side * x * (t / 2) + alongDepth,
+           {t, breadth, depth});
+    addBox("palm", x, y, z, c.center + z * (tip - depth - t / 2), {palmWidth, breadth, t});
+    addBox("wrist", x, y, z, c.center + z * (tip - depth - t - 0.02), {t * 1.5, t * 1.5, 0.04});
+}
+
+void Scene3D::drawCup(const GraspCandidate& c) {
+    if (!prepared_ || !prepared_->scene)
+        return;
+    // The cup as the filters saw it: the same ring rays, hits and plane fit (core), measured
+    // here on selection (2 x ring_samples + 2 rays).
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+        cup_ = VacuumGripper::cupPose(c, *prepared_->scene, cfg_);
+    } catch (const Error&) {
+        return; // bad parameters: the selection failed with the same message
     }
+    cupMs_ =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const CupPose& cup = *cup_;
+    const CupAnalysis& A = cup.analysis;
+    const double r = cup.lipRadius;
+
+    // Bellows and shaft: a tube around the axis, lip radius at the seated lip narrowing to the
+    // shaft over 0.8 r, then the shaft up to approach_length (the cylinder tested free).
+    const double neck = 0.8 * r, shaftR = 0.3 * r;
+    std::vector<Vec3> axisPts = {cup.lipCenter, cup.lipCenter + cup.axis * neck};
+    std::vector<double> radii = {r, shaftR};
+    if (cup.shaftLength > neck) {
+        axisPts.push_back(cup.lipCenter + cup.axis * cup.shaftLength);
+        radii.push_back(shaftR);
+    }
+    // Open at the lip (a cap there would lie in the face and flicker with it).
+    vtkActor* body = addGripperActor("cup_body", tube(axisPts, radii, 48, false));
+    body->GetProperty()->SetColor(kGripperColor[0], kGripperColor[1], kGripperColor[2]);
+    body->GetProperty()->SetOpacity(0.35);
+
+    vtkActor* lip =
+        addGripperActor("cup_lip", regularPolygon(cup.lipCenter, cup.axis, r, 96, false));
+    lip->GetProperty()->SetColor(1.0, 1.0, 1.0);
+    lip->GetProperty()->SetLineWidth(4);
+    lip->GetProperty()->RenderLinesAsTubesOn();
+
+    // Ring rays (from the lifted lip points down to the hit or the ray's end) and ring hits,
+    // green when the ray hit the surface within 2 x compliance, red when it missed.
+    std::vector<std::pair<Vec3, Vec3>> rays;
+    std::vector<bool> ok;
+    for (std::size_t k = 0; k < A.ringHits.size(); ++k) {
+        rays.emplace_back(A.ringStart[k], A.ringHits[k]);
+        ok.push_back(A.ringHit[k] != 0);
+    }
+    auto rayData = segments(rays);
+    rayData->GetCellData()->SetScalars(hitColors(ok));
+    vtkActor* rayActor = addGripperActor("ring_rays", rayData);
+    rayActor->GetProperty()->SetLineWidth(2);
+    mapperOf(rayActor)->SetColorModeToDirectScalars();
+    mapperOf(rayActor)->SetScalarModeToUseCellData();
+    auto hitData = pointCloud(A.ringHits);
+    hitData->GetPointData()->SetScalars(hitColors(ok));
+    vtkActor* hits = addGripperActor("ring_hits", hitData);
+    hits->GetProperty()->SetPointSize(8);
+    hits->GetProperty()->RenderPointsAsSpheresOn();
+    mapperOf(hits)->SetColorModeToDirectScalars();
+    mapperOf(hits)->SetScalarModeToUsePointData();
+
+    // The least-squares plane of the ring hits, a translucent disk a little wider than the lip.
+    if (A.fitted) {
+        vtkActor* plane = addGripperActor(
+            "seal_plane", regularPolygon(A.planePoint, A.planeNormal, 1.4 * r, 96, true));
+        plane->GetProperty()->SetColor(0.70, 0.45, 1.0);
+        plane->GetProperty()->SetOpacity(0.45);
+        plane->GetProperty()->LightingOff();
+        // The disk lies in the face it was fitted to; the actor is shifted 0.5 % of the lip
+        // radius along the plane normal so it does not flicker with that face (VTK resolves no
+        // coincident topology by default). Its points stay in the fitted plane.
+        const Vec3 lift = 0.005 * r * A.planeNormal;
+        plane->SetPosition(lift.x(), lift.y(), lift.z());
+    }
+}
+
+void Scene3D::drawThreeFinger(const GraspCandidate& c) {
+    const ThreeFingerHand h = threeFingerHand(c, cfg_);
+    if (!h.valid)
+        return;
+    // Finger k: a box from its contact back along -approach for finger_length (its tip a little
+    // past the contact), on the outer side of the contact; frame x = outward (the finger closed
+    // along -x), z = approach, y = z x x.
+    const double L = h.fingerLength;
+    const double t = std::clamp(0.12 * L, 0.002, 0.01); // finger thickness (drawing only)
+    const double breadth = std::clamp(0.3 * L, 0.006, 0.025);
+    const double tip = 0.1 * L;
+    const Vec3& z = h.approach;
+    for (std::size_t k = 0; k < 3; ++k) {
+        Vec3 x = h.outward[k] - h.outward[k].dot(z) * z;
+        x = x.norm() > 1e-9 ? x.normalized() : z.unitOrthogonal();
+        const Vec3 y = z.cross(x);
+        addBox("finger" + std::to_string(k), x, y, z, h.tip[k] + x * (t / 2) + z * ((tip - L) / 2),
+               {t, breadth, L + tip});
+    }
+    // The palm: a triangular plate behind the finger bases (its corners just outside them), and
+    // the wrist behind its centre.
+    std::array<Vec3, 3> corners;
+    for (std::size_t k = 0; k < 3; ++k)
+        corners[k] = h.base[k] + h.outward[k] * t;
+    vtkActor* palm = addGripperActor("palm", prism(corners, -z * t));
+    palm->GetProperty()->SetColor(kGripperColor[0], kGripperColor[1], kGripperColor[2]);
+    palm->GetProperty()->SetOpacity(0.6);
+    const double wristR = std::clamp(0.1 * L, 0.003, 0.015);
+    vtkActor* wrist = addGripperActor(
+        "wrist", tube({h.palm - z * t, h.palm - z * (t + 0.04)}, {wristR, wristR}, 32, true));
+    wrist->GetProperty()->SetColor(kGripperColor[0], kGripperColor[1], kGripperColor[2]);
+    wrist->GetProperty()->SetOpacity(0.6);
 }
 
 void Scene3D::setCameras(const std::vector<CameraPose>& poses, const Config& cfg) {
@@ -598,15 +988,7 @@ int Scene3D::pick(QPoint pos) const {
     const vtkIdType cell = picker_->GetCellId();
     if (cell < 0)
         return -1;
-    // Line cells are in candidate order (candidates with two contacts).
-    vtkIdType k = 0;
-    for (const auto& c : selection_->candidates) {
-        if (c.contacts.size() < 2)
-            continue;
-        if (k++ == cell)
-            return c.id;
-    }
-    return -1;
+    return std::size_t(cell) < cellCandidate_.size() ? cellCandidate_[std::size_t(cell)] : -1;
 }
 
 QPoint Scene3D::project(const Vec3& world) const {

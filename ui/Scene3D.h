@@ -1,8 +1,14 @@
 // The 3D scene of the inspector: VTK actors built from the core's results (mesh, samples,
-// candidates, rejected pairs, the selected candidate's gripper, camera frustums, a view's point
-// cloud). It only converts core data into VTK data; every position comes from core.
+// candidates, rejected pairs or samples, the selected candidate's gripper, camera frustums, a
+// view's point cloud). It only converts core data into VTK data; every position comes from core.
+// Candidates are drawn by their number of contacts: a vacuum cup (1) as a tick along its axis, a
+// parallel-jaw pair (2) as the segment p1 p2, a three-finger triple (3) as its triangle. The
+// selected one is drawn as its gripper: the jaws; the cup with its lip, its ring rays and hits
+// and its fitted plane (VacuumGripper::cupPose, the filters' own code); or three fingers and a
+// palm (threeFingerHand).
 #pragma once
 
+#include "core/grippers/VacuumGripper.h"
 #include "core/options/Config.h"
 #include "core/pipeline/ObjectSession.h"
 
@@ -13,6 +19,7 @@
 #include <vtkSmartPointer.h>
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -56,7 +63,7 @@ public:
     void setShowCameras(bool on);
     /// Metric colouring the candidates ("" = width).
     void setColorMetric(const std::string& metric);
-    /// Highlight candidate `id` and draw the gripper at its approach; -1 clears.
+    /// Highlight candidate `id` and draw its gripper (jaws, cup or three fingers); -1 clears.
     void setSelected(int id);
     int selected() const { return selected_; }
 
@@ -67,14 +74,39 @@ public:
 
     int shownCandidates() const { return shownCandidates_; }
     int shownRejected() const { return shownRejected_; }
-    /// Boxes of the drawn gripper (0 when nothing is selected).
+    /// Actors of the drawn gripper (0 when nothing is selected).
     int gripperParts() const { return int(gripper_.size()); }
+    /// Roles of the drawn gripper's actors: parallel jaw "finger0", "finger1", "palm", "wrist";
+    /// vacuum "cup_body", "cup_lip", "ring_rays", "ring_hits" and "seal_plane" (when a plane was
+    /// fitted); three-finger "finger0".."finger2", "palm", "wrist".
+    std::vector<std::string> gripperRoles() const;
+    /// The actor of a role, or null when it is not drawn.
+    vtkActor* gripperActor(const std::string& role) const;
+    /// The selected vacuum candidate's cup as drawn (null unless a cup is drawn).
+    const CupPose* selectedCup() const { return cup_ ? &*cup_ : nullptr; }
+    /// Milliseconds the last cup analysis took on the GUI thread (-1 before the first).
+    double lastCupMs() const { return cupMs_; }
     int frustums() const { return int(frustums_.size()); }
     /// Points of the shown point cloud (0 when hidden).
     int cloudPoints() const;
     bool legendVisible() const;
     /// Max rejected lines drawn (deterministic stride subsample above it).
     static constexpr int kMaxRejected = 20000;
+
+    /// Physics trial replay (issue 4): draw the object moved to `frame.object` with the
+    /// fingertips (cubes of `fingerSize`; for vacuum a cup of `cupRadius`) at their recorded
+    /// poses and, while gravity acts, an arrow along `gravity` from the centre of mass.
+    /// Candidates, samples, rejections, the gripper and the point cloud are hidden meanwhile.
+    void showTrialFrame(const TrialFrame& frame, const std::string& gripper, double fingerSize,
+                        double cupRadius, const Vec3& gravity);
+    /// Leave the replay: the object back at rest, everything else shown again.
+    void endTrialReplay();
+    bool replaying() const { return replaying_; }
+    /// The object's actor (its user matrix is the replayed pose).
+    vtkActor* meshActor() const;
+    /// Fingertip actors of the replay (empty outside it).
+    const std::vector<vtkSmartPointer<vtkActor>>& trialFingers() const { return trialFingers_; }
+    bool gravityArrowVisible() const;
 
     void render();
     /// Frame the object (not the camera frustums).
@@ -85,6 +117,13 @@ private:
     void rebuildSamples();
     void rebuildRejected();
     void rebuildGripper();
+    void drawParallelJaw(const GraspCandidate& c);
+    void drawCup(const GraspCandidate& c);
+    void drawThreeFinger(const GraspCandidate& c);
+    vtkActor* addGripperActor(const std::string& role, vtkPolyData* pd);
+    /// A box of `size` (along x, y, z) centred at `center` in the frame (x, y, z).
+    vtkActor* addBox(const std::string& role, const Vec3& x, const Vec3& y, const Vec3& z,
+                     const Vec3& center, const Vec3& size);
 
     VtkView* view_;
     std::shared_ptr<const PreparedObject> prepared_;
@@ -99,8 +138,16 @@ private:
     const void* lastMesh_ = nullptr;
 
     vtkSmartPointer<vtkActor> mesh_, samplesActor_, lines_, contacts_, rejected_, highlight_;
-    std::vector<vtkSmartPointer<vtkActor>> gripper_, frustums_;
+    std::vector<std::pair<std::string, vtkSmartPointer<vtkActor>>> gripper_;
+    std::vector<vtkSmartPointer<vtkActor>> frustums_;
+    std::vector<int> cellCandidate_; ///< candidate id of each cell of lines_ (picking)
+    std::optional<CupPose> cup_;
+    double cupMs_ = -1;
     vtkSmartPointer<vtkActor> cloud_;
+    bool replaying_ = false;
+    std::vector<std::pair<vtkActor*, bool>> hiddenForReplay_; ///< actor, visibility before
+    std::vector<vtkSmartPointer<vtkActor>> trialFingers_;
+    vtkSmartPointer<vtkActor> gravityArrow_;
     vtkSmartPointer<vtkScalarBarActor> scalarBar_;
     vtkSmartPointer<vtkLegendBoxActor> legend_;
     vtkSmartPointer<vtkLookupTable> metricLut_, curvatureLut_, filterLut_;

@@ -129,6 +129,14 @@ void VtkView::paintGL() {
     state->vtkglBindFramebuffer(GL_DRAW_FRAMEBUFFER, defaultFramebufferObject());
     window_->BlitDisplayFramebuffer(0, 0, 0, sz[0], sz[1], 0, 0, sz[0], sz[1], GL_COLOR_BUFFER_BIT,
                                     GL_NEAREST);
+    // Translucent props (the transparent mesh, the grippers) leave destination alpha below 1;
+    // Qt composites the widget with that alpha, so they came out in false colours on screen
+    // and in grabs. The picture is opaque: force alpha to 1.
+    state->vtkglDisable(GL_SCISSOR_TEST);
+    state->vtkglColorMask(false, false, false, true);
+    state->vtkglClearColor(0, 0, 0, 1);
+    state->vtkglClear(GL_COLOR_BUFFER_BIT);
+    state->vtkglColorMask(true, true, true, true);
     state->Pop();
     ++frames_;
     emit rendered();

@@ -20,7 +20,8 @@
 //                      contacts, and the palm (finger_length behind the contacts) clear the mesh
 //   force_closure      three frictional point contacts (hard fingers, mu, cones linearized with 8
 //                      edges): the origin strictly inside the convex hull of the contact wrenches
-//                      (Qhull, torques / characteristic length), i.e. epsilonQuality > 0
+//                      (torques / characteristic length), decided by wrenchForceClosure (small
+//                      LPs, no hull; exact up to kForceClosureTolerance, Wrench.h)
 // Candidate: contacts {p1, p2, p3}, samples {i, -1, -1} (p2, p3 are ray hits, not samples),
 // center = centroid, axis = a (unit normal of the contact plane, (p2-p1) x (p3-p1)), approach =
 // the first free direction (+a: index 0, -a: index 1), freeApproaches = the free indices.
@@ -31,6 +32,41 @@
 #include <array>
 
 namespace gf {
+
+/// The closed hand of a three-finger candidate as approach_collision models it (what the GUI
+/// draws): finger k is the segment from its fingertip on contact k back along -approach for
+/// finger_length to its base; it closed onto the contact along -outward[k], the unit direction
+/// from the centroid to the contact within the contact plane; the palm centre lies
+/// finger_length behind the centroid. valid = false unless the candidate has three contacts.
+struct ThreeFingerHand {
+    bool valid = false;
+    std::array<Vec3, 3> tip{}, base{}, outward{};
+    Vec3 approach = Vec3::UnitZ(), palm = Vec3::Zero(), centroid = Vec3::Zero();
+    double fingerLength = 0;
+    double openRadius = 0; ///< max_aperture: the fingers start this far from the centroid
+};
+
+inline ThreeFingerHand threeFingerHand(const GraspCandidate& c, const Config& cfg) {
+    ThreeFingerHand h;
+    if (c.contacts.size() != 3)
+        return h;
+    h.valid = true;
+    h.fingerLength = cfg.gripper.three_finger.finger_length;
+    h.openRadius = cfg.gripper.three_finger.max_aperture;
+    h.centroid = (c.contacts[0] + c.contacts[1] + c.contacts[2]) / 3.0;
+    const Vec3 axis = c.axis.norm() > 0 ? Vec3(c.axis.normalized()) : Vec3::UnitZ();
+    h.approach = c.approach.norm() > 0 ? Vec3(c.approach.normalized()) : axis;
+    h.palm = h.centroid - h.approach * h.fingerLength;
+    for (std::size_t k = 0; k < 3; ++k) {
+        Vec3 d = c.contacts[k] - h.centroid;
+        d -= axis * axis.dot(d); // in the contact plane (it is, up to round-off)
+        const double len = d.norm();
+        h.outward[k] = len > 0 ? Vec3(d / len) : anyPerpendicular(axis);
+        h.tip[k] = c.contacts[k];
+        h.base[k] = c.contacts[k] - h.approach * h.fingerLength;
+    }
+    return h;
+}
 
 class ThreeFingerGripper : public Gripper {
 public:

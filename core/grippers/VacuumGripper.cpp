@@ -226,6 +226,28 @@ CupAnalysis VacuumGripper::analyzeCup(const Vec3& p, const Vec3& n, const RaySce
     return analyze(p, n.normalized(), scene, P, full);
 }
 
+CupPose VacuumGripper::cupPose(const GraspCandidate& c, const RayScene& scene, const Config& cfg) {
+    CupPose pose;
+    pose.lipRadius = cfg.gripper.vacuum.cup_radius;
+    pose.shaftLength = cfg.gripper.vacuum.approach_length;
+    if (c.contacts.empty() || c.normals.empty()) {
+        (void)makeParams(cfg); // the same parameter checks as a real cup
+        pose.analysis.failedFilter = kRing;
+        return pose;
+    }
+    const Vec3& p = c.contacts[0];
+    const Vec3& n = c.normals[0];
+    pose.analysis = analyzeCup(p, n, scene, cfg, true);
+    pose.contact = p;
+    pose.axis = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::UnitZ();
+    pose.lipCenter = p;
+    const CupAnalysis& A = pose.analysis;
+    const double cosTilt = pose.axis.dot(A.planeNormal);
+    if (A.fitted && std::abs(cosTilt) > 1e-6)
+        pose.lipCenter = p + pose.axis * ((A.planePoint - p).dot(A.planeNormal) / cosTilt);
+    return pose;
+}
+
 int VacuumGripper::classifyContact(const Vec3& p, const Vec3& n, const RayScene& scene,
                                    const Config& cfg, GraspCandidate* out) const {
     const CupAnalysis A = analyzeCup(p, n, scene, cfg, false);

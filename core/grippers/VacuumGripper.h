@@ -35,7 +35,21 @@ struct CupAnalysis {
     double maxDeviation = 0;        ///< max distance from the plane (ring hits and centre hit)
     double meanSquaredResidual = 0; ///< mean squared distance of the ring hits from the plane
     double normalAngle = 0;         ///< degrees, fitted plane normal vs n
-    bool fitted = false;            ///< the plane was fitted (all ring rays hit)
+    bool fitted = false; ///< the plane was fitted (>= 3 ring hits; all of them past contact_ring)
+};
+
+/// A candidate's cup as the GUI draws it: the filters' measurements (analyzeCup with full = true,
+/// i.e. the same ring, plane and approach code as contact_ring, plane_fit, normal_angle and
+/// approach_collision) plus where the seated lip and the tested shaft are.
+struct CupPose {
+    CupAnalysis analysis;
+    Vec3 contact = Vec3::Zero();   ///< p1
+    Vec3 axis = Vec3::UnitZ();     ///< cup axis: the unit contact normal n (pointing away from the
+                                   ///< surface; the cup comes in along -axis)
+    Vec3 lipCenter = Vec3::Zero(); ///< where the axis meets the fitted plane (p1 when no plane was
+                                   ///< fitted): the centre of the seated lip
+    double lipRadius = 0;          ///< gripper.vacuum.cup_radius
+    double shaftLength = 0;        ///< gripper.vacuum.approach_length (the cylinder tested free)
 };
 
 class VacuumGripper : public Gripper {
@@ -56,6 +70,11 @@ public:
     /// otherwise it stops at the first failing filter. Throws ConfigError for bad parameters.
     static CupAnalysis analyzeCup(const Vec3& p, const Vec3& n, const RayScene& scene,
                                   const Config& cfg, bool full = false);
+
+    /// The full cup analysis of a one-contact candidate (contacts[0], normals[0]) and its drawn
+    /// pose. A candidate without a contact gives failedFilter 0 and no ring. Throws ConfigError
+    /// for bad parameters. 2 x ring_samples + 2 rays: well under a millisecond.
+    static CupPose cupPose(const GraspCandidate& c, const RayScene& scene, const Config& cfg);
 };
 
 } // namespace gf
