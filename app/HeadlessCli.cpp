@@ -262,6 +262,7 @@ int runHeadless(const Arguments& a) {
             std::cerr << "  time per stage (summed over objects): load " << fmtSeconds(s.load)
                       << ", prepare " << fmtSeconds(s.prepare) << ", sample "
                       << fmtSeconds(s.sample) << ", select " << fmtSeconds(s.select)
+                      << (s.collision > 0 ? ", collision model " + fmtSeconds(s.collision) : "")
                       << ", evaluate " << fmtSeconds(s.evaluate) << ", render "
                       << fmtSeconds(s.render) << ", label " << fmtSeconds(s.label) << ", write "
                       << fmtSeconds(s.write) << "\n";

@@ -153,6 +153,7 @@ ObjectOutcome exportObject(const Config& cfg, const ObjectSource& src, int index
         res.seconds.prepare = session.timing.prepare;
         res.seconds.sample = session.timing.sample;
         res.seconds.select = session.timing.select;
+        res.seconds.collision = session.timing.collision;
         res.seconds.evaluate = session.timing.evaluate;
         res.object = objectRecord(index, src, *obj, *samples, *sel);
         res.candidates = (long long)sel->candidates.size();
@@ -208,6 +209,7 @@ ObjectOutcome exportObject(const Config& cfg, const ObjectSource& src, int index
                         {"prepare", res.seconds.prepare},
                         {"sample", res.seconds.sample},
                         {"select", res.seconds.select},
+                        {"collision", res.seconds.collision},
                         {"evaluate", res.seconds.evaluate},
                         {"render", res.seconds.render},
                         {"label", res.seconds.label},
@@ -247,6 +249,7 @@ StageSeconds& StageSeconds::operator+=(const StageSeconds& o) {
     prepare += o.prepare;
     sample += o.sample;
     select += o.select;
+    collision += o.collision;
     evaluate += o.evaluate;
     render += o.render;
     label += o.label;

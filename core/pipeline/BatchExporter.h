@@ -46,11 +46,11 @@ struct ExportOptions {
 };
 
 struct StageSeconds {
-    double load = 0, prepare = 0, sample = 0, select = 0, evaluate = 0, render = 0, label = 0,
-           write = 0;
+    double load = 0, prepare = 0, sample = 0, select = 0, collision = 0, evaluate = 0, render = 0,
+           label = 0, write = 0;
     StageSeconds& operator+=(const StageSeconds& o);
     double total() const {
-        return load + prepare + sample + select + evaluate + render + label + write;
+        return load + prepare + sample + select + collision + evaluate + render + label + write;
     }
 };
 
