@@ -158,6 +158,46 @@ private slots:
             QVERIFY2(slurp(a + "/" + f) == slurp(b + "/" + f), qPrintable(f));
     }
 
+    void physicsTrialsAreDeterministicAndExported() {
+        // simulated_success through the command line: the same bytes for --jobs 1 and 2, the
+        // ratio matches the exported per-direction trials, and report.json times the collision
+        // model.
+        const QString a = tmp_.path() + "/p1", b = tmp_.path() + "/p2";
+        const QString cfg = quickConfig(
+            tmp_.path(), {{"render", {{"views", 1}}},
+                          {"selection", {{"max_candidates", 15}}},
+                          {"metrics", {{"enabled", {"epsilon", "simulated_success"}}}}});
+        QCOMPARE(
+            runApp({"--headless", "--config", cfg, "--output", a, "--jobs", "1", "--quiet"}).code,
+            0);
+        QCOMPARE(
+            runApp({"--headless", "--config", cfg, "--output", b, "--jobs", "2", "--quiet"}).code,
+            0);
+        QVERIFY(slurp(a + "/dataset.json") == slurp(b + "/dataset.json"));
+        const json d = loadJson(b + "/dataset.json");
+        gftest::SchemaChecker schema(json::parse(slurp(GF_SOURCE_DIR "/docs/dataset.schema.json")));
+        const auto problems = schema.check(d);
+        QVERIFY2(problems.empty(), problems.empty() ? "" : problems.front().c_str());
+        int candidates = 0;
+        for (const auto& o : d["objects"])
+            for (const auto& c : o["candidates"]) {
+                ++candidates;
+                QCOMPARE(int(c["trials"].size()), 6);
+                int held = 0;
+                for (const auto& t : c["trials"])
+                    held += t["success"].get<bool>() ? 1 : 0;
+                QVERIFY(std::abs(c["metrics"]["simulated_success"].get<double>() - held / 6.0) <
+                        1e-6); // metrics are exported to 7 significant digits
+            }
+        QCOMPARE(candidates, 45);
+        bool catalogued = false;
+        for (const auto& m : d["metrics"])
+            catalogued = catalogued || m["name"] == "simulated_success";
+        QVERIFY(catalogued);
+        const json r = loadJson(b + "/report.json");
+        QVERIFY(r["objects"][0]["seconds"].contains("collision"));
+    }
+
     void seedChangesOutput() {
         const QString a = tmp_.path() + "/s1", b = tmp_.path() + "/s2";
         const QString cfg = quickConfig(tmp_.path());
