@@ -2,7 +2,8 @@
 // 20k-triangle scan (CGAL's ChineseDragon-10kv from libcgal-demo's data.tar.gz, scaled to a
 // 0.1 m largest extent), 1000 Poisson samples, default parameters and each gripper's own metrics,
 // median of N repetitions (default 5). Never a pass/fail test: results go to docs/PERFORMANCE.md.
-//   build/bench/bench_grippers [--reps N] [--scan FILE]
+//   build/bench/bench_grippers [--reps N] [--scan FILE] [--gripper NAME] [--per-metric]
+// --per-metric adds, per row, the time of each metric evaluated alone on the kept candidates.
 #include "bench/BenchUtil.h"
 #include "core/options/Options.h"
 #include "core/pipeline/ObjectSession.h"
@@ -37,15 +38,27 @@ int main(int argc, char** argv) {
     mallopt(M_TRIM_THRESHOLD, 128 << 20);
     int reps = 5;
     fs::path scan;
+    std::string only;
+    bool perMetric = false;
+    const char* usage =
+        "usage: bench_grippers [--reps N] [--scan FILE] [--gripper NAME] [--per-metric]\n"
+        "  --reps N        repetitions per row, the median is reported (default 5)\n"
+        "  --scan FILE     the real scan (default: ChineseDragon-10kv.off from libcgal-demo)\n"
+        "  --gripper NAME  only parallel_jaw, vacuum or three_finger\n"
+        "  --per-metric    also time each metric alone on the kept candidates\n";
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--reps" && i + 1 < argc)
             reps = std::max(1, std::atoi(argv[++i]));
         else if (a == "--scan" && i + 1 < argc)
             scan = argv[++i];
+        else if (a == "--gripper" && i + 1 < argc)
+            only = argv[++i];
+        else if (a == "--per-metric")
+            perMetric = true;
         else {
-            std::cerr << "usage: bench_grippers [--reps N] [--scan FILE]\n";
-            return 2;
+            std::cerr << usage;
+            return a == "--help" || a == "-h" ? 0 : 2;
         }
     }
     if (scan.empty())
@@ -71,6 +84,8 @@ int main(int argc, char** argv) {
     std::printf("%-14s %-24s %6s | %8s %8s %8s | %7s %7s %6s\n", "gripper", "object", "tris",
                 "select", "metrics", "total", "passed", "kept", "early");
     for (const Gripper& g : grippers) {
+        if (!only.empty() && g.type != only)
+            continue;
         for (const auto& [src, fit] : objects) {
             Config cfg;
             cfg.gripper.type = g.type;
@@ -98,6 +113,25 @@ int main(int argc, char** argv) {
             std::printf("%-14s %-24s %6d | %8.4f %8.4f %8.4f | %7lld %7lld %6s\n", g.type.c_str(),
                         name.c_str(), obj->mesh.report.triangles, median(tsel), median(tev),
                         median(ttot), passed, kept, early ? "yes" : "no");
+            if (perMetric) {
+                // Each metric alone on the same candidates: only metrics.* changes, so the
+                // session re-evaluates without re-selecting (a negligible change of a
+                // robust_force_closure sigma forces each repetition to recompute).
+                std::printf("%-14s", "");
+                for (const std::string& m : g.metrics) {
+                    Config one = cfg;
+                    one.metrics.enabled = {m};
+                    std::vector<double> t;
+                    for (int r = 0; r < reps; ++r) {
+                        one.metrics.robust_force_closure.position_sigma =
+                            cfg.metrics.robust_force_closure.position_sigma * (1 + 1e-12 * r);
+                        s.selection(one);
+                        t.push_back(s.timing.evaluate);
+                    }
+                    std::printf("  %s %.4f", m.c_str(), median(t));
+                }
+                std::printf("\n");
+            }
             std::fflush(stdout);
         }
     }

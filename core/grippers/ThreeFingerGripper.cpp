@@ -200,7 +200,7 @@ std::vector<FilterStats> filterList() {
          0, 0, 0},
         {"force_closure",
          "Three frictional point contacts (8-edge cones at mu) in force closure: the origin "
-         "strictly inside the convex hull of the contact wrenches (Qhull)",
+         "strictly inside the convex hull of the contact wrenches (exact linear-program test)",
          0, 0, 0},
     };
 }

@@ -178,13 +178,9 @@ bool pointContactForceClosure(const std::vector<Vec3>& contacts,
     if (contacts.size() == 2)
         return twoContactForceClosure(contacts[0], inwardNormals[0], contacts[1], inwardNormals[1],
                                       mu);
-    // frictionConeEdges(n, mu, 4) are edges 0, E/4, E/2, 3E/4 of frictionConeEdges(n, mu, E) (same
-    // tangent basis): their hull lies inside the E-edge hull, so closure with 4 edges implies
-    // closure with E. Qhull is ~6x faster on the 12 points than on the 24 of 8 edges.
-    if (edges > 4 && edges % 4 == 0 &&
-        epsilonQuality(contactWrenches(contacts, inwardNormals, mu, 4, com, length)) > 0)
-        return true;
-    return epsilonQuality(contactWrenches(contacts, inwardNormals, mu, edges, com, length)) > 0;
+    // Exact LP test (no hull): the origin strictly inside the convex hull of the wrenches, up to
+    // kForceClosureTolerance (Wrench.h).
+    return wrenchForceClosure(contactWrenches(contacts, inwardNormals, mu, edges, com, length));
 }
 
 double gripperFriction(const Config& config) {

@@ -16,8 +16,8 @@ std::unique_ptr<Metric> makeComDistanceMetric();        ///< "com_distance"
 
 /// Force closure of point contacts with friction (hard fingers): closed form for two contacts
 /// (Nguyen 1988); for three or more, the origin strictly inside the convex hull of the contact
-/// wrenches with `edges`-edge cones (Qhull). When edges is a multiple of 4 the 4-edge cones (a
-/// subset of the edges, so a sufficient condition) are tried first: 6x faster, same answer.
+/// wrenches with `edges`-edge cones: wrenchForceClosure() (small LPs, no hull; exact up to
+/// kForceClosureTolerance relative to the largest wrench, see Wrench.h).
 bool pointContactForceClosure(const std::vector<Vec3>& contacts,
                               const std::vector<Vec3>& inwardNormals, double mu, int edges,
                               const Vec3& com, double length);

@@ -1,10 +1,11 @@
 // Three-finger gripper (DESIGN.md 3.3) and the finger metrics on it (3.4): contacts on a great
 // circle of a sphere at 120 deg are force closure, with the Ferrari-Canny epsilon checked against
 // an independent facet enumeration and a hand-derived bound; three contacts on one box face are
-// not; a cylinder gripped around its side is, from the sides the palm allows; bounded
-// generation, the cap, determinism across thread counts, and an end-to-end export with three
-// contacts per grasp.
+// not; a cylinder gripped around its side is, from the sides the palm allows; the force-closure
+// filter (an LP) decides like Qhull's hull; bounded generation, the cap, determinism across
+// thread counts, and an end-to-end export with three contacts per grasp.
 #include "core/common/Error.h"
+#include "core/common/Rng.h"
 #include "core/geometry/RayScene.h"
 #include "core/grippers/Gripper.h"
 #include "core/grippers/ThreeFingerGripper.h"
@@ -198,7 +199,7 @@ private slots:
         const double brute =
             bruteForceInradius(contactWrenches({p[0], p[1], p[2]}, inward, mu, 8, Vec3::Zero(), R));
         QVERIFY2(std::abs(eps - brute) < 1e-9,
-                 qPrintable(QString("qhull %1 brute %2").arg(eps).arg(brute)));
+                 qPrintable(QString("epsilon %1 brute %2").arg(eps).arg(brute)));
         QVERIFY2(eps <= bound + 1e-12 && eps >= 0.9 * bound,
                  qPrintable(QString("eps %1, bound %2").arg(eps).arg(bound)));
         // Finer cones approach the circular-cone value from below.
@@ -208,6 +209,77 @@ private slots:
                  qPrintable(QString("eps32 %1 eps %2 bound %3").arg(eps32).arg(eps).arg(bound)));
         // Frictionless fingers cannot hold anything.
         QVERIFY(!pointContactForceClosure({p[0], p[1], p[2]}, inward, 0.0, 8, Vec3::Zero(), R));
+    }
+
+    // The force_closure filter (the LP test) decides like Qhull's hull. Contacts at 120 deg on a
+    // great circle of the sphere (in a random plane) with the normals tilted within that plane,
+    // all in the same sense, by up to atan mu: they pass inward_normals, and force closure then
+    // decides, because the 8-edge cones (inscribed in the circular ones) reach atan mu only
+    // along their edges. The filter's verdict (-1: passed, 4: rejected by force_closure) must
+    // equal "epsilonQualityHull > 0" for the hard-finger wrenches, except in the tolerance band
+    // (epsilon within (0, 2e-9 s]); and every candidate of a whole selection must be in force
+    // closure by Qhull too.
+    void forceClosureFilterAgreesWithHull() {
+        const double R = 0.03;
+        const Object o = makeObject(primitives::sphere(R, 4), 0);
+        const ThreeFingerGripper g;
+        Rng rng(4242);
+        int passed = 0, rejected = 0, band = 0;
+        for (int trial = 0; trial < 300; ++trial) {
+            const double mu = trial % 3 == 0 ? 0.2 : trial % 3 == 1 ? 0.5 : 1.0;
+            Config cfg = fingerConfig();
+            cfg.gripper.three_finger.friction = mu;
+            const Vec3 axis = Vec3(rng.normal(), rng.normal(), rng.normal()).normalized();
+            const Vec3 e1 = anyPerpendicular(axis), e2 = axis.cross(e1);
+            const double tilt = std::atan(mu) * rng.uniform(0.7, 1.0) * (1 - 1e-9);
+            std::array<Vec3, 3> p, n;
+            std::vector<Vec3> inward;
+            for (int k = 0; k < 3; ++k) {
+                const double a = 2 * kPi * k / 3;
+                const Vec3 u = std::cos(a) * e1 + std::sin(a) * e2, t = axis.cross(u);
+                p[std::size_t(k)] = R * u;
+                inward.push_back(-u * std::cos(tilt) + t * std::sin(tilt));
+                n[std::size_t(k)] = -inward.back();
+            }
+            const int verdict = g.classifyTriple(p, n, *o.scene, *o.mesh, cfg, nullptr);
+            QVERIFY2(verdict == -1 || verdict == 4, qPrintable(QString::number(verdict)));
+            const auto w = contactWrenches({p[0], p[1], p[2]}, inward, mu, 8, o.mesh->mass.com,
+                                           torqueLength(*o.mesh));
+            const double eps = epsilonQualityHull(w);
+            double s = 0;
+            for (const Wrench& x : w)
+                s = std::max(s, x.norm());
+            if (eps > 0 && eps <= 2 * kForceClosureTolerance * s) {
+                ++band; // either answer is right in the tolerance band
+                continue;
+            }
+            QVERIFY2(
+                (verdict == -1) == (eps > 0),
+                qPrintable(
+                    QString("trial %1: filter %2, qhull eps %3").arg(trial).arg(verdict).arg(eps)));
+            (verdict == -1 ? passed : rejected)++;
+        }
+        qInfo("force closure passed %d, rejected %d, in the band %d", passed, rejected, band);
+        QVERIFY2(passed > 20 && rejected > 20 && band <= 3,
+                 qPrintable(
+                     QString("passed %1 rejected %2 band %3").arg(passed).arg(rejected).arg(band)));
+
+        for (TriMesh m :
+             {primitives::box(0.05, 0.05, 0.05), primitives::cylinder(0.025, 0.1, 64)}) {
+            const Object obj = makeObject(std::move(m), 400);
+            Config cfg = fingerConfig();
+            cfg.selection.max_candidates = 0;
+            const SelectionResult res = runSelect(obj, cfg);
+            QVERIFY(!res.candidates.empty());
+            for (const GraspCandidate& c : res.candidates) {
+                std::vector<Vec3> inward;
+                for (const Vec3& x : c.normals)
+                    inward.push_back(-x);
+                QVERIFY(epsilonQualityHull(
+                            contactWrenches(c.contacts, inward, cfg.gripper.three_finger.friction,
+                                            8, obj.mesh->mass.com, torqueLength(*obj.mesh))) > 0);
+            }
+        }
     }
 
     // Three contacts on the top face of a box push in the same direction: the inward normals

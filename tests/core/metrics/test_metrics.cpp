@@ -1,7 +1,10 @@
 // Analytic metrics (DESIGN.md 3.4) against hand-derived values: friction cones, the Ferrari-Canny
 // epsilon (closed form and an independent brute-force facet enumeration), force closure, minimum
-// friction, robust force closure and the COM lever; the registry and the evaluation loop.
+// friction, robust force closure and the COM lever; the registry and the evaluation loop. The
+// hull-free force-closure LP and nearest-facet epsilon against Qhull's full hull on thousands of
+// random wrench sets, degenerate ones included.
 #include "core/common/Error.h"
+#include "core/common/Rng.h"
 #include "core/geometry/RayScene.h"
 #include "core/grippers/Gripper.h"
 #include "core/mesh/Mesh.h"
@@ -21,6 +24,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <string>
 
 using namespace gf;
 
@@ -88,6 +92,190 @@ GraspCandidate pairCandidate(const Vec3& p1, const Vec3& n1, const Vec3& p2, con
 
 Vec3 rotZ(const Vec3& v, double deg) {
     return Eigen::AngleAxisd(degToRad(deg), Vec3::UnitZ()) * v;
+}
+
+// ---- Random wrench sets for the hull-free tests -------------------------------------------------
+
+Vec3 gaussian3(Rng& rng) {
+    return Vec3(rng.normal(), rng.normal(), rng.normal());
+}
+
+double largestNorm(const std::vector<Wrench>& w) {
+    double s = 0;
+    for (const Wrench& x : w)
+        s = std::max(s, x.norm());
+    return s;
+}
+
+/// `count` contacts on a sphere of radius 3 cm (or its equator when `planar`: positions and
+/// normals in z = 0), inward normals -u tilted by `noise`, COM near the centre.
+struct ContactSet {
+    std::vector<Vec3> p, n;
+    Vec3 com = Vec3::Zero();
+};
+ContactSet randomContacts(Rng& rng, int count, double noise, bool planar) {
+    ContactSet c;
+    for (int k = 0; k < count; ++k) {
+        Vec3 u = gaussian3(rng);
+        if (planar)
+            u.z() = 0;
+        u.normalize();
+        Vec3 in = -u + noise * gaussian3(rng);
+        if (planar)
+            in.z() = 0;
+        c.p.push_back(0.03 * u);
+        c.n.push_back(in.normalized());
+    }
+    c.com = Vec3(0.001 * rng.normal(), 0.001 * rng.normal(), 0);
+    return c;
+}
+
+/// Contacts at 120 deg on a great circle, inward normals tilted within the plane by `tilt`
+/// radians (the grasp loses closure near the friction limit atan mu).
+ContactSet greatCircle(double tilt) {
+    ContactSet c;
+    for (int k = 0; k < 3; ++k) {
+        const double a = 2 * kPi * k / 3;
+        const Vec3 u(std::cos(a), std::sin(a), 0), t(-u.y(), u.x(), 0);
+        c.p.push_back(0.03 * u);
+        c.n.push_back(-u * std::cos(tilt) + t * std::sin(tilt));
+    }
+    return c;
+}
+
+struct WrenchFamily {
+    std::string name;
+    bool grasp; ///< wrenches of point contacts: no Qhull fallback is acceptable
+    std::function<std::vector<Wrench>(Rng&)> make;
+};
+
+std::vector<WrenchFamily> hardFingerFamilies() {
+    auto contacts = [](int count, double noise, bool planar, double L, int edges) {
+        return [=](Rng& rng) {
+            const ContactSet c = randomContacts(rng, count, noise, planar);
+            return contactWrenches(c.p, c.n, rng.uniform(0.0, 1.0), edges, c.com, L);
+        };
+    };
+    return {
+        {"three contacts", true, contacts(3, 0.5, false, 0.03, 8)},
+        {"all contacts and normals on one plane", true, contacts(3, 0.5, true, 0.03, 8)},
+        {"nearly radial normals", true, contacts(3, 0.05, false, 0.03, 8)},
+        {"four contacts, 6-edge cones", true, contacts(4, 0.5, false, 0.03, 6)},
+        {"tiny torque length", true, contacts(3, 0.5, false, 0.0003, 8)},
+        {"huge torque length", true, contacts(3, 0.5, false, 30.0, 8)},
+        {"two contacts (flat: no torque about the axis)", true, contacts(2, 0.2, false, 0.03, 8)},
+        {"frictionless (flat)", true,
+         [](Rng& rng) {
+             const ContactSet c = randomContacts(rng, 3, 0.3, false);
+             return contactWrenches(c.p, c.n, 0.0, 8, c.com, 0.03);
+         }},
+        {"friction 1e-2 .. 1e-10 (nearly flat)", true,
+         [](Rng& rng) {
+             const ContactSet c = randomContacts(rng, 3, 0.05, true);
+             return contactWrenches(c.p, c.n, std::pow(10.0, rng.uniform(-10, -2)), 8, c.com, 0.03);
+         }},
+        {"great circle at the friction limit", true,
+         [](Rng& rng) {
+             const double mu = rng.uniform(0.05, 1.0);
+             const ContactSet c = greatCircle(std::atan(mu) * rng.uniform(0.85, 1.15));
+             return contactWrenches(c.p, c.n, mu, 8, Vec3::Zero(), 0.03);
+         }},
+        {"box T grasp", true,
+         [](Rng& rng) {
+             const double a = 0.05, z = 0.02 * rng.uniform(-1, 1), y = 0.02 * rng.uniform(-1, 1);
+             const std::vector<Vec3> p = {Vec3(a, y, z), Vec3(0, a, z), Vec3(0, -a, z)};
+             const std::vector<Vec3> n = {-Vec3::UnitX(), -Vec3::UnitY(), Vec3::UnitY()};
+             return contactWrenches(p, n, rng.uniform(0.2, 1.0), 8, Vec3::Zero(), 0.05);
+         }},
+        {"generic 6-D points", true,
+         [](Rng& rng) {
+             std::vector<Wrench> w(std::size_t(rng.uniform(7, 37)));
+             Wrench shift;
+             for (int k = 0; k < 6; ++k)
+                 shift[k] = rng.uniform(-0.5, 0.5);
+             for (Wrench& x : w) {
+                 for (int k = 0; k < 6; ++k)
+                     x[k] = rng.normal();
+                 x += shift;
+             }
+             return w;
+         }},
+        // Near-degenerate sets whose answers may fall into the tolerance band; Qhull may decide
+        // some (the LP's checks fail when the hull is flatter than ~1e-8).
+        {"nearly flat 6-D points (one axis x 1e-16 .. 1)", false,
+         [](Rng& rng) {
+             std::vector<Wrench> w(std::size_t(rng.uniform(7, 37)));
+             const double f = std::pow(10.0, rng.uniform(-16, 0));
+             for (Wrench& x : w) {
+                 for (int k = 0; k < 6; ++k)
+                     x[k] = rng.normal();
+                 x[5] *= f;
+             }
+             return w;
+         }},
+        {"origin on a facet, shifted by up to 5e-7", false,
+         [](Rng& rng) {
+             Wrench h;
+             for (int k = 0; k < 6; ++k)
+                 h[k] = rng.normal();
+             h.normalize();
+             std::vector<Wrench> w(20);
+             for (std::size_t i = 0; i < w.size(); ++i) {
+                 for (int k = 0; k < 6; ++k)
+                     w[i][k] = rng.normal();
+                 w[i] -= h * h.dot(w[i]); // on the hyperplane h . x = 0 ...
+                 if (i >= 6)
+                     w[i] -= h * std::abs(rng.normal()); // ... or behind it
+             }
+             const double shift = rng.uniform(-5e-7, 5e-7) * std::pow(10.0, rng.uniform(-8, 0));
+             for (Wrench& x : w)
+                 x -= shift * h;
+             return w;
+         }},
+    };
+}
+
+std::vector<WrenchFamily> softFingerFamilies() {
+    auto contacts = [](int count, double noise, bool planar) {
+        return [=](Rng& rng) {
+            const ContactSet c = randomContacts(rng, count, noise, planar);
+            const double mu = rng.uniform(0.1, 1.0);
+            return softFingerWrenches(c.p, c.n, mu, 8, c.com, 0.03, kSoftFingerPadRadius * mu);
+        };
+    };
+    return {
+        {"three soft fingers", true, contacts(3, 0.5, false)},
+        {"three soft fingers, nearly radial", true, contacts(3, 0.1, false)},
+        {"three soft fingers on one plane", true, contacts(3, 0.5, true)},
+        {"four soft fingers", true, contacts(4, 0.5, false)},
+        {"two soft fingers (parallel jaw)", true, contacts(2, 0.15, false)},
+        {"exact antipodal pair (duplicate torsion wrenches)", true,
+         [](Rng& rng) {
+             const double mu = rng.uniform(0.1, 1.0);
+             return softFingerWrenches({Vec3(-0.03, 0, 0), Vec3(0.03, 0, 0)},
+                                       {Vec3::UnitX(), -Vec3::UnitX()}, mu, int(rng.uniform(3, 13)),
+                                       Vec3::Zero(), 0.03, kSoftFingerPadRadius * mu);
+         }},
+        {"great circle, hard fingers", true,
+         [](Rng& rng) {
+             const double mu = rng.uniform(0.05, 1.0);
+             const ContactSet c = greatCircle(std::atan(mu) * rng.uniform(0.0, 1.15));
+             return contactWrenches(c.p, c.n, mu, 8, Vec3::Zero(), 0.03);
+         }},
+        {"hypercube corners (many coplanar points)", true,
+         [](Rng& rng) {
+             std::vector<Wrench> w;
+             const double shift = rng.uniform(-0.15, 0.15);
+             for (int i = 0; i < 64; ++i) {
+                 Wrench x;
+                 for (int k = 0; k < 6; ++k)
+                     x[k] = ((i >> k) & 1) ? 1.0 : -1.0;
+                 if (rng.uniform() < 0.5)
+                     w.push_back(x + Wrench::Constant(shift));
+             }
+             return w;
+         }},
+    };
 }
 
 } // namespace
@@ -179,12 +367,12 @@ private slots:
         const double dQ = 1.0 / std::sqrt((1 + mu * mu) * (1 + 2 / (mu * mu * k * k)));
         QVERIFY(std::abs(epsilonQuality(w2) - dQ) < 1e-6);
 
-        // rho != 1 (no closed form here): Qhull agrees with the brute-force enumeration.
+        // rho != 1 (no closed form here): epsilon agrees with the brute-force enumeration.
         for (double L : {0.5 * r, 2.0 * r, 4.0 * r}) {
             const auto wl = softFingerWrenches(p, n, mu, m, Vec3::Zero(), L, tau);
             const double a = epsilonQuality(wl), b = bruteForceInradius(wl);
             QVERIFY2(a > 0 && std::abs(a - b) < 1e-9,
-                     qPrintable(QString("L %1: qhull %2 brute %3").arg(L).arg(a).arg(b)));
+                     qPrintable(QString("L %1: epsilon %2 brute %3").arg(L).arg(a).arg(b)));
         }
         // An off-centre, tilted grasp: still the same answer both ways.
         const std::vector<Vec3> p3 = {Vec3(-r, 0.01, 0.004), Vec3(r, 0.012, 0.0)};
@@ -214,6 +402,193 @@ private slots:
         const double b = epsilonQuality(softFingerWrenches(p, n, mu, 8, com, 0.08, 0.0005));
         QVERIFY(a > 0 && b > 0);
         QVERIFY(std::abs(a / b - 2.0) < 0.02);
+    }
+
+    // The LP force-closure test against Qhull's hull ("epsilonQualityHull > 0") on random wrench
+    // sets: identical answers except when Qhull's epsilon is within the documented band
+    // (0, 2 kForceClosureTolerance s]; the margin within [epsilon, 6 epsilon]; no Qhull fallback
+    // on any grasp-like family.
+    void forceClosureLpMatchesHull() {
+        Rng rng(20261213);
+        const int perFamily = 120;
+        for (const WrenchFamily& fam : hardFingerFamilies()) {
+            int yes = 0, no = 0, band = 0, fallbacks = 0;
+            for (int i = 0; i < perFamily; ++i) {
+                const std::vector<Wrench> w = fam.make(rng);
+                const double s = largestNorm(w), tol = kForceClosureTolerance * s;
+                const double eps = epsilonQualityHull(w);
+                bool hull1 = false, hull2 = false;
+                const bool fc = wrenchForceClosure(w, &hull1);
+                const double margin = forceClosureMargin(w, &hull2);
+                fallbacks += hull1 || hull2;
+                const QString where = QString("%1 #%2: qhull eps %3, lp %4, margin %5")
+                                          .arg(QString::fromStdString(fam.name))
+                                          .arg(i)
+                                          .arg(eps, 0, 'g', 17)
+                                          .arg(fc)
+                                          .arg(margin, 0, 'g', 17);
+                if (eps > 0 && eps <= 2 * tol) {
+                    ++band;
+                    continue;
+                }
+                QVERIFY2(fc == (eps > 0), qPrintable(where));
+                (fc ? yes : no)++;
+                if (eps > 0) {
+                    QVERIFY2(margin >= eps * (1 - 1e-9) && margin <= 6 * eps * (1 + 1e-9),
+                             qPrintable(where));
+                    QVERIFY2(margin > tol, qPrintable(where));
+                } else {
+                    QVERIFY2(margin <= tol, qPrintable(where));
+                }
+            }
+            if (fam.grasp)
+                QVERIFY2(fallbacks == 0, qPrintable(QString::fromStdString(fam.name)));
+            qInfo("%-50s closure %3d, none %3d, in the band %2d, Qhull fallbacks %d",
+                  fam.name.c_str(), yes, no, band, fallbacks);
+        }
+    }
+
+    // Wrench sets with known answers: a regular simplex (margin = circumradius, epsilon = 1/6 of
+    // it), a cross-polytope shifted towards one facet (epsilon = (a - t) / sqrt 6), the grasps of
+    // the tests below, and degenerate inputs.
+    void forceClosureKnownAnswers() {
+        // The simplex of the LP's own directions: recover them as the hull of the 7 points
+        // a v_j, whose epsilon is a / 6 and whose margin is a (the simplex itself).
+        const double a = 0.7;
+        Wrench v0 = Wrench::Zero();
+        std::vector<Wrench> simplex;
+        {
+            // Regular 6-simplex inscribed in the sphere of radius a, any orientation.
+            std::vector<Wrench> p(7);
+            for (int k = 0; k < 6; ++k)
+                p[std::size_t(k)] = Wrench::Unit(k);
+            p[6] = Wrench::Constant((1.0 - std::sqrt(7.0)) / 6.0);
+            Wrench g = Wrench::Zero();
+            for (const Wrench& x : p)
+                g += x / 7.0;
+            for (Wrench& x : p)
+                simplex.push_back(a * (x - g).normalized());
+            v0 = simplex[0] / a; // unit
+        }
+        QVERIFY(std::abs(epsilonQualityHull(simplex) - a / 6) < 1e-12);
+        QVERIFY(std::abs(epsilonQuality(simplex) - a / 6) < 1e-12);
+        QVERIFY(std::abs(forceClosureMargin(simplex) - a) < 1e-9);
+        QVERIFY(wrenchForceClosure(simplex));
+        // Shifted along v0: relative to the simplex the origin moves to -0.1 a v0, towards the
+        // facet opposite v0 (at a / 6 along -v0), so epsilon = a / 6 - 0.1 a; at -0.3 a v0 it is
+        // outside.
+        std::vector<Wrench> out = simplex;
+        for (Wrench& x : out)
+            x += 0.1 * a * v0;
+        QVERIFY(wrenchForceClosure(out));
+        QVERIFY(std::abs(epsilonQuality(out) - a * (1.0 / 6 - 0.1)) < 1e-12);
+        for (Wrench& x : out)
+            x += 0.2 * a * v0;
+        QVERIFY(!wrenchForceClosure(out));
+        QCOMPARE(forceClosureMargin(out), 0.0);
+        QCOMPARE(epsilonQuality(out), 0.0);
+
+        // Cross-polytope {|x|_1 <= c} shifted by t e_1: epsilon (c - t) / sqrt 6 for t < c.
+        const double c = 0.5;
+        for (double t : {0.0, 0.3, 0.49, 0.4999999, 0.5, 0.5000001, 0.8}) {
+            std::vector<Wrench> w;
+            for (int k = 0; k < 6; ++k)
+                for (double sgn : {1.0, -1.0})
+                    w.push_back(sgn * c * Wrench::Unit(k) + t * Wrench::Unit(0));
+            const double expected = t < c ? (c - t) / std::sqrt(6.0) : 0.0;
+            QVERIFY2(std::abs(epsilonQualityHull(w) - expected) < 1e-12,
+                     qPrintable(QString::number(t)));
+            QVERIFY2(std::abs(epsilonQuality(w) - expected) < 1e-12,
+                     qPrintable(QString::number(t)));
+            QCOMPARE(wrenchForceClosure(w), t < c);
+            const double m = forceClosureMargin(w);
+            QVERIFY(m >= expected * (1 - 1e-9) && m <= 6 * expected + 1e-12);
+        }
+
+        // Three contacts at 120 deg on a great circle: closure with friction, not without; at
+        // mu 0.5 an in-plane normal tilt of 0.8 atan(mu) keeps it, 1.05 atan(mu) loses it.
+        const double mu = 0.5;
+        ContactSet g = greatCircle(0.0);
+        QVERIFY(wrenchForceClosure(contactWrenches(g.p, g.n, mu, 8, Vec3::Zero(), 0.03)));
+        QVERIFY(!wrenchForceClosure(contactWrenches(g.p, g.n, 0.0, 8, Vec3::Zero(), 0.03)));
+        g = greatCircle(0.8 * std::atan(mu));
+        QVERIFY(wrenchForceClosure(contactWrenches(g.p, g.n, mu, 8, Vec3::Zero(), 0.03)));
+        g = greatCircle(1.05 * std::atan(mu));
+        QVERIFY(!wrenchForceClosure(contactWrenches(g.p, g.n, mu, 8, Vec3::Zero(), 0.03)));
+        // An antipodal pair plus a third contact: with friction at the third, force closure;
+        // frictionless there, the pair still balances (the origin is in the hull) but the third
+        // finger's single wrench resists torque about the pair's axis in one sense only, so the
+        // origin is on the boundary: not force closure, for the LP and for Qhull alike.
+        {
+            const std::vector<Vec3> p = {Vec3(-0.03, 0, 0), Vec3(0.03, 0, 0), Vec3(0, 0.03, 0)};
+            const std::vector<Vec3> n = {Vec3::UnitX(), -Vec3::UnitX(), -Vec3::UnitY()};
+            const Vec3 com(0, 0, 0.001);
+            QVERIFY(wrenchForceClosure(contactWrenches(p, n, mu, 8, com, 0.03)));
+            auto w = contactWrenches({p[0], p[1]}, {n[0], n[1]}, mu, 8, com, 0.03);
+            for (const Wrench& x : contactWrenches({p[2]}, {n[2]}, 0.0, 8, com, 0.03))
+                w.push_back(x);
+            QCOMPARE(epsilonQualityHull(w), 0.0);
+            QCOMPARE(epsilonQuality(w), 0.0);
+            QVERIFY(!wrenchForceClosure(w));
+            QCOMPARE(forceClosureMargin(w), 0.0);
+        }
+        // Three contacts on one face pushing the same way: the origin is outside.
+        {
+            std::vector<Vec3> p, n;
+            for (int k = 0; k < 3; ++k) {
+                const double t = 2 * kPi * k / 3;
+                p.push_back(Vec3(0.02 * std::cos(t), 0.02 * std::sin(t), 0.05));
+                n.push_back(-Vec3::UnitZ());
+            }
+            QVERIFY(!wrenchForceClosure(contactWrenches(p, n, mu, 8, Vec3::Zero(), 0.05)));
+        }
+        // Two point contacts never (the hull is flat), whatever the friction.
+        QVERIFY(!wrenchForceClosure(contactWrenches({Vec3(-0.03, 0, 0), Vec3(0.03, 0, 0)},
+                                                    {Vec3::UnitX(), -Vec3::UnitX()}, 2.0, 8,
+                                                    Vec3::Zero(), 0.03)));
+        // Degenerate inputs: fewer than 7 wrenches, zeros, NaN.
+        QVERIFY(!wrenchForceClosure({}));
+        QVERIFY(!wrenchForceClosure(std::vector<Wrench>(simplex.begin(), simplex.begin() + 6)));
+        QVERIFY(!wrenchForceClosure(std::vector<Wrench>(10, Wrench::Zero())));
+        std::vector<Wrench> bad = simplex;
+        bad[2][3] = std::nan("");
+        QVERIFY(!wrenchForceClosure(bad));
+        QCOMPARE(forceClosureMargin(bad), 0.0);
+        // The point-contact test routes three contacts to the LP, two to the closed form.
+        QVERIFY(pointContactForceClosure(greatCircle(0.0).p, greatCircle(0.0).n, mu, 8,
+                                         Vec3::Zero(), 0.03));
+        QVERIFY(pointContactForceClosure({Vec3(-0.03, 0, 0), Vec3(0.03, 0, 0)},
+                                         {Vec3::UnitX(), -Vec3::UnitX()}, mu, 8, Vec3::Zero(),
+                                         0.03));
+    }
+
+    // The nearest-facet epsilon against Qhull's full hull: the same value up to round-off, and
+    // Qhull never needed on grasp wrenches.
+    void epsilonMatchesHull() {
+        Rng rng(777);
+        for (const WrenchFamily& fam : softFingerFamilies()) {
+            int positive = 0, fallbacks = 0;
+            double worst = 0;
+            for (int i = 0; i < 120; ++i) {
+                const std::vector<Wrench> w = fam.make(rng);
+                const double ref = epsilonQualityHull(w);
+                bool hull = false;
+                const double eps = epsilonQuality(w, &hull);
+                fallbacks += hull;
+                positive += ref > 0;
+                const double err = std::abs(eps - ref);
+                worst = std::max(worst, err / largestNorm(w));
+                QVERIFY2(err <= 1e-12 * largestNorm(w),
+                         qPrintable(QString("%1 #%2: qhull %3, nearest facet %4")
+                                        .arg(QString::fromStdString(fam.name))
+                                        .arg(i)
+                                        .arg(ref, 0, 'g', 17)
+                                        .arg(eps, 0, 'g', 17)));
+            }
+            QVERIFY2(fallbacks == 0, qPrintable(QString::fromStdString(fam.name)));
+            qInfo("%-50s epsilon > 0: %3d of 120, largest difference %.1e (relative)",
+                  fam.name.c_str(), positive, worst);
+        }
     }
 
     void twoContactClosedForms() {
@@ -249,8 +624,13 @@ private slots:
                 QVERIFY2(std::find(types.begin(), types.end(), g) != types.end(), g.c_str());
             QCOMPARE(findMetric(info.name), reg[i].get());
         }
-        // The default list enables every metric; the parallel-jaw ones are among them.
-        QCOMPARE(Config().metrics.enabled, enabled->choices);
+        // The default list enables every metric but simulated_success (physics trials, by far
+        // the slowest, are opt-in: Options.def); the parallel-jaw ones are among them.
+        std::vector<std::string> defaults;
+        for (const std::string& m : enabled->choices)
+            if (m != "simulated_success")
+                defaults.push_back(m);
+        QCOMPARE(Config().metrics.enabled, defaults);
         QVERIFY(findMetric("no_such_metric") == nullptr);
         QVERIFY(!findMetric("min_friction")->info().higherIsBetter);
         QVERIFY(!findMetric("com_distance")->info().higherIsBetter);
