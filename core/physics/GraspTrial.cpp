@@ -54,6 +54,17 @@ struct World {
     }
 };
 
+/// Whether two objects overlap (penetrate by more than 0.05 mm).
+struct OverlapTest : btCollisionWorld::ContactResultCallback {
+    bool hit = false;
+    btScalar addSingleResult(btManifoldPoint& cp, const btCollisionObjectWrapper*, int, int,
+                             const btCollisionObjectWrapper*, int, int) override {
+        if (cp.getDistance() < -0.00005)
+            hit = true;
+        return 0;
+    }
+};
+
 struct Finger {
     btRigidBody* body = nullptr;
     btSliderConstraint* slider = nullptr;
@@ -245,19 +256,26 @@ TrialRun simulate(const GraspCandidate& c, const Vec3& gravityDir, const Collisi
         for (const Vec3& p : c.contacts)
             span = std::max(span, (p - c.center).norm());
         for (std::size_t i = 0; i < c.contacts.size(); ++i) {
-            // Start just outside the collision surface on the finger's line (a decomposition's
-            // surface lies a little outside the mesh's), or at the contact if the line misses.
             const Vec3 p = c.contacts[i], d = dirs[i];
-            const Vec3 from = p - d * (2.0 * h + 0.01);
-            btCollisionWorld::ClosestRayResultCallback ray(toBt(from), toBt(p + d * 0.002));
-            w.world.rayTest(toBt(from), toBt(p + d * 0.002), ray);
-            Vec3 surface = p;
-            if (ray.hasHit() && ray.m_closestHitFraction > 1e-6)
-                surface = fromBt(ray.m_hitPointWorld);
             Finger f;
             f.dir = d;
-            f.start = surface - d * (h + gap);
             auto box = std::make_unique<btBoxShape>(btVector3(h, h, h));
+            // Start a gap outside the contact, walking outward along the closing line while the
+            // fingertip would overlap the collision model: a decomposition's pieces bulge past
+            // the mesh (up to hacd_concavity), and a fingertip started inside one is shot out.
+            f.start = p - d * (h + gap);
+            {
+                btCollisionObject probe;
+                probe.setCollisionShape(box.get());
+                for (int k = 0; k < 60; ++k) {
+                    probe.setWorldTransform(toBt(frameWithX(d, c.approach, f.start)));
+                    OverlapTest overlap;
+                    w.world.contactPairTest(&probe, &obj, overlap);
+                    if (!overlap.hit)
+                        break;
+                    f.start -= d * 0.0005;
+                }
+            }
             box->setMargin(std::min(0.0005, 0.2 * h));
             box->initializePolyhedralFeatures();
             btVector3 inertia;
