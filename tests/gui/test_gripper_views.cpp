@@ -29,6 +29,8 @@
 #include <QToolBar>
 #include <QtTest>
 
+#include "support/GuiTestUtil.h"
+
 #include <vtkActor.h>
 #include <vtkCamera.h>
 #include <vtkMatrix4x4.h>
@@ -153,29 +155,10 @@ private:
     /// Wait until the current object has a selection satisfying `pred`, the controller is idle
     /// and the scene shows it.
     template <class Pred> void waitForSelection(Pred pred) {
-        auto ready = [&] {
-            const ObjectState& o = w_->controller()->object(w_->controller()->current());
-            return o.selection && o.prepared && !w_->controller()->busy() && pred() &&
-                   w_->scene()->shownCandidates() == int(o.selection->candidates.size()) &&
-                   w_->table()->model()->rowCount() == int(o.selection->candidates.size());
-        };
-        QTRY_VERIFY_WITH_TIMEOUT(ready(), 60000);
+        QTRY_VERIFY_WITH_TIMEOUT(gftest::selectionShown(*w_, pred), 60000);
     }
 
-    /// Click the candidate table's row of candidate `id`.
-    void clickRow(int id) {
-        QTableView* view = w_->table()->view();
-        QModelIndex idx;
-        for (int r = 0; r < view->model()->rowCount(); ++r)
-            if (view->model()->data(view->model()->index(r, 0)).toInt() == id)
-                idx = view->model()->index(r, 0);
-        QVERIFY(idx.isValid());
-        view->scrollTo(idx);
-        QApplication::processEvents(); // lay the scrolled rows out before taking their rect
-        QTest::mouseClick(view->viewport(), Qt::LeftButton, {}, view->visualRect(idx).center());
-        QTRY_COMPARE(w_->scene()->selected(), id);
-        QTRY_COMPARE(w_->table()->selectedCandidate(), id);
-    }
+    void clickRow(int id) { gftest::clickCandidateRow(*w_, id); }
 
     Vec3 cameraPosition() const {
         double p[3];

@@ -26,6 +26,8 @@
 #include <QToolButton>
 #include <QtTest>
 
+#include "support/GuiTestUtil.h"
+
 #include <vtkActor.h>
 #include <vtkMatrix4x4.h>
 
@@ -50,24 +52,10 @@ private:
     TrialPanel* panel() const { return w_->trialPanel(); }
 
     template <class Pred> void waitForSelection(Pred pred) {
-        auto ready = [&] {
-            const ObjectState& o = current();
-            return o.selection && o.prepared && !w_->controller()->busy() && pred() &&
-                   w_->table()->model()->rowCount() == int(o.selection->candidates.size());
-        };
-        QTRY_VERIFY_WITH_TIMEOUT(ready(), 120000);
+        QTRY_VERIFY_WITH_TIMEOUT(gftest::selectionShown(*w_, pred, false), 120000);
     }
 
-    void clickRow(int row) {
-        QTableView* view = w_->table()->view();
-        const QModelIndex idx = view->model()->index(row, 0);
-        QVERIFY(idx.isValid());
-        view->scrollTo(idx);
-        QApplication::processEvents();
-        QTest::mouseClick(view->viewport(), Qt::LeftButton, {}, view->visualRect(idx).center());
-        const int id = view->model()->data(idx).toInt();
-        QTRY_COMPARE(w_->scene()->selected(), id);
-    }
+    void clickRow(int row) { gftest::clickCandidateRow(*w_, gftest::candidateInRow(*w_, row)); }
 
     const GraspCandidate& selectedCandidate() const {
         for (const auto& c : current().selection->candidates)
