@@ -424,6 +424,8 @@ TrialRun simulate(const GraspCandidate& c, const Vec3& gravityDir, const Collisi
     const double torqueLimit = suction * cfg.gripper.vacuum.cup_radius;
     int restSteps = 0;
     const int restNeeded = std::max(10, (int)std::ceil(0.05 / dt));
+    // Speeds (m/s, deg/s) of the last restNeeded steps, a ring: the acceleration over the window.
+    std::vector<std::pair<double, double>> speeds(std::size_t(restNeeded), {0.0, 0.0});
     // Once the outcome is decided it is frozen; a recorded trial keeps simulating for the
     // replay (the object falling, or holding to the end) without changing it.
     bool decided = false, attached = cup != nullptr;
@@ -463,13 +465,22 @@ TrialRun simulate(const GraspCandidate& c, const Vec3& gravityDir, const Collisi
                 decide(false, dT > maxT ? "slipped" : "rotated");
         }
         if (!decided) {
-            // At rest with room to spare: even drifting at this speed for the rest of the hold
-            // would stay within half the remaining tolerance, so the grasp holds.
+            // At rest with room to spare: even moving with the current speed and acceleration
+            // (measured over the rest window) for the rest of the hold, the object would stay
+            // within half the remaining tolerance, so the grasp holds. The acceleration term
+            // keeps a slowly starting, unresisted spin from being called held.
             const double remaining = (holdSteps - i - 1) * dt;
             const double v = obj.getLinearVelocity().length();
             const double wdeg = obj.getAngularVelocity().length() * 180.0 / kPi;
-            const bool resting =
-                v * remaining < 0.5 * (maxT - dT) && wdeg * remaining < 0.5 * (maxR - dR);
+            const std::size_t slot = std::size_t(i) % speeds.size();
+            const bool full = i >= (int)speeds.size();
+            const double window = double(speeds.size()) * dt;
+            const double a = full ? std::max(0.0, (v - speeds[slot].first) / window) : 0.0;
+            const double alpha = full ? std::max(0.0, (wdeg - speeds[slot].second) / window) : 0.0;
+            speeds[slot] = {v, wdeg};
+            const double driftT = v * remaining + 0.5 * a * remaining * remaining;
+            const double driftR = wdeg * remaining + 0.5 * alpha * remaining * remaining;
+            const bool resting = full && driftT < 0.5 * (maxT - dT) && driftR < 0.5 * (maxR - dR);
             restSteps = resting ? restSteps + 1 : 0;
             if (restSteps >= restNeeded)
                 decide(true, "held");
