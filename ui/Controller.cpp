@@ -184,11 +184,17 @@ void Controller::runJob(const Job& job) {
                 auto samp = s->samples(job.cfg, task);
                 auto publish = [&](std::shared_ptr<const SelectionResult> sel) {
                     auto poses = s->cameraPoses(job.cfg, task);
+                    auto collision = s->cachedCollisionModel(job.cfg);
+                    const std::string collisionHash =
+                        configHash(job.cfg, ObjectSession::collisionKeys());
                     const ObjectSession::Timing timing = s->timing;
-                    withObject(s, [this, prep, samp, sel, poses, timing](int i, ObjectState& o) {
+                    withObject(s, [this, prep, samp, sel, poses, timing, collision,
+                                   collisionHash](int i, ObjectState& o) {
                         o.prepared = prep;
                         o.samples = samp;
                         o.selection = sel;
+                        o.collision = collision;
+                        o.collisionHash = collisionHash;
                         o.poses = poses;
                         o.timing = timing;
                         o.error.clear();

@@ -29,6 +29,9 @@ struct ObjectState {
     std::shared_ptr<const PreparedObject> prepared;
     std::shared_ptr<const SampleSet> samples;
     std::shared_ptr<const SelectionResult> selection;
+    /// The physics collision model, when the selection's metrics built one (shared, immutable).
+    std::shared_ptr<const CollisionModel> collision;
+    std::string collisionHash; ///< configHash of the collision settings it was built under
     std::vector<CameraPose> poses;
     /// Views of this object computed for the current config (index -> result).
     std::map<int, std::shared_ptr<const ViewResult>> views;

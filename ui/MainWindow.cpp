@@ -559,8 +559,13 @@ void MainWindow::selectCandidate(int id) {
             for (const auto& c : controller_->object(cur).selection->candidates)
                 if (c.id == id)
                     chosen = &c;
-        trials_->setCandidate(cur >= 0 && chosen ? controller_->object(cur).prepared : nullptr,
-                              chosen, controller_->config());
+        if (cur >= 0 && chosen) {
+            const ObjectState& o = controller_->object(cur);
+            trials_->setCandidate(o.prepared, chosen, controller_->config(), o.collision,
+                                  o.collisionHash);
+        } else {
+            trials_->setCandidate(nullptr, nullptr, controller_->config());
+        }
     }
     scene_->setSelected(id);
     table_->selectCandidate(id);

@@ -121,7 +121,15 @@ TrialPanel::~TrialPanel() {
 }
 
 void TrialPanel::setCandidate(std::shared_ptr<const PreparedObject> object, const GraspCandidate* c,
-                              const Config& cfg) {
+                              const Config& cfg, std::shared_ptr<const CollisionModel> model,
+                              const std::string& modelHash) {
+    if (model && object && model != model_ &&
+        modelHash == configHash(cfg, ObjectSession::collisionKeys())) {
+        model_ = std::move(model);
+        modelObject_ = object.get();
+        modelHash_ = modelHash;
+        modelSeconds_ = 0;
+    }
     const bool same = c && candidate_ && object == object_ && c->id == candidate_->id &&
                       c->contacts == candidate_->contacts;
     cfg_ = cfg;

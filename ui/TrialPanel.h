@@ -38,8 +38,12 @@ public:
     ~TrialPanel() override;
 
     /// The candidate the panel works on (null clears). Ends a running replay when it changes.
+    /// `model` is the object's collision model when the evaluation already built one, built
+    /// under the collision settings whose configHash is `modelHash`; it is reused (not rebuilt)
+    /// when those match `cfg`'s.
     void setCandidate(std::shared_ptr<const PreparedObject> object, const GraspCandidate* c,
-                      const Config& cfg);
+                      const Config& cfg, std::shared_ptr<const CollisionModel> model = nullptr,
+                      const std::string& modelHash = {});
 
     /// Start the trials of the current candidate (the "Run trials" button).
     void runTrials();

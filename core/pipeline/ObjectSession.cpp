@@ -209,6 +209,10 @@ std::shared_ptr<const CollisionModel> ObjectSession::collisionModel(const Config
     return collision_;
 }
 
+std::shared_ptr<const CollisionModel> ObjectSession::cachedCollisionModel(const Config& cfg) const {
+    return collision_ && configHash(cfg, collisionKeys()) == collisionHash_ ? collision_ : nullptr;
+}
+
 std::vector<CameraPose> ObjectSession::cameraPoses(const Config& cfg, const TaskContext& task) {
     auto obj = prepared(cfg, task);
     const std::string h = configHash(cfg, renderKeys());

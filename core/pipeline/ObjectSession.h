@@ -76,6 +76,8 @@ public:
     /// collision settings; selection() asks for it only when a physics metric is enabled.
     std::shared_ptr<const CollisionModel> collisionModel(const Config& cfg,
                                                          const TaskContext& task = noTask());
+    /// The collision model already built for `cfg`'s collision settings, or null (never builds).
+    std::shared_ptr<const CollisionModel> cachedCollisionModel(const Config& cfg) const;
     std::vector<CameraPose> cameraPoses(const Config& cfg, const TaskContext& task = noTask());
     /// One view (depth, noise, labels); views are cached individually.
     std::shared_ptr<const ViewResult> view(const Config& cfg, int index,

@@ -131,6 +131,9 @@ private slots:
         auto* list = panel()->findChild<QListWidget*>("trialDirections");
         QCOMPARE(list->count(), 6);
         runAndWait();
+        // The evaluation's collision model is reused, not rebuilt.
+        QVERIFY(current().collision);
+        QCOMPARE(panel()->lastModelSeconds(), 0.0);
         QCOMPARE(int(panel()->runs().size()), 6);
         QCOMPARE(list->count(), 6);
         // Recorded trials decide exactly what the metric decided.
