@@ -125,10 +125,8 @@ bool sideFree(const Triple& t, const Vec3& s, const Params& P, const RayScene& s
     std::array<Vec3, 3> r;
     std::array<double, 3> travel;
     for (std::size_t k = 0; k < 3; ++k) {
-        Vec3 d = t.p[k] - t.centroid;
-        d -= t.axis * t.axis.dot(d); // in the contact plane (it is, up to round-off)
-        const double len = d.norm();
-        r[k] = len > 0 ? Vec3(d / len) : anyPerpendicular(t.axis);
+        double len = 0;
+        r[k] = fingerOutward(t.p[k], t.centroid, t.axis, &len);
         travel[k] = std::max(0.0, P.aperture - len);
         if (scene.occluded(palm, r[k], 0.0, P.aperture))
             return false;

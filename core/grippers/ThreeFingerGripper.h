@@ -33,6 +33,19 @@
 
 namespace gf {
 
+/// Unit direction from the contacts' centroid to contact `p` within the contact plane (normal
+/// `axis`): the way a finger opens, so it closes along the opposite. `len` receives the in-plane
+/// distance. The one definition the collision filter, the drawing and the physics trial share.
+inline Vec3 fingerOutward(const Vec3& p, const Vec3& centroid, const Vec3& axis,
+                          double* len = nullptr) {
+    Vec3 d = p - centroid;
+    d -= axis * axis.dot(d); // in the contact plane (it is, up to round-off)
+    const double l = d.norm();
+    if (len)
+        *len = l;
+    return l > 0 ? Vec3(d / l) : anyPerpendicular(axis);
+}
+
 /// The closed hand of a three-finger candidate as approach_collision models it (what the GUI
 /// draws): finger k is the segment from its fingertip on contact k back along -approach for
 /// finger_length to its base; it closed onto the contact along -outward[k], the unit direction
@@ -58,10 +71,7 @@ inline ThreeFingerHand threeFingerHand(const GraspCandidate& c, const Config& cf
     h.approach = c.approach.norm() > 0 ? Vec3(c.approach.normalized()) : axis;
     h.palm = h.centroid - h.approach * h.fingerLength;
     for (std::size_t k = 0; k < 3; ++k) {
-        Vec3 d = c.contacts[k] - h.centroid;
-        d -= axis * axis.dot(d); // in the contact plane (it is, up to round-off)
-        const double len = d.norm();
-        h.outward[k] = len > 0 ? Vec3(d / len) : anyPerpendicular(axis);
+        h.outward[k] = fingerOutward(c.contacts[k], h.centroid, axis);
         h.tip[k] = c.contacts[k];
         h.base[k] = c.contacts[k] - h.approach * h.fingerLength;
     }

@@ -16,6 +16,7 @@
 // axis exceeds suction_force, the shear exceeds mu x suction_force, or the torque about the
 // contact exceeds suction_force x cup_radius; the object then falls.
 #include "core/common/Error.h"
+#include "core/grippers/ThreeFingerGripper.h"
 #include "core/physics/PhysicsInternal.h"
 
 #include <BulletDynamics/ConstraintSolver/btFixedConstraint.h>
@@ -101,12 +102,9 @@ std::vector<Vec3> closingDirections(const GraspCandidate& c, const std::string& 
         for (std::size_t i = 0; i < c.contacts.size(); ++i)
             d.push_back(c.normals[i].dot(a) > 0 ? Vec3(-a) : a);
     } else {
-        const Vec3 ap = c.approach.normalized();
-        for (std::size_t i = 0; i < c.contacts.size(); ++i) {
-            Vec3 v = c.center - c.contacts[i];
-            v -= v.dot(ap) * ap;
-            d.push_back(v.norm() > 1e-9 ? Vec3(v.normalized()) : Vec3(-c.normals[i]));
-        }
+        const Vec3 axis = c.axis.norm() > 0 ? Vec3(c.axis.normalized()) : Vec3::UnitZ();
+        for (const Vec3& p : c.contacts)
+            d.push_back(-fingerOutward(p, c.center, axis));
     }
     return d;
 }
