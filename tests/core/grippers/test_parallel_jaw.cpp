@@ -17,6 +17,8 @@
 
 #include <QtTest>
 
+#include "support/Fixtures.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -28,24 +30,8 @@ using namespace gf;
 
 namespace {
 
-/// A prepared object with its ray scene and samples (the scene references the mesh, so both
-/// live on the heap and never move).
-struct Object {
-    std::unique_ptr<PreparedMesh> mesh;
-    std::unique_ptr<RayScene> scene;
-    SampleSet samples;
-};
-
-Object makeObject(TriMesh m, int count, std::uint64_t seed = 1) {
-    Object o;
-    o.mesh = std::make_unique<PreparedMesh>(prepareMesh(std::move(m), PrepareOptions{}, "test"));
-    o.scene = std::make_unique<RayScene>(o.mesh->mesh);
-    Config cfg;
-    cfg.sampling.count = count;
-    if (count > 0)
-        o.samples = sampleSurface(*o.mesh, cfg.sampling, seed);
-    return o;
-}
+using gftest::makeObject;
+using gftest::Object;
 
 SelectionResult runSelect(const Object& o, const Config& cfg, std::uint64_t seed = 5,
                           bool keepRejected = false) {

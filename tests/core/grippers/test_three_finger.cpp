@@ -26,6 +26,8 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include "support/Fixtures.h"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -37,22 +39,8 @@ using namespace gf;
 
 namespace {
 
-struct Object {
-    std::unique_ptr<PreparedMesh> mesh;
-    std::unique_ptr<RayScene> scene;
-    SampleSet samples;
-};
-
-Object makeObject(TriMesh m, int count, std::uint64_t seed = 1) {
-    Object o;
-    o.mesh = std::make_unique<PreparedMesh>(prepareMesh(std::move(m), PrepareOptions{}, "test"));
-    o.scene = std::make_unique<RayScene>(o.mesh->mesh);
-    Config cfg;
-    cfg.sampling.count = count;
-    if (count > 0)
-        o.samples = sampleSurface(*o.mesh, cfg.sampling, seed);
-    return o;
-}
+using gftest::makeObject;
+using gftest::Object;
 
 Config fingerConfig() {
     Config cfg;

@@ -23,6 +23,8 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include "support/Fixtures.h"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -32,24 +34,8 @@ using namespace gf;
 
 namespace {
 
-struct Object {
-    std::unique_ptr<PreparedMesh> mesh;
-    std::unique_ptr<RayScene> scene;
-    SampleSet samples;
-};
-
-Object makeObject(TriMesh m, int count, double density = 500.0, std::uint64_t seed = 1) {
-    Object o;
-    PrepareOptions po;
-    po.density = density;
-    o.mesh = std::make_unique<PreparedMesh>(prepareMesh(std::move(m), po, "test"));
-    o.scene = std::make_unique<RayScene>(o.mesh->mesh);
-    Config cfg;
-    cfg.sampling.count = count;
-    if (count > 0)
-        o.samples = sampleSurface(*o.mesh, cfg.sampling, seed);
-    return o;
-}
+using gftest::makeObject;
+using gftest::Object;
 
 Config vacuumConfig() {
     Config cfg;
@@ -153,7 +139,7 @@ private slots:
     void flatFaceSealsAwayFromEdges() {
         const Vec3 h(0.1, 0.1, 0.03);
         const Object o =
-            makeObject(primitives::box(2 * h.x(), 2 * h.y(), 2 * h.z(), 4), 3000, 10.0);
+            makeObject(primitives::box(2 * h.x(), 2 * h.y(), 2 * h.z(), 4), 3000, 1, 10.0);
         Config cfg = vacuumConfig();
         cfg.selection.max_candidates = 0;
         cfg.selection.early_stop = 0;

@@ -12,6 +12,8 @@
 
 #include <QtTest>
 
+#include "support/Fixtures.h"
+
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -20,22 +22,9 @@ using namespace gf;
 
 namespace {
 
-struct Object {
-    std::unique_ptr<PreparedMesh> mesh;
-    std::unique_ptr<RayScene> scene;
-    SampleSet samples;
-};
-
+using gftest::Object;
 Object makeObject(TriMesh m, int count) {
-    Object o;
-    o.mesh = std::make_unique<PreparedMesh>(prepareMesh(std::move(m), PrepareOptions{}, "test"));
-    o.scene = std::make_unique<RayScene>(o.mesh->mesh);
-    if (count > 0) {
-        Config cfg;
-        cfg.sampling.count = count;
-        o.samples = sampleSurface(*o.mesh, cfg.sampling, 3);
-    }
-    return o;
+    return gftest::makeObject(std::move(m), count, 3);
 }
 
 Config vacuumConfig() {
