@@ -5,23 +5,73 @@
 
 #include <cmath>
 #include <limits>
-#include <mutex>
+#include <string>
 
 namespace gf {
 namespace {
 
-// One Embree device for the process: creating a device spins up its thread-local state and is
-// far more expensive than a scene.
-RTCDevice sharedDevice() {
-    static RTCDevice device = [] {
-        RTCDevice d = rtcNewDevice(nullptr);
-        if (!d)
+// Embree reports errors through a callback (and an error code that only keeps the first one).
+// The callback records the message for the thread that made the failing call; the caller turns
+// it into an Error after the call (a C callback must not throw).
+thread_local std::string tLastEmbreeError;
+
+void onEmbreeError(void*, RTCError code, const char* message) {
+    tLastEmbreeError = "Embree error " + std::to_string(int(code)) + ": " +
+                       (message && *message ? message : "(no message)");
+}
+
+/// Throws Error when an Embree call on this thread reported an error since the last check.
+void checkEmbree(RTCDevice device, const char* what) {
+    const RTCError code = rtcGetDeviceError(device);
+    if (code == RTC_ERROR_NONE && tLastEmbreeError.empty())
+        return;
+    std::string msg =
+        tLastEmbreeError.empty() ? "Embree error " + std::to_string(int(code)) : tLastEmbreeError;
+    tLastEmbreeError.clear();
+    throw Error(std::string("cannot ") + what + " (" + msg + ")");
+}
+
+/// The one Embree device of the process (creating a device spins up its thread-local state and
+/// is far more expensive than a scene), with the error callback. Released at exit.
+class Device {
+public:
+    Device() : device_(rtcNewDevice(nullptr)) {
+        if (!device_)
             throw Error("Embree: cannot create a device (error " +
                         std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
-        return d;
-    }();
-    return device;
+        rtcSetDeviceErrorFunction(device_, onEmbreeError, nullptr);
+    }
+    ~Device() { rtcReleaseDevice(device_); }
+    Device(const Device&) = delete;
+    Device& operator=(const Device&) = delete;
+    RTCDevice get() const { return device_; }
+
+private:
+    RTCDevice device_;
+};
+
+RTCDevice sharedDevice() {
+    static const Device device;
+    return device.get();
 }
+
+/// Owns one Embree handle (scene or geometry) and releases it, also when a constructor throws.
+template <class Handle, void (*Release)(Handle)> class EmbreeRef {
+public:
+    explicit EmbreeRef(Handle h = nullptr) : h_(h) {}
+    ~EmbreeRef() {
+        if (h_)
+            Release(h_);
+    }
+    EmbreeRef(const EmbreeRef&) = delete;
+    EmbreeRef& operator=(const EmbreeRef&) = delete;
+    Handle get() const { return h_; }
+
+private:
+    Handle h_;
+};
+using SceneRef = EmbreeRef<RTCScene, rtcReleaseScene>;
+using GeometryRef = EmbreeRef<RTCGeometry, rtcReleaseGeometry>;
 
 void initRay(RTCRay& r, const Vec3& o, const Vec3& d, double tnear, double tfar) {
     r.org_x = float(o.x());
@@ -41,39 +91,61 @@ void initRay(RTCRay& r, const Vec3& o, const Vec3& d, double tnear, double tfar)
 } // namespace
 
 struct RayScene::Impl {
-    RTCScene scene = nullptr;
+    explicit Impl(RTCScene s) : scene(s) {}
+    SceneRef scene;
 };
 
-RayScene::RayScene(const TriMesh& mesh) : impl_(std::make_unique<Impl>()), mesh_(mesh) {
+RayScene::RayScene(const TriMesh& mesh) {
     RTCDevice device = sharedDevice();
-    impl_->scene = rtcNewScene(device);
+    const std::size_t nf = mesh.faces.size();
+    // The hit normals: the mesh's face normals (its orientation), computed here when the mesh
+    // has none yet.
+    if (mesh.faceNormals.size() == nf) {
+        faceNormals_ = mesh.faceNormals;
+    } else {
+        faceNormals_.resize(nf);
+        for (std::size_t i = 0; i < nf; ++i) {
+            const Face& fc = mesh.faces[i];
+            const Vec3 n =
+                (mesh.vertices[std::size_t(fc[1])] - mesh.vertices[std::size_t(fc[0])])
+                    .cross(mesh.vertices[std::size_t(fc[2])] - mesh.vertices[std::size_t(fc[0])]);
+            const double len = n.norm();
+            faceNormals_[i] = len > 0 ? Vec3(n / len) : Vec3::Zero();
+        }
+    }
+    empty_ = mesh.vertices.empty();
+    if (!empty_) {
+        lo_ = mesh.bboxMin();
+        hi_ = mesh.bboxMax();
+    }
+    impl_ = std::make_unique<Impl>(rtcNewScene(device));
+    checkEmbree(device, "create the ray scene");
     // Medium (Embree's default) builds a 20k-triangle scene in a few ms; HIGH took ~45 ms here
     // for queries only a few percent faster, a bad trade for ~100k rays per object.
-    rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_MEDIUM);
-    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
+    rtcSetSceneBuildQuality(impl_->scene.get(), RTC_BUILD_QUALITY_MEDIUM);
+    const GeometryRef geom(rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE));
+    checkEmbree(device, "create the ray scene's triangles");
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom.get(), RTC_BUFFER_TYPE_VERTEX, 0,
                                                           RTC_FORMAT_FLOAT3, 3 * sizeof(float),
                                                           mesh.vertices.size()));
+    auto* f = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+        geom.get(), RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), nf));
+    checkEmbree(device, "allocate the ray scene's buffers");
+    if (!v || !f)
+        throw Error("cannot allocate the ray scene's buffers");
     for (std::size_t i = 0; i < mesh.vertices.size(); ++i)
         for (int k = 0; k < 3; ++k)
             v[3 * i + std::size_t(k)] = float(mesh.vertices[i][k]);
-    auto* f = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.faces.size()));
-    for (std::size_t i = 0; i < mesh.faces.size(); ++i)
+    for (std::size_t i = 0; i < nf; ++i)
         for (int k = 0; k < 3; ++k)
             f[3 * i + std::size_t(k)] = unsigned(mesh.faces[i][std::size_t(k)]);
-    rtcCommitGeometry(geom);
-    rtcAttachGeometry(impl_->scene, geom);
-    rtcReleaseGeometry(geom);
-    rtcCommitScene(impl_->scene);
-    if (rtcGetDeviceError(device) != RTC_ERROR_NONE)
-        throw Error("Embree: cannot build the ray scene");
+    rtcCommitGeometry(geom.get());
+    rtcAttachGeometry(impl_->scene.get(), geom.get());
+    rtcCommitScene(impl_->scene.get());
+    checkEmbree(device, "build the ray scene");
 }
 
-RayScene::~RayScene() {
-    if (impl_->scene)
-        rtcReleaseScene(impl_->scene);
-}
+RayScene::~RayScene() = default;
 
 RayHit RayScene::intersect(const Vec3& origin, const Vec3& dir, double tnear, double tfar) const {
     RTCRayHit rh;
@@ -82,7 +154,7 @@ RayHit RayScene::intersect(const Vec3& origin, const Vec3& dir, double tnear, do
     rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    rtcIntersect1(impl_->scene, &ctx, &rh);
+    rtcIntersect1(impl_->scene.get(), &ctx, &rh);
     RayHit out;
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
         return out;
@@ -91,9 +163,7 @@ RayHit RayScene::intersect(const Vec3& origin, const Vec3& dir, double tnear, do
     out.face = int(rh.hit.primID);
     out.u = rh.hit.u;
     out.v = rh.hit.v;
-    out.normal = mesh_.faceNormals.empty()
-                     ? Vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z).normalized()
-                     : mesh_.faceNormals[std::size_t(out.face)];
+    out.normal = faceNormals_[std::size_t(out.face)];
     return out;
 }
 
@@ -102,7 +172,7 @@ bool RayScene::occluded(const Vec3& origin, const Vec3& dir, double tnear, doubl
     initRay(r, origin, dir, tnear, tfar);
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    rtcOccluded1(impl_->scene, &ctx, &r);
+    rtcOccluded1(impl_->scene.get(), &ctx, &r);
     return r.tfar < 0; // Embree sets tfar to -inf when occluded
 }
 
@@ -134,14 +204,14 @@ void RayScene::intersect16(const float* ox, const float* oy, const float* oz, co
             rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
             rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
         }
-        rtcIntersect16(valid, impl_->scene, &ctx, &rh);
+        rtcIntersect16(valid, impl_->scene.get(), &ctx, &rh);
         for (int k = 0; k < m; ++k) {
             const int i = base + k;
             const bool hit = rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
             t[i] = hit ? rh.ray.tfar[k] : std::numeric_limits<float>::infinity();
             face[i] = hit ? int(rh.hit.primID[k]) : -1;
             if (nx && hit) {
-                const Vec3& fn = mesh_.faceNormals[std::size_t(face[i])];
+                const Vec3& fn = faceNormals_[std::size_t(face[i])];
                 nx[i] = float(fn.x());
                 ny[i] = float(fn.y());
                 nz[i] = float(fn.z());

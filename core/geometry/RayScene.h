@@ -1,11 +1,14 @@
-// All ray queries of the engine go through Embree (DESIGN.md 3.3, 3.5): depth images, jaw and
-// cup collision rays, visibility. Queries are thread-safe once the scene is built; the Embree
-// types stay in RayScene.cpp.
+// All ray queries of the engine go through Embree (docs/DESIGN.md 3.3, 3.5): depth images, jaw
+// and cup collision rays, visibility. Queries are thread-safe once the scene is built; the Embree
+// types stay in RayScene.cpp. A scene owns everything it answers from (Embree's copy of the
+// triangles and its own copy of the face normals), so it never depends on the mesh it was built
+// from staying alive.
 #pragma once
 
 #include "core/mesh/Mesh.h"
 
 #include <memory>
+#include <vector>
 
 namespace gf {
 
@@ -19,6 +22,8 @@ struct RayHit {
 
 class RayScene {
 public:
+    /// Builds the scene; throws Error with Embree's message when Embree refuses (out of memory,
+    /// invalid data). Nothing leaks when it throws.
     explicit RayScene(const TriMesh& mesh);
     ~RayScene();
     RayScene(const RayScene&) = delete;
@@ -39,12 +44,18 @@ public:
                      int* face, float* nx = nullptr, float* ny = nullptr,
                      float* nz = nullptr) const;
 
-    const TriMesh& mesh() const { return mesh_; }
+    /// Bounding box of the mesh's vertices (as TriMesh::bboxMin/bboxMax); empty() when the mesh
+    /// had no vertices.
+    bool empty() const { return empty_; }
+    const Vec3& boundsMin() const { return lo_; }
+    const Vec3& boundsMax() const { return hi_; }
 
 private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
-    const TriMesh& mesh_;
+    std::vector<Vec3> faceNormals_; ///< unit, per face (the hit normals)
+    Vec3 lo_ = Vec3::Zero(), hi_ = Vec3::Zero();
+    bool empty_ = true;
 };
 
 } // namespace gf

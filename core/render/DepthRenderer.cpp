@@ -39,8 +39,9 @@ DepthImage DepthRenderer::render(const CameraIntrinsics& K, const CameraPose& po
     // Objects usually cover a small part of the image, so this skips most rays. Expanded by a
     // pixel to stay conservative under float rounding.
     std::size_t i0 = 0, i1 = W, j0 = 0, j1 = H; // half-open pixel ranges to trace
-    if (!scene_.mesh().vertices.empty()) {
-        const Vec3 lo = scene_.mesh().bboxMin(), hi = scene_.mesh().bboxMax();
+    if (!scene_.empty()) {
+        const Vec3& lo = scene_.boundsMin();
+        const Vec3& hi = scene_.boundsMax();
         const Isometry T_camera_world = pose.T_world_camera.inverse(Eigen::Isometry);
         bool allInFront = true;
         double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
