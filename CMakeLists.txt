@@ -33,8 +33,14 @@ find_package(Threads REQUIRED)
 
 add_subdirectory(core)
 
-# The app always needs Qt (QApplication for the GUI; QCoreApplication-free headless path).
-find_package(Qt6 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Concurrent Test)
+# Qt: the inspector needs the GUI modules; tests are Qt Test executables. The headless build
+# (GRASPFORGE_BUILD_GUI=OFF) links no Qt into the app at all.
+if(GRASPFORGE_BUILD_GUI)
+  find_package(Qt6 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Concurrent)
+endif()
+if(GRASPFORGE_BUILD_TESTS)
+  find_package(Qt6 REQUIRED COMPONENTS Core Test)
+endif()
 set(CMAKE_AUTOMOC ON)
 if(GRASPFORGE_BUILD_GUI)
   add_subdirectory(ui)

@@ -1,6 +1,6 @@
 add_executable(bench bench.cpp)
 target_link_libraries(bench PRIVATE graspforge_core)
-if(GRASPFORGE_BUILD_GUI)
+if(GRASPFORGE_BUILD_GUI AND TARGET Qt6::Test)
   add_executable(bench_gui bench_gui.cpp)
   target_link_libraries(bench_gui PRIVATE graspforge_ui Qt6::Test)
 endif()

@@ -32,5 +32,6 @@ fi
 if [ "${1:-}" = "--no-build" ]; then exit 0; fi
 
 jobs=$(nproc 2>/dev/null || echo 2)
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+# Warnings are errors (GRASPFORGE_STRICT): the tree builds clean with Debian 12's g++ 12.
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DGRASPFORGE_STRICT=ON >/dev/null
 cmake --build build -j"$jobs"
