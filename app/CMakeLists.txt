@@ -1,4 +1,6 @@
 add_executable(graspforge main.cpp HeadlessCli.cpp)
+gf_stage_headers(${GF_STAGED_INCLUDES}/app app ${CMAKE_CURRENT_SOURCE_DIR}/HeadlessCli.h)
+target_include_directories(graspforge PRIVATE ${GF_STAGED_INCLUDES}/app)
 target_link_libraries(graspforge PRIVATE graspforge_core)
 if(GRASPFORGE_BUILD_GUI)
   target_link_libraries(graspforge PRIVATE graspforge_ui)

@@ -1,4 +1,4 @@
-// The command line of graspforge (DESIGN.md 4.1): parsing, --print-default-config, and the
+// The command line of graspforge (docs/DESIGN.md 4.1): parsing, --print-default-config, and the
 // headless batch export with progress on stderr. No Qt, no display, no GL.
 #pragma once
 

@@ -4,7 +4,7 @@
 // and bunny00, 75k, from libcgal-demo's data.tar.gz) scaled to a 0.1 m largest extent. Prints
 // the median of N repetitions for each stage, then the selection time against the sample count.
 // Never a pass/fail test: results go to docs/PERFORMANCE.md by hand.
-#include "bench/BenchUtil.h"
+#include "BenchUtil.h"
 #include "core/common/Rng.h"
 #include "core/dataset/DatasetWriter.h"
 #include "core/dataset/ImageIO.h"
@@ -58,15 +58,19 @@ void runObject(const ObjectSource& src, const Config& cfg, int reps, StageTimes&
             const auto tw = Clock::now();
             const std::string png = encodePng16(view->noisy.depth, view->noisy.width,
                                                 view->noisy.height, cfg.export_.depth_scale);
-            images.push_back(imageRecord(0, src.name, cfg, *view, {"x.png", "", "", "", ""}, *sel));
+            images.push_back(imageRecord(0, src.name, cfg, view->pose, view->grasps,
+                                         {"x.png", "", "", "", ""}, *sel));
             write += since(tw);
             grasps += (long long)view->grasps.size();
             (void)png;
         }
         const auto tw = Clock::now();
         const nlohmann::json doc = datasetDocument(
-            cfg, nlohmann::json::array({objectRecord(0, src, *obj, *samples, *sel)}), images,
-            nlohmann::json::array(), true);
+            cfg,
+            nlohmann::json::array(
+                {objectRecord({0, src.name, src.sourceLabel(), obj->sha256, obj->scale}, obj->mesh,
+                              *samples, *sel)}),
+            images, nlohmann::json::array(), true);
         const std::string text = serializeDataset(doc, -1);
         write += since(tw);
         st.total.push_back(since(t0));

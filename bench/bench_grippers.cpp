@@ -4,7 +4,7 @@
 // median of N repetitions (default 5). Never a pass/fail test: results go to docs/PERFORMANCE.md.
 //   build/bench/bench_grippers [--reps N] [--scan FILE] [--gripper NAME] [--per-metric]
 // --per-metric adds, per row, the time of each metric evaluated alone on the kept candidates.
-#include "bench/BenchUtil.h"
+#include "BenchUtil.h"
 #include "core/options/Options.h"
 #include "core/pipeline/ObjectSession.h"
 

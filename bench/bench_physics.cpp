@@ -1,5 +1,5 @@
-// Physics trials (simulated_success, DESIGN.md 3.4): trials per second on the demo shapes and a
-// concave real scan, with the collision model (hull / HACD decomposition) timed separately and
+// Physics trials (simulated_success, docs/DESIGN.md 3.4): trials per second on the demo shapes and
+// a concave real scan, with the collision model (hull / HACD decomposition) timed separately and
 // the trial time split into the settle phase and the hold phase.
 //
 //   build/bench/bench_physics [--candidates N] [--reps N] [--scan FILE] [--threads N]

@@ -26,7 +26,7 @@
 //   build/bench/physics_study [--candidates N] [--threads N] [--meshes a.off,b.off] [--only a,b]
 //                             [--parts sensitivity,agreement,disagreements,rest] [--explain N]
 //                             [--show OBJECT:ID[:DIR],...] [--set KEY=VALUE]... [--extra]
-#include "bench/BenchUtil.h"
+#include "BenchUtil.h"
 #include "core/metrics/Metric.h"
 #include "core/options/Options.h"
 #include "core/physics/Physics.h"

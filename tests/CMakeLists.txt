@@ -6,7 +6,8 @@ set(GF_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 file(GLOB_RECURSE GF_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
 
 add_library(gf_test_support INTERFACE)
-target_include_directories(gf_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+# Tests may reach any header, internal ones included (they test modules from inside).
+target_include_directories(gf_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
 target_compile_definitions(gf_test_support INTERFACE
   GF_TEST_DATA_DIR="${GF_TEST_DATA_DIR}"
   GF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -26,6 +27,10 @@ foreach(src IN LISTS GF_TEST_SOURCES)
     # GUI tests compare the GUI export with the headless binary.
     add_dependencies(${name} graspforge)
     target_compile_definitions(${name} PRIVATE GF_APP_PATH="$<TARGET_FILE:graspforge>")
+  endif()
+  if(name STREQUAL "test_layers")
+    target_compile_definitions(${name} PRIVATE GF_LAYER_MANIFEST="${CMAKE_BINARY_DIR}/layers.txt"
+      GF_CXX_COMPILER="${CMAKE_CXX_COMPILER}")
   endif()
   if(label STREQUAL "cli")
     add_dependencies(${name} graspforge)

@@ -1,6 +1,6 @@
 # The desktop inspector: Qt6 widgets with VTK 9.1 embedded in a QOpenGLWidget through
 # vtkGenericOpenGLRenderWindow. Debian's VTK Qt modules (GUISupportQt, RenderingQt) are built
-# against Qt5 and must never be requested here (docs: /work/shared/NOTES.md, "VTK 9.1 + Qt6").
+# against Qt5 and must never be requested here (docs: docs/STACK.md, "VTK 9.1 + Qt6").
 file(GLOB GF_UI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
 
 # Debian's VTK-targets.cmake references MPI::MPI_C.
@@ -16,6 +16,9 @@ qt_add_resources(GF_UI_RESOURCES ${CMAKE_CURRENT_SOURCE_DIR}/resources.qrc)
 add_library(graspforge_ui STATIC ${GF_UI_SOURCES} ${GF_UI_RESOURCES})
 target_link_libraries(graspforge_ui PUBLIC graspforge_core Qt6::Widgets Qt6::OpenGL
   Qt6::OpenGLWidgets Qt6::Concurrent ${VTK_LIBRARIES})
-target_include_directories(graspforge_ui PUBLIC ${PROJECT_SOURCE_DIR})
+# Users of the inspector library include "ui/X.h"; core stays behind its staged headers.
+file(GLOB GF_UI_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
+gf_stage_headers(${GF_STAGED_INCLUDES}/ui ui ${GF_UI_HEADERS})
+target_include_directories(graspforge_ui PUBLIC ${GF_STAGED_INCLUDES}/ui)
 # Register the OpenGL2 / FreeType factory overrides (without this vtkRenderer is abstract).
 vtk_module_autoinit(TARGETS graspforge_ui MODULES ${VTK_LIBRARIES})

@@ -2,7 +2,7 @@
 // sortable by any column (QSortFilterProxyModel) and filtered by a metric range.
 #pragma once
 
-#include "core/grippers/Candidate.h"
+#include "core/grasp/Candidate.h"
 
 #include <QAbstractTableModel>
 #include <QSortFilterProxyModel>

@@ -1,5 +1,5 @@
-// The inspector's controller (DESIGN.md 4.2): owns one gf::ObjectSession per object and runs the
-// cached pipeline on a worker thread (QtConcurrent on a one-thread pool, so a session is only
+// The inspector's controller (docs/DESIGN.md 4.2): owns one gf::ObjectSession per object and runs
+// the cached pipeline on a worker thread (QtConcurrent on a one-thread pool, so a session is only
 // ever touched by one thread) on a COPY of the config. Every change bumps a generation counter
 // and raises the previous job's cancel flag (polled by the core through TaskContext), so a newer
 // change cancels an older computation; results come back to the GUI thread as queued calls and

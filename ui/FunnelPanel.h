@@ -2,7 +2,7 @@
 // histogram of the chosen metric over the kept candidates (QPainter; no Qt Charts).
 #pragma once
 
-#include "core/grippers/Candidate.h"
+#include "core/grasp/Candidate.h"
 
 #include <QWidget>
 

@@ -1,5 +1,5 @@
-// The inspector's main window (DESIGN.md 4.2): a VTK 3D view in the centre; docks for the object
-// list, the generated parameter panel, the selection funnel with a metric histogram, the
+// The inspector's main window (docs/DESIGN.md 4.2): a VTK 3D view in the centre; docks for the
+// object list, the generated parameter panel, the selection funnel with a metric histogram, the
 // candidate table, the depth view of a chosen camera and a log; a status bar with a progress
 // indicator. It wires the Controller's results into the views; it computes nothing itself.
 #pragma once

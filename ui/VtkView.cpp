@@ -81,7 +81,7 @@ void VtkView::onVtkEvent(vtkObject*, unsigned long eventId, void* clientData, vo
     switch (eventId) {
     case vtkCommand::WindowMakeCurrentEvent:
         // Only the context: QOpenGLWidget::makeCurrent() would rebind Qt's framebuffer behind
-        // VTK's state cache in the middle of a render (black picture; NOTES.md).
+        // VTK's state cache in the middle of a render (black picture; docs/STACK.md).
         if (ctx && QOpenGLContext::currentContext() != ctx)
             ctx->makeCurrent(ctx->surface());
         break;

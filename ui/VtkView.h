@@ -1,6 +1,6 @@
 // A VTK 3D view inside a Qt6 QOpenGLWidget, through vtkGenericOpenGLRenderWindow (Debian's VTK Qt
 // module is built against Qt5, so we embed VTK ourselves; the sequence follows VTK 9.1's own
-// QVTKOpenGLNativeWidget, see /work/shared/NOTES.md). All VTK calls happen on the GUI thread.
+// QVTKOpenGLNativeWidget, see docs/STACK.md). All VTK calls happen on the GUI thread.
 #pragma once
 
 #include <QOpenGLWidget>

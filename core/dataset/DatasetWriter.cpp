@@ -64,16 +64,16 @@ json jsonVec(const Vec3& v, double quantum) {
     return json::array({roundTo(v.x(), quantum), roundTo(v.y(), quantum), roundTo(v.z(), quantum)});
 }
 
-json objectRecord(int id, const ObjectSource& src, const PreparedObject& obj,
-                  const SampleSet& samples, const SelectionResult& sel) {
-    const MeshReport& r = obj.mesh.report;
-    const MassProperties& m = obj.mesh.mass;
+json objectRecord(const ObjectIdentity& who, const PreparedMesh& mesh, const SampleSet& samples,
+                  const SelectionResult& sel) {
+    const MeshReport& r = mesh.report;
+    const MassProperties& m = mesh.mass;
     json o;
-    o["id"] = id;
-    o["name"] = src.name;
-    o["source"] = src.sourceLabel();
-    o["sha256"] = obj.sha256;
-    o["scale"] = obj.scale;
+    o["id"] = who.id;
+    o["name"] = who.name;
+    o["source"] = who.source;
+    o["sha256"] = who.sha256;
+    o["scale"] = who.scale;
     o["mesh"] = {{"triangles", r.triangles},
                  {"vertices", r.vertices},
                  {"components", r.components},
@@ -142,7 +142,8 @@ json objectRecord(int id, const ObjectSource& src, const PreparedObject& obj,
 }
 
 json imageRecord(int objectId, const std::string& objectName, const Config& cfg,
-                 const ViewResult& view, const ViewFiles& files, const SelectionResult& sel) {
+                 const CameraPose& pose, const std::vector<ViewGrasp>& viewGrasps,
+                 const ViewFiles& files, const SelectionResult& sel) {
     json im;
     im["file"] = files.png.empty() ? files.exr : files.png;
     if (!files.png.empty())
@@ -157,16 +158,16 @@ json imageRecord(int objectId, const std::string& objectName, const Config& cfg,
         im["clean_exr"] = files.cleanExr;
     im["object_id"] = objectId;
     im["object"] = objectName;
-    im["view"] = view.pose.index;
+    im["view"] = pose.index;
     json T = json::array();
-    const Mat4 M = view.pose.T_world_camera.matrix();
+    const Mat4 M = pose.T_world_camera.matrix();
     for (int i = 0; i < 4; ++i)
         T.push_back(json::array({roundTo(M(i, 0), kMat), roundTo(M(i, 1), kMat),
                                  roundTo(M(i, 2), kMat), roundTo(M(i, 3), kMat)}));
     im["T_world_camera"] = T;
     im["noise"] = cfg.render.noise;
     json grasps = json::array();
-    for (const auto& g : view.grasps) {
+    for (const auto& g : viewGrasps) {
         const GraspCandidate& c = sel.candidates[std::size_t(g.candidate)];
         json gj;
         gj["candidate"] = g.candidate;

@@ -1,12 +1,15 @@
-// The dataset document (DESIGN.md 3.6): one dataset.json for the whole export, built from
+// The dataset document (docs/DESIGN.md 3.6): one dataset.json for the whole export, built from
 // per-object records. Numbers are rounded to what they can mean (0.1 um for positions, 1e-7 for
 // unit vectors, 1e-4 px for pixels, 7 significant digits for metrics), which keeps the file small
 // and fast to write and read; the rounding is part of the format, so output stays byte-identical.
 #pragma once
 
-#include "core/grippers/Candidate.h"
+#include "core/grasp/Candidate.h"
+#include "core/mesh/Mesh.h"
 #include "core/options/Config.h"
-#include "core/pipeline/ObjectSession.h"
+#include "core/render/Camera.h"
+#include "core/render/Visibility.h"
+#include "core/sampling/Sampler.h"
 
 #include <nlohmann/json.hpp>
 
@@ -23,15 +26,24 @@ struct ViewFiles {
     std::string png, exr, points, cleanPng, cleanExr;
 };
 
+/// Who an object is in the dataset.
+struct ObjectIdentity {
+    int id = 0;
+    std::string name;   ///< unique in the dataset
+    std::string source; ///< file path or "builtin:<shape>"
+    std::string sha256; ///< of the file bytes (or of the generated mesh)
+    double scale = 1.0; ///< the scale applied on load
+};
+
 /// The record of one object: report, mass properties, sampling, funnel, all candidates in the
 /// object frame.
-nlohmann::json objectRecord(int id, const ObjectSource& src, const PreparedObject& obj,
+nlohmann::json objectRecord(const ObjectIdentity& who, const PreparedMesh& mesh,
                             const SampleSet& samples, const SelectionResult& sel);
 
 /// The record of one image: files, pose, and the visible grasps in the camera frame.
 nlohmann::json imageRecord(int objectId, const std::string& objectName, const Config& cfg,
-                           const ViewResult& view, const ViewFiles& files,
-                           const SelectionResult& sel);
+                           const CameraPose& pose, const std::vector<ViewGrasp>& grasps,
+                           const ViewFiles& files, const SelectionResult& sel);
 
 /// The metric catalogue (name, definition, range, higher_is_better, unit, grippers).
 nlohmann::json metricCatalogue(const Config& cfg);

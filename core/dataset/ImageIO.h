@@ -1,4 +1,4 @@
-// Depth image files (DESIGN.md 3.6): 16-bit PNG (value x depth_scale = metres), float32 EXR
+// Depth image files (docs/DESIGN.md 3.6): 16-bit PNG (value x depth_scale = metres), float32 EXR
 // (metres), and .npy arrays. Encoders return bytes so the caller writes them atomically; the
 // output is deterministic (no timestamps).
 #pragma once

@@ -1,6 +1,6 @@
 // Deterministic, spatially diverse candidate cap: greedy farthest-point sampling (Gonzalez 1985)
 // over grasp centres and axes.
-#include "core/grippers/CandidateCap.h"
+#include "internal/CandidateCap.h"
 #include "core/grippers/Gripper.h"
 
 #include <algorithm>

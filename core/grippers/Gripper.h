@@ -4,7 +4,7 @@
 #pragma once
 
 #include "core/common/Task.h"
-#include "core/grippers/Candidate.h"
+#include "core/grasp/Candidate.h"
 #include "core/mesh/Mesh.h"
 #include "core/options/Config.h"
 #include "core/sampling/Sampler.h"

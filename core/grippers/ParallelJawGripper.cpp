@@ -1,4 +1,4 @@
-// Parallel-jaw candidate selection (DESIGN.md 3.3).
+// Parallel-jaw candidate selection (docs/DESIGN.md 3.3).
 //
 // Memory stays O(N + survivors): the pair search runs per sample over a spatial grid, and every
 // pair goes through the filter chain right after it is found (per chunk of samples), so the set
@@ -13,8 +13,8 @@
 #include "core/common/Error.h"
 #include "core/geometry/RayScene.h"
 #include "core/geometry/SpatialGrid.h"
-#include "core/grippers/SelectionDriver.h"
-#include "core/metrics/Wrench.h"
+#include "core/grasp/Wrench.h"
+#include "internal/SelectionDriver.h"
 
 #include <algorithm>
 #include <cmath>

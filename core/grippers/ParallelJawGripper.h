@@ -1,4 +1,4 @@
-// Parallel-jaw gripper, g = (p1, p2) (DESIGN.md 3.3). Filters, cheapest first:
+// Parallel-jaw gripper, g = (p1, p2) (docs/DESIGN.md 3.3). Filters, cheapest first:
 //   pair_search        pairs within max_width whose axis lies in the first contact's cone
 //   width              min_width <= |p1p2| <= max_width
 //   normal_opposition  angle(n1, -n2) <= max_normal_angle, both axis angles <= max_axis_angle,

@@ -1,7 +1,7 @@
-#include "core/grippers/SelectionDriver.h"
+#include "internal/SelectionDriver.h"
 
 #include "core/common/Rng.h"
-#include "core/grippers/CandidateCap.h"
+#include "internal/CandidateCap.h"
 
 #include <tbb/parallel_for.h>
 

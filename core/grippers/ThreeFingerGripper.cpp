@@ -1,13 +1,12 @@
-// Three-finger candidate selection (DESIGN.md 3.3; definitions in ThreeFingerGripper.h). The
+// Three-finger candidate selection (docs/DESIGN.md 3.3; definitions in ThreeFingerGripper.h). The
 // search driver (seeded order, chunks, batches, early stop, cap) is SelectionDriver.h's, as for
 // the parallel jaw, so the result is identical for any thread count.
 #include "core/grippers/ThreeFingerGripper.h"
 
 #include "core/common/Error.h"
 #include "core/geometry/RayScene.h"
-#include "core/grippers/SelectionDriver.h"
-#include "core/metrics/AnalyticMetrics.h"
-#include "core/metrics/Wrench.h"
+#include "core/grasp/Wrench.h"
+#include "internal/SelectionDriver.h"
 
 #include <algorithm>
 #include <cmath>
@@ -18,8 +17,8 @@ namespace {
 
 enum Filter { kSearch = 0, kTriangle = 1, kInward = 2, kApproach = 3, kForceClosure = 4 };
 constexpr int kFilterCount = 5;
-/// Friction-cone edges of the force-closure filter (DESIGN.md 3.4's linearization). Fixed here,
-/// not metrics.epsilon.cone_edges: selection must not depend on metrics.* options.
+/// Friction-cone edges of the force-closure filter (docs/DESIGN.md 3.4's linearization). Fixed
+/// here, not metrics.epsilon.cone_edges: selection must not depend on metrics.* options.
 constexpr int kConeEdges = 8;
 /// Angles of p2 and p3 from p1 seen from the grasp centre guess, one triple each: 120 deg (a
 /// regular three-finger hand: round objects) and 90 deg (a "T": boxes, whose faces turn the

@@ -1,6 +1,7 @@
-// Three-finger gripper, g = (p1, p2, p3) plus an approach axis (DESIGN.md 3.3; the paper leaves
-// it open, this is our definition). Fingers close radially in the plane of the three contacts,
-// like a Robotiq 3F or a Barrett hand; the approach axis is that plane's normal, from either side.
+// Three-finger gripper, g = (p1, p2, p3) plus an approach axis (docs/DESIGN.md 3.3; the paper
+// leaves it open, this is our definition). Fingers close radially in the plane of the three
+// contacts, like a Robotiq 3F or a Barrett hand; the approach axis is that plane's normal, from
+// either side.
 //
 // Candidate generation (filter triple_search), bounded and linear in the sample count: for each
 // sample p1 (seeded order, chunked, deterministic early stop as the parallel jaw), one ray along

@@ -1,11 +1,11 @@
-// Vacuum candidate selection (DESIGN.md 3.3). One candidate per sample: the work is O(N) rays
+// Vacuum candidate selection (docs/DESIGN.md 3.3). One candidate per sample: the work is O(N) rays
 // (ring_samples + 1 for the ring and the centre, as many again for the approach), visited in a
 // seeded order in chunks with the deterministic early stop of SelectionDriver.h.
 #include "core/grippers/VacuumGripper.h"
 
 #include "core/common/Error.h"
 #include "core/geometry/RayScene.h"
-#include "core/grippers/SelectionDriver.h"
+#include "internal/SelectionDriver.h"
 
 #include <Eigen/Eigenvalues>
 

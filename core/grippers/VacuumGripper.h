@@ -1,5 +1,5 @@
-// Vacuum (suction-cup) gripper, g = (p1) (DESIGN.md 3.3). The cup comes in along -n and seals on
-// a ring of radius cup_radius around p1. Filters, cheapest first:
+// Vacuum (suction-cup) gripper, g = (p1) (docs/DESIGN.md 3.3). The cup comes in along -n and seals
+// on a ring of radius cup_radius around p1. Filters, cheapest first:
 //   contact_ring       ring_samples points on the circle of cup_radius around p1 in its tangent
 //                      plane, lifted by `compliance` along n; a ray from each along -n must hit
 //                      the surface (a face oriented like n) within 2 x compliance: a miss is a

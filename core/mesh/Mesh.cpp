@@ -42,4 +42,11 @@ double TriMesh::area() const {
     return a;
 }
 
+double torqueLength(const PreparedMesh& mesh) {
+    if (mesh.mass.characteristicLength > 0)
+        return mesh.mass.characteristicLength;
+    const double half = 0.5 * mesh.mesh.bboxDiagonal();
+    return half > 0 ? half : 1.0;
+}
+
 } // namespace gf

@@ -1,4 +1,4 @@
-// Triangle meshes and the per-object report of the prepare stage (DESIGN.md 3.1).
+// Triangle meshes and the per-object report of the prepare stage (docs/DESIGN.md 3.1).
 #pragma once
 
 #include "core/common/Types.h"
@@ -44,7 +44,7 @@ struct MeshReport {
     std::vector<std::string> warnings; ///< e.g. scale warnings
 };
 
-/// Mass properties for uniform density (DESIGN.md 3.1).
+/// Mass properties for uniform density (docs/DESIGN.md 3.1).
 struct MassProperties {
     Vec3 com = Vec3::Zero();
     /// "volume" (closed mesh, divergence theorem) or "surface" (area-weighted centroid).
@@ -80,6 +80,10 @@ struct PrepareOptions {
 /// mass properties and curvature. `name` prefixes errors and warnings. Throws MeshError when
 /// nothing usable is left.
 PreparedMesh prepareMesh(TriMesh raw, const PrepareOptions& opts, const std::string& name);
+
+/// Torque scaling length of an object's wrenches (Ferrari-Canny epsilon, robust force closure):
+/// mesh.mass.characteristicLength, or half the bounding-box diagonal when that is not set.
+double torqueLength(const PreparedMesh& mesh);
 
 /// The absolute principal curvature sum |k1|+|k2| from H and K.
 inline double totalCurvature(double H, double K) {

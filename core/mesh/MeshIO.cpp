@@ -1,4 +1,4 @@
-// Mesh file loading with assimp (DESIGN.md 3.1): every supported format ends up as one indexed
+// Mesh file loading with assimp (docs/DESIGN.md 3.1): every supported format ends up as one indexed
 // triangle soup in file units; cleaning (weld, degenerate/duplicate faces) is prepareMesh's job.
 #include "core/common/Error.h"
 #include "core/mesh/Mesh.h"

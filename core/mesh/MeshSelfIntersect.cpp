@@ -5,7 +5,7 @@
 // indexed soup directly: candidate pairs from CGAL's box_self_intersection_d on face bounding
 // boxes, then an exact test that ignores the contact faces legitimately share (a vertex or an
 // edge), following the case split PMP uses internally.
-#include "core/mesh/MeshInternal.h"
+#include "internal/MeshInternal.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/box_intersection_d.h>

@@ -1,9 +1,9 @@
-// Analytic grasp metrics (DESIGN.md 3.4): force closure, minimum friction, Ferrari-Canny epsilon
-// with soft fingers, robust force closure under perturbations, and the COM lever.
+// Analytic grasp metrics (docs/DESIGN.md 3.4): force closure, minimum friction, Ferrari-Canny
+// epsilon with soft fingers, robust force closure under perturbations, and the COM lever.
 #include "core/metrics/AnalyticMetrics.h"
 
 #include "core/common/Rng.h"
-#include "core/metrics/Wrench.h"
+#include "core/grasp/Wrench.h"
 
 #include <algorithm>
 #include <cmath>
@@ -170,31 +170,11 @@ public:
 
 } // namespace
 
-bool pointContactForceClosure(const std::vector<Vec3>& contacts,
-                              const std::vector<Vec3>& inwardNormals, double mu, int edges,
-                              const Vec3& com, double length) {
-    if (contacts.size() < 2 || inwardNormals.size() != contacts.size())
-        return false;
-    if (contacts.size() == 2)
-        return twoContactForceClosure(contacts[0], inwardNormals[0], contacts[1], inwardNormals[1],
-                                      mu);
-    // Exact LP test (no hull): the origin strictly inside the convex hull of the wrenches, up to
-    // kForceClosureTolerance (Wrench.h).
-    return wrenchForceClosure(contactWrenches(contacts, inwardNormals, mu, edges, com, length));
-}
-
 double gripperFriction(const Config& config) {
     // The vacuum cup holds by suction, not friction: it has no mu (and no friction metric).
     if (config.gripper.type == "three_finger")
         return config.gripper.three_finger.friction;
     return config.gripper.parallel_jaw.friction;
-}
-
-double torqueLength(const PreparedMesh& mesh) {
-    if (mesh.mass.characteristicLength > 0)
-        return mesh.mass.characteristicLength;
-    const double half = 0.5 * mesh.mesh.bboxDiagonal();
-    return half > 0 ? half : 1.0;
 }
 
 std::unique_ptr<Metric> makeForceClosureMetric() {

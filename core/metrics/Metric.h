@@ -1,11 +1,11 @@
-// A metric is a plug-in of the evaluation stage (DESIGN.md 3.4): a name, a one-line definition,
-// a range, the grippers it applies to, and an evaluation of one candidate. New metrics are one
-// class plus one line in MetricRegistry.cpp (and the name in metrics.enabled's choices in
+// A metric is a plug-in of the evaluation stage (docs/DESIGN.md 3.4): a name, a one-line
+// definition, a range, the grippers it applies to, and an evaluation of one candidate. New metrics
+// are one class plus one line in MetricRegistry.cpp (and the name in metrics.enabled's choices in
 // core/options/Options.def).
 #pragma once
 
 #include "core/common/Task.h"
-#include "core/grippers/Candidate.h"
+#include "core/grasp/Candidate.h"
 #include "core/mesh/Mesh.h"
 #include "core/options/Config.h"
 

@@ -1,4 +1,4 @@
-// The metric catalogue and the evaluation loop (DESIGN.md 3.4).
+// The metric catalogue and the evaluation loop (docs/DESIGN.md 3.4).
 #include "core/metrics/AnalyticMetrics.h"
 #include "core/metrics/Metric.h"
 #include "core/metrics/PhysicsMetrics.h"

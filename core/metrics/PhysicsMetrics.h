@@ -1,4 +1,4 @@
-// The physics metric of DESIGN.md 3.4:
+// The physics metric of docs/DESIGN.md 3.4:
 //   simulated_success = held directions / gravity directions: the fraction of physics trials
 //                       (core/physics) in which the squeezed (or sucked) object stays within
 //                       physics.max_translation and physics.max_rotation of where the grip left

@@ -1,5 +1,5 @@
-// Suction-cup metrics (DESIGN.md 3.4): seal quality from the contact ring, and the resistance of
-// the cup's seal to the gravity torque. Definitions in VacuumMetrics.h.
+// Suction-cup metrics (docs/DESIGN.md 3.4): seal quality from the contact ring, and the resistance
+// of the cup's seal to the gravity torque. Definitions in VacuumMetrics.h.
 #include "core/metrics/VacuumMetrics.h"
 
 #include "core/grippers/VacuumGripper.h"

@@ -1,5 +1,5 @@
-// The suction-cup metrics of DESIGN.md 3.4. Each factory returns one metric; MetricRegistry.cpp
-// lists them in catalogue order.
+// The suction-cup metrics of docs/DESIGN.md 3.4. Each factory returns one metric;
+// MetricRegistry.cpp lists them in catalogue order.
 //   seal_quality      = exp(-mean squared ring residual / max_plane_deviation^2)
 //                       x ring deformation ratio, where the residuals are the ring hits'
 //                       distances from their least-squares plane and the ratio is

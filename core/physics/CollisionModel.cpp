@@ -1,8 +1,8 @@
 // The object's collision model for the physics trials: its convex hull when the mesh is convex,
 // else a HACD convex decomposition (Bullet extras), in the body frame of the mesh's mass
-// properties (DESIGN.md 3.1, 3.4).
+// properties (docs/DESIGN.md 3.1, 3.4).
 #include "core/common/Error.h"
-#include "core/physics/PhysicsInternal.h"
+#include "internal/PhysicsInternal.h"
 
 #include <HACD/hacdHACD.h>
 #include <LinearMath/btConvexHullComputer.h>

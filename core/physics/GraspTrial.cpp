@@ -1,5 +1,5 @@
-// One grasp trial in Bullet (DESIGN.md 3.4, simulated_success). The world is the object frame at
-// the start; the object is a free dynamic body; the gripper holds still in the world.
+// One grasp trial in Bullet (docs/DESIGN.md 3.4, simulated_success). The world is the object frame
+// at the start; the object is a free dynamic body; the gripper holds still in the world.
 //
 // Fingers (parallel jaw: 2, three finger: 3) are small dynamic cubes, each on a slider that lets
 // it move only along its closing axis, driven by a velocity motor whose force is bounded by
@@ -17,7 +17,7 @@
 // contact exceeds suction_force x cup_radius; the object then falls.
 #include "core/common/Error.h"
 #include "core/grippers/ThreeFingerGripper.h"
-#include "core/physics/PhysicsInternal.h"
+#include "internal/PhysicsInternal.h"
 
 #include <BulletDynamics/ConstraintSolver/btFixedConstraint.h>
 #include <BulletDynamics/ConstraintSolver/btSliderConstraint.h>

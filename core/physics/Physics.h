@@ -1,11 +1,11 @@
-// The physics stage behind simulated_success (DESIGN.md 3.4): a collision model of the object,
+// The physics stage behind simulated_success (docs/DESIGN.md 3.4): a collision model of the object,
 // built once per mesh and shared read-only by every trial, and the grasp trials themselves.
 // Bullet stays inside core/physics/*.cpp; this header exposes only our types and Eigen.
 #pragma once
 
 #include "core/common/Task.h"
 #include "core/common/Types.h"
-#include "core/grippers/Candidate.h"
+#include "core/grasp/Candidate.h"
 #include "core/mesh/Mesh.h"
 #include "core/options/Config.h"
 
@@ -16,7 +16,7 @@
 namespace gf {
 
 /// The object as the physics engine sees it: one convex hull, or a HACD convex decomposition,
-/// with the mass and inertia of the mesh (DESIGN.md 3.1). Immutable once built; thread-safe to
+/// with the mass and inertia of the mesh (docs/DESIGN.md 3.1). Immutable once built; thread-safe to
 /// share between trials.
 class CollisionModel {
 public:

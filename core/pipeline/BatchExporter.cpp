@@ -155,7 +155,8 @@ ObjectOutcome exportObject(const Config& cfg, const ObjectSource& src, int index
         res.seconds.select = session.timing.select;
         res.seconds.collision = session.timing.collision;
         res.seconds.evaluate = session.timing.evaluate;
-        res.object = objectRecord(index, src, *obj, *samples, *sel);
+        res.object = objectRecord({index, src.name, src.sourceLabel(), obj->sha256, obj->scale},
+                                  obj->mesh, *samples, *sel);
         res.candidates = (long long)sel->candidates.size();
         res.images = json::array();
         const fs::path depthDir = opts.output / "depth" / src.name;
@@ -195,7 +196,8 @@ ObjectOutcome exportObject(const Config& cfg, const ObjectSource& src, int index
                     encodeNpyFloat32(organizedPointCloud(view->noisy, K), {K.height, K.width, 3}));
             }
             res.seconds.write += since(tw);
-            res.images.push_back(imageRecord(index, src.name, cfg, *view, files, *sel));
+            res.images.push_back(
+                imageRecord(index, src.name, cfg, view->pose, view->grasps, files, *sel));
             res.grasps += (long long)view->grasps.size();
         }
         // Timings go to report.json only: dataset.json must be byte-identical across runs.

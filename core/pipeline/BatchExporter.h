@@ -1,4 +1,4 @@
-// The batch exporter (DESIGN.md 3.6, 4.1), shared by --headless and the GUI's export dialog.
+// The batch exporter (docs/DESIGN.md 3.6, 4.1), shared by --headless and the GUI's export dialog.
 // Objects run in parallel (TBB, `jobs` threads); each object's output depends only on the config
 // and the object, and dataset.json is assembled in input order, so any thread count gives the
 // same bytes. Each finished object leaves an atomic record in OUT/.graspforge/objects/, which

@@ -1,4 +1,4 @@
-// The chain of pure stages for one object, cached (DESIGN.md 2, "Stages, cached"):
+// The chain of pure stages for one object, cached (docs/DESIGN.md 2, "Stages, cached"):
 //   prepare -> sample -> select (+ evaluate) -> render views
 // Each stage's output is kept under a hash of the options it depends on plus its inputs, so
 // changing a rendering parameter never resamples and changing a selection threshold never
@@ -9,7 +9,7 @@
 
 #include "core/common/Task.h"
 #include "core/geometry/RayScene.h"
-#include "core/grippers/Candidate.h"
+#include "core/grasp/Candidate.h"
 #include "core/mesh/Mesh.h"
 #include "core/options/Config.h"
 #include "core/physics/Physics.h"

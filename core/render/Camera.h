@@ -1,5 +1,5 @@
 // Pinhole cameras in the OpenCV convention (x right, y down, z forward) and randomized poses on
-// a spherical shell around the object (DESIGN.md 3.5).
+// a spherical shell around the object (docs/DESIGN.md 3.5).
 #pragma once
 
 #include "core/common/Types.h"

@@ -1,5 +1,5 @@
 // Depth images by Embree ray casting, one ray per pixel centre, TBB-parallel over rows: no
-// display, no OpenGL (DESIGN.md 3.5). Noise models for domain randomization.
+// display, no OpenGL (docs/DESIGN.md 3.5). Noise models for domain randomization.
 #pragma once
 
 #include "core/options/Config.h"

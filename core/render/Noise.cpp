@@ -1,4 +1,4 @@
-// Depth noise models (DESIGN.md 3.5, domain randomization). Every random value is a stateless
+// Depth noise models (docs/DESIGN.md 3.5, domain randomization). Every random value is a stateless
 // hash of (stream seed, pixel index), so the result does not depend on how TBB splits the rows.
 #include "core/common/Error.h"
 #include "core/common/Rng.h"

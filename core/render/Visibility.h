@@ -1,8 +1,8 @@
-// Per-view grasp labels (DESIGN.md 3.5): which contacts a camera sees, and the grasp transformed
-// to the camera frame with its pixels.
+// Per-view grasp labels (docs/DESIGN.md 3.5): which contacts a camera sees, and the grasp
+// transformed to the camera frame with its pixels.
 #pragma once
 
-#include "core/grippers/Candidate.h"
+#include "core/grasp/Candidate.h"
 #include "core/options/Config.h"
 #include "core/render/Camera.h"
 #include "core/render/DepthRenderer.h"

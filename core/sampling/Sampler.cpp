@@ -1,4 +1,4 @@
-// Surface sampling (DESIGN.md 3.2). Three methods share one area-uniform point generator:
+// Surface sampling (docs/DESIGN.md 3.2). Three methods share one area-uniform point generator:
 //
 //  * random     – area-weighted face pick (cumulative area table + binary search) and a uniform
 //                 point in the triangle with the square-root trick of Osada et al. 2002, "Shape

@@ -1,4 +1,4 @@
-// Surface sampling (DESIGN.md 3.2): random (area-uniform), Poisson-disk (sample elimination,
+// Surface sampling (docs/DESIGN.md 3.2): random (area-uniform), Poisson-disk (sample elimination,
 // Yuksel 2015) and curvature-weighted importance sampling. Deterministic for a seed, whatever the
 // thread count.
 #pragma once

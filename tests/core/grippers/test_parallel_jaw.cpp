@@ -1,12 +1,12 @@
-// Parallel-jaw selection (DESIGN.md 3.3) on shapes with known answers: spheres (axes through the
-// centre), cubes (face-to-face pairs only), cylinders (width limit), thin plates and L-shapes
+// Parallel-jaw selection (docs/DESIGN.md 3.3) on shapes with known answers: spheres (axes through
+// the centre), cubes (face-to-face pairs only), cylinders (width limit), thin plates and L-shapes
 // (jaw-depth collisions), a frame with a hole (expand mode); funnel bookkeeping, determinism
 // across thread counts, early stop and the diverse cap.
 #include "core/common/Error.h"
 #include "core/geometry/RayScene.h"
-#include "core/grippers/CandidateCap.h"
 #include "core/grippers/Gripper.h"
 #include "core/grippers/ParallelJawGripper.h"
+#include "core/grippers/internal/CandidateCap.h"
 #include "core/mesh/Mesh.h"
 #include "core/mesh/Primitives.h"
 #include "core/metrics/Metric.h"

@@ -1,4 +1,4 @@
-// Three-finger gripper (DESIGN.md 3.3) and the finger metrics on it (3.4): contacts on a great
+// Three-finger gripper (docs/DESIGN.md 3.3) and the finger metrics on it (3.4): contacts on a great
 // circle of a sphere at 120 deg are force closure, with the Ferrari-Canny epsilon checked against
 // an independent facet enumeration and a hand-derived bound; three contacts on one box face are
 // not; a cylinder gripped around its side is, from the sides the palm allows; the force-closure
@@ -7,13 +7,13 @@
 #include "core/common/Error.h"
 #include "core/common/Rng.h"
 #include "core/geometry/RayScene.h"
+#include "core/grasp/Wrench.h"
 #include "core/grippers/Gripper.h"
 #include "core/grippers/ThreeFingerGripper.h"
 #include "core/mesh/Mesh.h"
 #include "core/mesh/Primitives.h"
 #include "core/metrics/AnalyticMetrics.h"
 #include "core/metrics/Metric.h"
-#include "core/metrics/Wrench.h"
 #include "core/pipeline/BatchExporter.h"
 #include "core/sampling/Sampler.h"
 

@@ -1,5 +1,5 @@
-// Vacuum gripper (DESIGN.md 3.3) and its metrics (3.4) on shapes with known answers: a large box
-// face seals everywhere at least one cup radius from its edges and nowhere closer; on a sphere
+// Vacuum gripper (docs/DESIGN.md 3.3) and its metrics (3.4) on shapes with known answers: a large
+// box face seals everywhere at least one cup radius from its edges and nowhere closer; on a sphere
 // the plane deviation is the sagitta R - sqrt(R^2 - r^2) ~ r^2/2R and crosses max_plane_deviation
 // at r = sqrt(2 R d - d^2); a cup over a hole fails the ring; a shelf above a plate blocks the
 // approach; seal_quality, wrench_resistance and com_distance against hand-computed values;

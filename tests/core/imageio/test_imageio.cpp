@@ -1,4 +1,4 @@
-// Depth image files (DESIGN.md 3.6): 16-bit PNG, float32 EXR and .npy round trips, determinism
+// Depth image files (docs/DESIGN.md 3.6): 16-bit PNG, float32 EXR and .npy round trips, determinism
 // of the bytes, and error paths.
 #include "core/common/Error.h"
 #include "core/common/FileUtil.h"

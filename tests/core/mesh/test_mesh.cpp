@@ -1,5 +1,5 @@
-// The mesh stage (DESIGN.md 3.1): loading, cleaning, analysis, orientation, mass properties and
-// curvature against analytic answers on known shapes, real files of every format, broken files.
+// The mesh stage (docs/DESIGN.md 3.1): loading, cleaning, analysis, orientation, mass properties
+// and curvature against analytic answers on known shapes, real files of every format, broken files.
 #include "core/common/Error.h"
 #include "core/mesh/Mesh.h"
 #include "core/mesh/Primitives.h"

@@ -1,17 +1,17 @@
-// Analytic metrics (DESIGN.md 3.4) against hand-derived values: friction cones, the Ferrari-Canny
-// epsilon (closed form and an independent brute-force facet enumeration), force closure, minimum
-// friction, robust force closure and the COM lever; the registry and the evaluation loop. The
-// hull-free force-closure LP and nearest-facet epsilon against Qhull's full hull on thousands of
-// random wrench sets, degenerate ones included.
+// Analytic metrics (docs/DESIGN.md 3.4) against hand-derived values: friction cones, the
+// Ferrari-Canny epsilon (closed form and an independent brute-force facet enumeration), force
+// closure, minimum friction, robust force closure and the COM lever; the registry and the
+// evaluation loop. The hull-free force-closure LP and nearest-facet epsilon against Qhull's full
+// hull on thousands of random wrench sets, degenerate ones included.
 #include "core/common/Error.h"
 #include "core/common/Rng.h"
 #include "core/geometry/RayScene.h"
+#include "core/grasp/Wrench.h"
 #include "core/grippers/Gripper.h"
 #include "core/mesh/Mesh.h"
 #include "core/mesh/Primitives.h"
 #include "core/metrics/AnalyticMetrics.h"
 #include "core/metrics/Metric.h"
-#include "core/metrics/Wrench.h"
 #include "core/options/Options.h"
 
 // TBB before Qt: Qt's `emit` macro breaks TBB's headers.

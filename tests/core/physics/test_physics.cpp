@@ -1,7 +1,7 @@
-// simulated_success (DESIGN.md 3.4) on shapes whose answer is known: a sphere squeezed through its
-// centre and a box gripped at two opposite face centres hold in every direction; a long heavy bar
-// gripped far from its centre of mass fails exactly the directions whose gravity torque about the
-// grasp axis exceeds what the pads' friction can hold; with friction 0 the grasp fails whenever
+// simulated_success (docs/DESIGN.md 3.4) on shapes whose answer is known: a sphere squeezed through
+// its centre and a box gripped at two opposite face centres hold in every direction; a long heavy
+// bar gripped far from its centre of mass fails exactly the directions whose gravity torque about
+// the grasp axis exceeds what the pads' friction can hold; with friction 0 the grasp fails whenever
 // gravity lies in the contact plane; a fingertip that misses fails; a suction cup on a box face
 // holds and one at the end of a heavy bar is torn off; results are identical with 1 and 2
 // threads; concave meshes get a HACD decomposition with the mesh's mass.

@@ -1,4 +1,4 @@
-// Surface sampling (DESIGN.md 3.2): random, Poisson-disk (sample elimination) and curvature
+// Surface sampling (docs/DESIGN.md 3.2): random, Poisson-disk (sample elimination) and curvature
 // importance sampling on analytic shapes with known answers.
 #include "core/common/Error.h"
 #include "core/mesh/Mesh.h"

@@ -1,5 +1,5 @@
-// Cameras, depth rendering and noise models (DESIGN.md 3.5) against analytic answers: ray-plane
-// and ray-sphere intersections, brute-force ray-triangle intersections, disparity grids.
+// Cameras, depth rendering and noise models (docs/DESIGN.md 3.5) against analytic answers:
+// ray-plane and ray-sphere intersections, brute-force ray-triangle intersections, disparity grids.
 #include "core/common/Error.h"
 #include "core/common/Rng.h"
 #include "core/geometry/RayScene.h"

@@ -1,5 +1,5 @@
-// Per-view grasp labels (DESIGN.md 3.5): contact visibility on a sphere seen from a known camera
-// (front, far side, behind, outside, silhouette), camera-frame round trips, any/all modes.
+// Per-view grasp labels (docs/DESIGN.md 3.5): contact visibility on a sphere seen from a known
+// camera (front, far side, behind, outside, silhouette), camera-frame round trips, any/all modes.
 #include "core/common/Rng.h"
 #include "core/geometry/RayScene.h"
 #include "core/mesh/Primitives.h"

@@ -1,5 +1,5 @@
-// The candidate cap (DESIGN.md 3.3) on bare centres and axes, so the selection can pick a subset
-// before it builds full GraspCandidate records.
+// The candidate cap (docs/DESIGN.md 3.3) on bare centres and axes, so the selection can pick a
+// subset before it builds full GraspCandidate records.
 #pragma once
 
 #include "core/common/Types.h"

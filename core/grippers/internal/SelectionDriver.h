@@ -1,14 +1,14 @@
-// The deterministic search driver shared by the gripper plug-ins (DESIGN.md 3.3, ARCHITECTURE.md
-// "Determinism"): a seeded visiting order of the samples, chunks of kChunkSamples samples
-// processed in parallel in batches of 1, 2, 4, ... kMaxBatchChunks chunks (sizes independent of
-// the thread count), results merged in chunk order, the early-stop test only between batches,
-// then the farthest-point cap. The result never depends on the number of threads.
-// Internal to core/grippers (no third-party types; TBB stays in SelectionDriver.cpp).
+// The deterministic search driver shared by the gripper plug-ins (docs/DESIGN.md 3.3,
+// ARCHITECTURE.md "Determinism"): a seeded visiting order of the samples, chunks of kChunkSamples
+// samples processed in parallel in batches of 1, 2, 4, ... kMaxBatchChunks chunks (sizes
+// independent of the thread count), results merged in chunk order, the early-stop test only between
+// batches, then the farthest-point cap. The result never depends on the number of threads. Internal
+// to core/grippers (no third-party types; TBB stays in SelectionDriver.cpp).
 #pragma once
 
 #include "core/common/Task.h"
 #include "core/common/Types.h"
-#include "core/grippers/Candidate.h"
+#include "core/grasp/Candidate.h"
 #include "core/mesh/Mesh.h"
 #include "core/options/Config.h"
 #include "core/sampling/Sampler.h"

@@ -1,4 +1,4 @@
-// Grasp candidates and the selection funnel, common to every gripper (DESIGN.md 3.3).
+// Grasp candidates and the selection funnel, common to every gripper (docs/DESIGN.md 3.3).
 #pragma once
 
 #include "core/common/Types.h"

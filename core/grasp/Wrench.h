@@ -1,7 +1,7 @@
-// Grasp wrench space tools shared by the force-closure-style metrics (DESIGN.md 3.4): linearized
-// friction cones, the Ferrari-Canny L1 epsilon quality (the nearest facet of the 6-D convex hull
-// of the contact wrenches, found without building the whole hull; Qhull as the reference and
-// fallback) and an exact, hull-free force-closure test (small linear programs).
+// Grasp wrench space tools shared by the force-closure-style metrics (docs/DESIGN.md 3.4):
+// linearized friction cones, the Ferrari-Canny L1 epsilon quality (the nearest facet of the 6-D
+// convex hull of the contact wrenches, found without building the whole hull; Qhull as the
+// reference and fallback) and an exact, hull-free force-closure test (small linear programs).
 #pragma once
 
 #include "core/common/Types.h"
@@ -85,5 +85,13 @@ bool twoContactForceClosure(const Vec3& p1, const Vec3& n1, const Vec3& p2, cons
 /// Smallest mu that gives force closure for two contacts: tan(max axis angle); infinity when a
 /// normal points away from the other contact.
 double twoContactMinFriction(const Vec3& p1, const Vec3& n1, const Vec3& p2, const Vec3& n2);
+
+/// Force closure of point contacts with friction (hard fingers): closed form for two contacts
+/// (Nguyen 1988); for three or more, the origin strictly inside the convex hull of the contact
+/// wrenches with `edges`-edge cones: wrenchForceClosure() (small LPs, no hull; exact up to
+/// kForceClosureTolerance relative to the largest wrench).
+bool pointContactForceClosure(const std::vector<Vec3>& contacts,
+                              const std::vector<Vec3>& inwardNormals, double mu, int edges,
+                              const Vec3& com, double length);
 
 } // namespace gf
