@@ -11,6 +11,7 @@ PACKAGES=(
   libvtk9-dev libeigen3-dev libcgal-dev libbullet-dev libbullet-extras-dev
   libassimp-dev nlohmann-json3-dev libembree-dev libtbb-dev libopenexr-dev libqhull-dev libpng-dev libcgal-demo
   xvfb xauth mesa-utils libgl1-mesa-dri assimp-testmodels
+  slurm-wlm munge python3-yaml
 )
 
 missing=()

@@ -1,5 +1,5 @@
 # Every tests/<label>/<stage>/test_*.cpp (or tests/<label>/test_*.cpp) is one Qt Test executable,
-# registered with CTest and labelled by its top folder (core, render, gui, cli).
+# registered with CTest and labelled by its top folder (core, render, gui, cli, cluster).
 find_package(Qt6 REQUIRED COMPONENTS Test)
 
 set(GF_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
@@ -32,7 +32,7 @@ foreach(src IN LISTS GF_TEST_SOURCES)
     target_compile_definitions(${name} PRIVATE GF_LAYER_MANIFEST="${CMAKE_BINARY_DIR}/layers.txt"
       GF_CXX_COMPILER="${CMAKE_CXX_COMPILER}")
   endif()
-  if(label STREQUAL "cli")
+  if(label STREQUAL "cli" OR label STREQUAL "cluster")
     add_dependencies(${name} graspforge)
     target_compile_definitions(${name} PRIVATE GF_APP_PATH="$<TARGET_FILE:graspforge>")
   endif()
