@@ -31,6 +31,10 @@ find_package(Qhull REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
 
+# Public headers of each library are staged (symbolic links) under build/include/<target>/ so that a
+# target sees only what it links (core/CMakeLists.txt, gf_stage_headers). Set here: app/ and ui/
+# stage theirs too.
+set(GF_STAGED_INCLUDES ${CMAKE_BINARY_DIR}/include)
 add_subdirectory(core)
 
 # Qt: the inspector needs the GUI modules; tests are Qt Test executables. The headless build

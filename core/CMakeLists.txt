@@ -5,11 +5,13 @@
 # include that climbs a layer, or reaches into another module's internal/ folder, does not
 # compile. tests/core/layers checks that for every pair of modules.
 
-set(GF_STAGED_INCLUDES ${CMAKE_BINARY_DIR}/include)
 
 # gf_stage_headers(<stage dir> <prefix> <headers...>): symbolic links <stage dir>/<prefix>/<name>
 # to each header, and nothing else there (links of removed headers are dropped).
 function(gf_stage_headers stage prefix)
+  if(NOT stage MATCHES "^${CMAKE_BINARY_DIR}/")
+    message(FATAL_ERROR "gf_stage_headers: ${stage} is not inside the build tree")
+  endif()
   set(dir ${stage}/${prefix})
   file(MAKE_DIRECTORY ${dir})
   file(GLOB old ${dir}/*)
