@@ -1,5 +1,7 @@
 #include "app/HeadlessCli.h"
 
+#include "app/Docs.h"
+
 #include "core/common/Error.h"
 #include "core/options/Options.h"
 #include "core/pipeline/BatchExporter.h"
@@ -33,6 +35,8 @@ const std::vector<std::string> kOptions = {"--headless",
                                            "--print-default-config",
                                            "--print-schema",
                                            "--print-config-table",
+                                           "--print-man",
+                                           "--print-completion",
                                            "--help",
                                            "--version"};
 
@@ -73,6 +77,10 @@ std::string fmtSeconds(double s) {
 
 } // namespace
 
+const std::vector<std::string>& optionNames() {
+    return kOptions;
+}
+
 std::string usage() {
     return "Usage:\n"
            "  graspforge [FILE|FOLDER ...]                 open the desktop inspector\n"
@@ -80,6 +88,7 @@ std::string usage() {
            "             [--jobs N] [--resume] [--seed S] [--quiet]\n"
            "  graspforge --print-default-config           the full documented config\n"
            "  graspforge --print-schema                   JSON schema of the config\n"
+           "  graspforge --print-man | --print-completion bash   manual page, shell completion\n"
            "\n"
            "Headless export: without --input, the three demo shapes (sphere, cube, cylinder).\n"
            "--input takes mesh files (OBJ STL PLY OFF glTF GLB DAE FBX 3DS), folders (searched\n"
@@ -140,7 +149,14 @@ Arguments parseArguments(const std::vector<std::string>& args) {
             a.printSchema = true;
         else if (arg == "--print-config-table")
             a.printConfigTable = true;
-        else if (arg == "--help" || arg == "-h")
+        else if (arg == "--print-man")
+            a.printMan = true;
+        else if (arg == "--print-completion") {
+            a.printCompletion = val(arg);
+            if (a.printCompletion != "bash")
+                throw ConfigError("--print-completion supports bash, got \"" + a.printCompletion +
+                                  "\"");
+        } else if (arg == "--help" || arg == "-h")
             a.help = true;
         else if (arg == "--version")
             a.version = true;
@@ -175,6 +191,14 @@ int runInfoCommands(const Arguments& a) {
     }
     if (a.printConfigTable) {
         std::cout << configMarkdownTable();
+        return 0;
+    }
+    if (a.printMan) {
+        std::cout << manPage();
+        return 0;
+    }
+    if (!a.printCompletion.empty()) {
+        std::cout << bashCompletion();
         return 0;
     }
     return -1;

@@ -12,6 +12,8 @@ struct Arguments {
     bool printDefaultConfig = false;
     bool printSchema = false;
     bool printConfigTable = false;
+    bool printMan = false;
+    std::string printCompletion; ///< shell name; empty: not asked
     bool help = false;
     bool version = false;
     std::string config;
@@ -28,6 +30,8 @@ struct Arguments {
 /// Throws gf::ConfigError for bad usage (exit code 2).
 Arguments parseArguments(const std::vector<std::string>& args);
 std::string usage();
+/// Every flag the parser accepts, in the order --help documents them (man page and completion).
+const std::vector<std::string>& optionNames();
 
 /// Exit codes: 0 all done, 1 some objects failed, 2 bad usage or config, 130 interrupted.
 int runHeadless(const Arguments& args);

@@ -1,0 +1,570 @@
+#include "app/Docs.h"
+
+#include "app/HeadlessCli.h"
+#include "core/options/Options.h"
+#include "core/pipeline/BatchExporter.h"
+
+#include <cstdio>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace gf::cli {
+namespace {
+
+// Value placeholder and help line of each flag the parser accepts (optionNames()). The list of
+// flags itself comes from the parser; a flag missing here stops the build at the man page.
+struct FlagHelp {
+    std::string alias, value, help;
+};
+
+const std::map<std::string, FlagHelp>& flagHelp() {
+    static const std::map<std::string, FlagHelp> h = {
+        {"--headless",
+         {"", "",
+          "Run the batch exporter instead of opening the desktop inspector; needs no display"}},
+        {"--config",
+         {"", "FILE", "Read the job configuration from FILE (JSON; see CONFIGURATION)"}},
+        {"--input",
+         {"", "PATH",
+          "Mesh files, folders (searched recursively) and list files (.txt/.lst, one path per "
+          "line); several may follow; default: the three demo shapes"}},
+        {"--output", {"", "DIR", "Write the dataset into DIR (default ./graspforge-out)"}},
+        {"--jobs",
+         {"", "N", "Objects processed in parallel (default: all cores); the output is the same"}},
+        {"--resume",
+         {"", "",
+          "Reuse every object already finished in the output with the same config and mesh"}},
+        {"--seed", {"", "S", "Use S as sampling.seed"}},
+        {"--quiet", {"", "", "Print only warnings, errors and failures"}},
+        {"--print-default-config",
+         {"", "", "Print the full default configuration as commented JSON, and exit"}},
+        {"--print-schema", {"", "", "Print the JSON schema of the configuration, and exit"}},
+        {"--print-config-table",
+         {"", "", "Print the configuration keys as a Markdown table, and exit"}},
+        {"--print-man", {"", "", "Print this manual page (man(7) source), and exit"}},
+        {"--print-completion",
+         {"", "SHELL", "Print the completion script for SHELL (bash), and exit"}},
+        {"--help", {"-h", "", "Print the usage, and exit"}},
+        {"--version", {"", "", "Print the version, and exit"}},
+    };
+    return h;
+}
+
+// The completion of a value follows from its placeholder; a few flags take more than one value
+// or a fixed word.
+FlagDoc makeFlag(const std::string& name, const FlagHelp& h) {
+    FlagDoc f;
+    f.name = name;
+    f.alias = h.alias;
+    f.value = h.value;
+    f.help = h.help;
+    const std::string& v = h.value;
+    if (v.empty())
+        f.kind = ValueKind::None;
+    else if (v == "FILE" && name == "--config")
+        f.kind = ValueKind::ConfigFile;
+    else if (v == "FILE")
+        f.kind = ValueKind::File;
+    else if (v == "DIR" || v == "OUT")
+        f.kind = ValueKind::Directory;
+    else if (v == "PATH")
+        f.kind = ValueKind::MeshPath;
+    else if (v == "KEY=VALUE")
+        f.kind = ValueKind::Assignment;
+    else if (v == "NAME" || v == "PRESET")
+        f.kind = ValueKind::Preset;
+    else if (v == "SHELL") {
+        f.kind = ValueKind::Word;
+        f.words = {"bash"};
+    } else
+        f.kind = ValueKind::Number;
+    f.repeats = name == "--input";
+    return f;
+}
+
+// ---- roff ---------------------------------------------------------------------------------------
+
+// Text for a roff text line: backslashes escaped, a leading control character neutralised,
+// non-ASCII as \[uXXXX]. `code` also turns '-' into \- (a minus, so that flags and keys copy
+// and paste as typed; groff renders a plain '-' as a hyphen).
+std::string roff(const std::string& s, bool code = false) {
+    std::string out;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        const unsigned char c = static_cast<unsigned char>(s[i]);
+        if (c == '\\')
+            out += "\\e";
+        else if (c == '-' && code)
+            out += "\\-";
+        else if (c < 0x80)
+            out += char(c);
+        else {
+            // UTF-8 sequence to one code point.
+            unsigned cp = 0;
+            int extra = c >= 0xF0 ? 3 : c >= 0xE0 ? 2 : 1;
+            cp = c & (0x3F >> extra);
+            for (int k = 0; k < extra && i + 1 < s.size(); ++k)
+                cp = (cp << 6) | (static_cast<unsigned char>(s[++i]) & 0x3F);
+            char buf[16];
+            std::snprintf(buf, sizeof buf, "\\[u%04X]", cp);
+            out += buf;
+        }
+    }
+    if (!out.empty() && (out[0] == '.' || out[0] == '\''))
+        out = "\\&" + out;
+    return out;
+}
+
+std::string bold(const std::string& s) {
+    return "\\fB" + roff(s, true) + "\\fR";
+}
+std::string italic(const std::string& s) {
+    return "\\fI" + roff(s, true) + "\\fR";
+}
+
+std::string flagHead(const FlagDoc& f) {
+    std::string s;
+    if (!f.alias.empty())
+        s = bold(f.alias) + ", ";
+    s += bold(f.name);
+    if (!f.value.empty())
+        s += " " + italic(f.value) + (f.repeats ? " ..." : "");
+    return s;
+}
+
+std::string number(double v, bool integer) {
+    char buf[40];
+    if (integer)
+        std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(v));
+    else
+        std::snprintf(buf, sizeof buf, "%.12g", v);
+    return buf;
+}
+
+std::string valueText(const nlohmann::json& v, bool integer) {
+    if (v.is_string())
+        return v.get<std::string>();
+    if (v.is_boolean())
+        return v.get<bool>() ? "true" : "false";
+    if (v.is_number())
+        return number(v.get<double>(), integer);
+    if (v.is_array()) {
+        std::string s;
+        for (const auto& e : v)
+            s += (s.empty() ? "" : ",") + valueText(e, integer);
+        return s.empty() ? "(none)" : s;
+    }
+    return v.dump();
+}
+
+std::string join(const std::vector<std::string>& v, const std::string& sep) {
+    std::string s;
+    for (const auto& e : v)
+        s += (s.empty() ? "" : sep) + e;
+    return s;
+}
+
+// "number, m; default 0.07; 0.001 to 2"
+std::string keySummary(const OptionSpec& o) {
+    const bool integer = o.kind == OptionKind::Integer;
+    std::string s;
+    switch (o.kind) {
+    case OptionKind::Number:
+        s = "number";
+        break;
+    case OptionKind::Integer:
+        s = "integer";
+        break;
+    case OptionKind::Bool:
+        s = "true or false";
+        break;
+    case OptionKind::Enum:
+        s = "one of " + join(o.choices, ", ");
+        break;
+    case OptionKind::List:
+        s = "list of " + join(o.choices, ", ");
+        break;
+    }
+    if (!o.unit.empty())
+        s += ", " + o.unit;
+    if (o.kind == OptionKind::Number || o.kind == OptionKind::Integer)
+        s += "; " + number(o.min, integer) + " to " + number(o.max, integer);
+    s += "; default " + valueText(o.defaultValue, integer);
+    return s;
+}
+
+std::string groupTitle(const std::string& key) {
+    for (const auto& g : optionGroups())
+        if (g.key == key)
+            return g.title;
+    return key;
+}
+
+std::string upper(std::string s) {
+    for (char& c : s)
+        if (c >= 'a' && c <= 'z')
+            c = char(c - 'a' + 'A');
+    return s;
+}
+
+// ---- bash ---------------------------------------------------------------------------------------
+
+std::string meshGlob() {
+    std::vector<std::string> e;
+    for (const auto& x : meshExtensions())
+        e.push_back(x.substr(1)); // ".obj" -> "obj"
+    e.push_back("txt");
+    e.push_back("lst");
+    return "'@(" + join(e, "|") + ")'";
+}
+
+// The shell code that completes one value of the given kind (cur is the word).
+std::string completeValue(ValueKind kind, const std::vector<std::string>& words) {
+    switch (kind) {
+    case ValueKind::None:
+    case ValueKind::Number:
+        return "";
+    case ValueKind::File:
+        return "_filedir";
+    case ValueKind::ConfigFile:
+        return "_filedir json";
+    case ValueKind::Directory:
+        return "_filedir -d";
+    case ValueKind::MeshPath:
+        return "_filedir " + meshGlob();
+    case ValueKind::Assignment:
+        return "_graspforge_assignment";
+    case ValueKind::Preset:
+        return "COMPREPLY=($(compgen -W \"$(_graspforge_presets \"$1\")\" -- \"$cur\"))";
+    case ValueKind::Word:
+        return "COMPREPLY=($(compgen -W \"" + join(words, " ") + "\" -- \"$cur\"))";
+    }
+    return "";
+}
+
+// One `case` arm: complete the value, then stop.
+std::string caseArm(const std::string& pattern, const std::string& body,
+                    const std::string& indent) {
+    std::string s = indent + pattern + ")\n";
+    if (!body.empty())
+        s += indent + "    " + body + "\n";
+    return s + indent + "    return\n" + indent + "    ;;\n";
+}
+
+std::string flagWords(const std::vector<FlagDoc>& flags) {
+    std::vector<std::string> w;
+    for (const auto& f : flags) {
+        w.push_back(f.name);
+        if (!f.alias.empty())
+            w.push_back(f.alias);
+    }
+    return join(w, " ");
+}
+
+} // namespace
+
+const CliReference& cliReference() {
+    static const CliReference ref = [] {
+        CliReference r;
+        for (const auto& name : optionNames()) {
+            const auto it = flagHelp().find(name);
+            if (it == flagHelp().end())
+                throw std::logic_error("the command-line flag " + name +
+                                       " has no help line (app/Docs.cpp)");
+            r.flags.push_back(makeFlag(name, it->second));
+        }
+        // Subcommands: one SubcommandDoc each, e.g. {"report", "OUT", ValueKind::Directory,
+        // "Write OUT/report.html ...", {flags}}.
+        return r;
+    }();
+    return ref;
+}
+
+std::string manPage(const CliReference& ref) {
+    std::ostringstream m;
+    const std::string version = GRASPFORGE_VERSION;
+    m << ".\\\" Generated by graspforge --print-man from the command-line table and the options\n"
+         ".\\\" schema. Do not edit.\n";
+    m << ".TH GRASPFORGE 1 \"\" \"graspforge " << version << "\" \"User Commands\"\n";
+    m << ".SH NAME\n"
+         "graspforge \\- depth-image datasets labeled with grasp candidates, made from 3D "
+         "meshes\n";
+
+    m << ".SH SYNOPSIS\n"
+         ".B graspforge\n"
+         ".RI [ FILE | FOLDER \" ...]\"\n"
+         ".br\n"
+         ".B graspforge \\-\\-headless\n"
+         ".RI [ OPTION \" ...]\"\n";
+    for (const auto& c : ref.subcommands) {
+        m << ".br\n.B graspforge " << roff(c.name, true) << "\n";
+        if (!c.args.empty())
+            m << ".I " << roff(c.args, true) << "\n";
+        m << ".RI [ OPTION \" ...]\"\n";
+    }
+
+    m << ".SH DESCRIPTION\n"
+         "GraspForge turns 3D object meshes into synthetic depth-image datasets labeled with "
+         "grasp candidates and quality metrics.\n"
+         "Per object it loads and prepares the mesh, samples its surface, selects candidates "
+         "for a parallel-jaw, vacuum or three-finger gripper (every rejection is recorded), "
+         "computes analytic metrics and optionally physics trials, renders depth images from "
+         "randomized cameras by ray casting, and labels each image with the grasps visible in "
+         "it.\n"
+         ".PP\n"
+         "Without "
+      << bold("--headless")
+      << " it opens the desktop inspector on the given meshes (default: the demo shapes). With "
+      << bold("--headless")
+      << " it exports a dataset without a display: 16-bit PNG or float EXR depth images, "
+         "optional point clouds, and one "
+      << bold("dataset.json")
+      << ". The same config and seed give a byte-identical dataset for any number of jobs.\n"
+         ".PP\n"
+         "Mesh formats: ";
+    {
+        std::vector<std::string> e;
+        for (const auto& x : meshExtensions())
+            e.push_back(upper(x.substr(1)));
+        m << join(e, ", ") << ".\n";
+    }
+
+    m << ".SH OPTIONS\n";
+    for (const auto& f : ref.flags)
+        m << ".TP\n" << flagHead(f) << "\n" << roff(f.help) << ".\n";
+
+    if (!ref.subcommands.empty()) {
+        m << ".SH COMMANDS\n";
+        for (const auto& c : ref.subcommands) {
+            m << ".TP\n"
+              << bold(c.name) << (c.args.empty() ? "" : " " + italic(c.args)) << "\n"
+              << roff(c.help) << ".\n";
+            if (!c.flags.empty()) {
+                m << ".RS\n";
+                for (const auto& f : c.flags)
+                    m << ".TP\n" << flagHead(f) << "\n" << roff(f.help) << ".\n";
+                m << ".RE\n";
+            }
+        }
+    }
+
+    m << ".SH CONFIGURATION\n"
+         "A config file is JSON (";
+    m << bold("//") << " and " << bold("/* */")
+      << " comments are allowed) holding any subset of the keys below, as nested objects or "
+         "as dotted keys (";
+    m << bold("\"gripper.parallel_jaw.max_width\": 0.05")
+      << "). Keys not given keep their defaults. Lengths are in metres, angles in degrees.\n"
+      << bold("graspforge --print-default-config")
+      << " prints every key with its documentation; an unknown key or a value out of range "
+         "is an error naming the file, line and key.\n";
+    std::string group;
+    for (const auto& o : optionTable()) {
+        if (o.group != group) {
+            group = o.group;
+            m << ".SS " << roff(groupTitle(group)) << " (" << roff(group, true) << ")\n";
+        }
+        m << ".TP\n" << bold(o.key) << "\n" << roff(keySummary(o), true) << ".\n";
+        m << ".br\n" << roff(o.description) << ".\n";
+    }
+
+    m << ".SH EXIT STATUS\n"
+         ".TP\n0\nAll done.\n"
+         ".TP\n1\nSome objects failed; each is named with its error in the summary and in "
+         "dataset.json's failures, all others are exported.\n"
+         ".TP\n2\nBad usage or configuration.\n"
+         ".TP\n130\nInterrupted; dataset.json lists the finished objects and "
+      << bold("--resume") << " continues.\n";
+
+    m << ".SH ENVIRONMENT\n"
+         ".TP\n.B DISPLAY\n"
+         "The inspector needs an X server; "
+      << bold("--headless")
+      << " does not use it.\n"
+         ".TP\n.B QT_QPA_PLATFORM\n"
+         "The inspector uses xcb when this is unset: its OpenGL view needs GLX (Wayland "
+         "sessions work through XWayland).\n";
+
+    m << ".SH FILES\n"
+         ".TP\n.I /usr/share/graspforge/presets/*.json\n"
+         "Gripper presets (Franka Panda, Robotiq 2F-85 and 3F, vacuum cups, the paper's "
+         "settings).\n"
+         ".TP\n"
+      << italic("OUT/dataset.json")
+      << "\nThe whole dataset: config, metric catalogue, camera, objects with their candidates, "
+         "images with their visible grasps, failures.\n"
+         ".TP\n"
+      << italic("OUT/depth/OBJECT/VIEW.png")
+      << "\n16-bit depth; value times depth_scale is metres, 0 is no return.\n"
+         ".TP\n"
+      << italic("OUT/report.json") << "\nTimings of the last run.\n"
+      << ".TP\n"
+      << italic("OUT/.graspforge/objects/") << "\nRecords of finished objects, reused by "
+      << bold("--resume") << ".\n";
+
+    m << ".SH EXAMPLES\n"
+         "Export the three demo shapes:\n"
+         ".PP\n.RS\n.nf\n"
+      << roff("graspforge --headless --output out/", true)
+      << "\n.fi\n.RE\n"
+         ".PP\n"
+         "Write a documented config, edit it, and export a folder of meshes with four jobs:\n"
+         ".PP\n.RS\n.nf\n"
+      << roff("graspforge --print-default-config > job.json", true) << "\n"
+      << roff("graspforge --headless --config job.json --input meshes/ --output out/ --jobs 4",
+              true)
+      << "\n.fi\n.RE\n";
+
+    m << ".SH SEE ALSO\n"
+         "The dataset format is described by the JSON schema shipped with the sources "
+         "(docs/dataset.schema.json); the configuration by "
+      << bold("graspforge --print-schema") << ".\n";
+    return m.str();
+}
+
+std::string bashCompletion(const CliReference& ref) {
+    std::ostringstream b;
+    b << "# bash completion for graspforge                            -*- shell-script -*-\n"
+         "# Generated by graspforge --print-completion bash from the command-line table and the\n"
+         "# options schema. Do not edit.\n\n";
+
+    // Config keys and the values each accepts (for KEY=VALUE arguments).
+    std::vector<std::string> keys;
+    for (const auto& o : optionTable())
+        keys.push_back(o.key);
+    b << "# The values a config key accepts, in REPLY.\n"
+         "_graspforge_config_values()\n{\n    case $1 in\n";
+    std::vector<std::string> bools;
+    for (const auto& o : optionTable()) {
+        if (o.kind == OptionKind::Bool)
+            bools.push_back(o.key);
+        else if (!o.choices.empty())
+            b << "        " << o.key << ") REPLY=\"" << join(o.choices, " ") << "\" ;;\n";
+    }
+    if (!bools.empty())
+        b << "        " << join(bools, " | ") << ") REPLY=\"true false\" ;;\n";
+    b << "        *) REPLY=\"\" ;;\n    esac\n}\n\n";
+
+    b << "# KEY=VALUE: the keys (with '='), then the key's values; a list value completes the\n"
+         "# element after its last comma. '=' is a word break, so the replies after it are the\n"
+         "# value alone.\n"
+         "_graspforge_assignment()\n{\n"
+         "    if [[ $cur == *=* ]]; then\n"
+         "        local value=${cur#*=} prefix=\n"
+         "        _graspforge_config_values \"${cur%%=*}\"\n"
+         "        if [[ $value == *,* ]]; then\n"
+         "            prefix=${value%,*},\n"
+         "            value=${value##*,}\n"
+         "        fi\n"
+         "        COMPREPLY=($(compgen -P \"$prefix\" -W \"$REPLY\" -- \"$value\"))\n"
+         "    else\n"
+         "        local keys=\""
+      << join(keys, " ")
+      << "\"\n"
+         "        COMPREPLY=($(compgen -S = -W \"$keys\" -- \"$cur\"))\n"
+         "        compopt -o nospace\n"
+         "    fi\n"
+         "}\n\n";
+
+    b << "# Preset names: the .json files where graspforge looks for presets.\n"
+         "_graspforge_presets()\n{\n"
+         "    local exe dir f\n"
+         "    exe=$(type -P \"$1\" 2>/dev/null) || exe=$1\n"
+         "    for dir in \"${GRASPFORGE_PRESET_DIR-}\" \"${exe%/*}/../share/graspforge/presets\"; "
+         "do\n"
+         "        [[ -n $dir && -d $dir ]] || continue\n"
+         "        for f in \"$dir\"/*.json; do\n"
+         "            [[ -e $f ]] || continue\n"
+         "            f=${f##*/}\n"
+         "            printf '%s\\n' \"${f%.json}\"\n"
+         "        done\n"
+         "    done\n"
+         "}\n\n";
+
+    b << "_graspforge()\n{\n"
+         "    local cur prev words cword split\n"
+         "    _init_completion -s -n = || return\n\n";
+
+    // Subcommand: the first argument.
+    b << "    local cmd= flags i\n";
+    if (!ref.subcommands.empty()) {
+        std::vector<std::string> names;
+        for (const auto& c : ref.subcommands)
+            names.push_back(c.name);
+        b << "    if ((cword > 1)); then\n"
+             "        case ${words[1]} in\n"
+             "            "
+          << join(names, " | ")
+          << ") cmd=${words[1]} ;;\n"
+             "        esac\n"
+             "    fi\n";
+    }
+    b << "    case $cmd in\n";
+    for (const auto& c : ref.subcommands)
+        b << "        " << c.name << ") flags=\"" << flagWords(c.flags) << "\" ;;\n";
+    b << "        *) flags=\"" << flagWords(ref.flags) << "\" ;;\n    esac\n\n";
+
+    // The value of the previous flag.
+    std::vector<const FlagDoc*> all;
+    std::set<std::string> seen;
+    for (const auto& f : ref.flags)
+        if (seen.insert(f.name).second)
+            all.push_back(&f);
+    for (const auto& c : ref.subcommands)
+        for (const auto& f : c.flags)
+            if (seen.insert(f.name).second)
+                all.push_back(&f);
+    b << "    case $prev in\n";
+    for (const FlagDoc* f : all)
+        if (f->kind != ValueKind::None)
+            b << caseArm(f->name, completeValue(f->kind, f->words), "        ");
+    b << "    esac\n"
+         "    $split && return\n\n";
+
+    // Flags that take several values keep completing them until the next flag.
+    std::vector<const FlagDoc*> repeating;
+    for (const FlagDoc* f : all)
+        if (f->repeats)
+            repeating.push_back(f);
+    if (!repeating.empty()) {
+        b << "    if [[ $cur != -* ]]; then\n"
+             "        for ((i = cword - 1; i > 0; i--)); do\n"
+             "            case ${words[i]} in\n";
+        for (const FlagDoc* f : repeating)
+            b << caseArm(f->name, completeValue(f->kind, f->words), "                ");
+        b << "                -*) break ;;\n"
+             "            esac\n"
+             "        done\n"
+             "    fi\n\n";
+    }
+
+    b << "    if [[ $cur == -* ]]; then\n"
+         "        COMPREPLY=($(compgen -W \"$flags\" -- \"$cur\"))\n"
+         "        return\n"
+         "    fi\n\n";
+
+    // Positional arguments: the subcommand's, or meshes and folders for the inspector (and the
+    // subcommand names as the first argument).
+    b << "    case $cmd in\n";
+    for (const auto& c : ref.subcommands)
+        b << caseArm(c.name, completeValue(c.argKind, {}), "        ");
+    b << "        *)\n"
+         "            _filedir "
+      << meshGlob() << "\n";
+    if (!ref.subcommands.empty()) {
+        std::vector<std::string> names;
+        for (const auto& c : ref.subcommands)
+            names.push_back(c.name);
+        b << "            ((cword == 1)) && COMPREPLY+=($(compgen -W \"" << join(names, " ")
+          << "\" -- \"$cur\"))\n";
+    }
+    b << "            ;;\n"
+         "    esac\n"
+         "} &&\n"
+         "    complete -F _graspforge graspforge\n\n"
+         "# ex: filetype=sh\n";
+    return b.str();
+}
+
+} // namespace gf::cli
