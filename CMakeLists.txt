@@ -58,3 +58,7 @@ endif()
 if(GRASPFORGE_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# Installation (/usr/bin/graspforge, man page, completion, desktop entry, icons, presets) and the
+# Debian package: `cmake --build build --target package` (packaging/Packaging.cmake).
+include(packaging/Packaging.cmake)

@@ -11,7 +11,11 @@ PACKAGES=(
   libvtk9-dev libeigen3-dev libcgal-dev libbullet-dev libbullet-extras-dev
   libassimp-dev nlohmann-json3-dev libembree-dev libtbb-dev libopenexr-dev libqhull-dev libpng-dev libcgal-demo
   xvfb xauth mesa-utils libgl1-mesa-dri assimp-testmodels
+  # the local Slurm cluster of tests/cluster
   slurm-wlm munge python3-yaml
+  # the .deb and its checks (tests/packaging): dpkg-shlibdeps, lintian, desktop-file-validate,
+  # bash-completion, man
+  dpkg-dev lintian desktop-file-utils bash-completion man-db file
 )
 
 missing=()
