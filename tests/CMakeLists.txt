@@ -36,6 +36,14 @@ foreach(src IN LISTS GF_TEST_SOURCES)
     add_dependencies(${name} graspforge)
     target_compile_definitions(${name} PRIVATE GF_APP_PATH="$<TARGET_FILE:graspforge>")
   endif()
+  if(label STREQUAL "packaging")
+    # The man page, completion and .deb tests read the generated files and run cpack on this
+    # build tree.
+    target_link_libraries(${name} PRIVATE graspforge_cli)
+    add_dependencies(${name} graspforge graspforge_docs graspforge_changelog)
+    target_compile_definitions(${name} PRIVATE GF_APP_PATH="$<TARGET_FILE:graspforge>"
+      GF_BUILD_DIR="${PROJECT_BINARY_DIR}" GF_DOCS_DIR="${PROJECT_BINARY_DIR}/app")
+  endif()
   add_test(NAME ${name} COMMAND ${name})
   # QOpenGLWidget needs a real platform: GUI tests run on xcb (packaging/test.sh wraps ctest in
   # xvfb-run); everything else runs offscreen.
