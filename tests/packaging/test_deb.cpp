@@ -166,40 +166,40 @@ private slots:
             if (m.hasMatch())
                 resolved[m.captured(1)] = m.captured(2);
         }
-        int checked = 0;
+        // dpkg knows a file by the path its package ships: the one ldd printed, its link
+        // target, or either with or without /usr (merged /usr). One dpkg -S for all of them.
+        std::map<QString, QStringList> candidates; // soname -> paths to look up
+        QStringList all;
         for (auto it = neededRe.globalMatch(dyn.out); it.hasNext();) {
             const QString soname = it.next().captured(1);
             if (soname.startsWith("ld-linux"))
-                continue; // the dynamic loader: libc6
+                continue; // the dynamic loader, from libc6 like libc.so.6
             QVERIFY2(resolved.count(soname), qPrintable(soname));
-            // dpkg knows a file by the path its package ships, which may be the one ldd
-            // printed, its link target, or either with /usr (merged /usr).
-            const QString path = resolved[soname];
-            QStringList candidates{path, QFileInfo(path).canonicalFilePath()};
-            for (const QString& c : QStringList(candidates))
-                candidates << (c.startsWith("/usr/") ? c.mid(4) : "/usr" + c);
-            Run owner;
-            for (const QString& c : candidates)
-                if ((owner = run("dpkg", {"-S", c})).code == 0)
-                    break;
-            QVERIFY2(owner.code == 0, qPrintable(path + ": " + owner.err));
-            QString pkg = owner.out.section(':', 0, 0).trimmed();
+            QStringList paths{resolved[soname], QFileInfo(resolved[soname]).canonicalFilePath()};
+            for (const QString& p : QStringList(paths))
+                paths << (p.startsWith("/usr/") ? p.mid(4) : "/usr" + p);
+            candidates[soname] = paths;
+            all << paths;
+        }
+        QVERIFY(candidates.size() >= 20);
+        std::map<QString, QString> owner; // path -> package
+        const Run search = run("dpkg", QStringList{"-S"} + all);
+        for (const QString& line : search.out.split('\n', Qt::SkipEmptyParts)) {
+            const int sep = int(line.indexOf(": "));
+            owner[line.mid(sep + 2)] = line.left(sep).section(':', 0, 0);
+        }
+        for (const auto& [soname, paths] : candidates) {
+            QString pkg;
+            for (const QString& p : paths)
+                if (pkg.isEmpty() && owner.count(p))
+                    pkg = owner[p];
+            QVERIFY2(!pkg.isEmpty(), qPrintable(soname + ": no package ships " + paths.join(" ")));
             QVERIFY2(names.count(pkg),
                      qPrintable(soname + " is in " + pkg +
                                 ", which Depends does not name: " + control_["Depends"]));
-            ++checked;
         }
-        QVERIFY(checked >= 20);
 
-        for (const auto& alts : depends) {
-            bool ok = false;
-            for (const auto& a : alts) {
-                const Run q = run("dpkg-query", {"-W", "-f=${Status}", a});
-                ok = ok || q.out.contains("install ok installed");
-            }
-            QVERIFY2(ok, qPrintable(alts.front() + " is not installed"));
-        }
-        // dpkg agrees that every versioned dependency is satisfied here.
+        // Every dependency is installed here, in a version that satisfies it.
         const Run sat = run("dpkg-checkbuilddeps", {"-d", control_["Depends"], "/dev/null"});
         QVERIFY2(sat.code == 0, qPrintable(sat.out + sat.err));
     }
