@@ -9,14 +9,18 @@ include(GNUInstallDirs)
 set(GF_RESOURCES ${PROJECT_SOURCE_DIR}/resources)
 set(GF_ICON_SIZES 16 22 24 32 48 64 128 256 512)
 
-install(FILES ${GF_RESOURCES}/graspforge.desktop DESTINATION ${CMAKE_INSTALL_DATADIR}/applications)
-install(FILES ${GF_RESOURCES}/icons/graspforge.svg
-        DESTINATION ${CMAKE_INSTALL_DATADIR}/icons/hicolor/scalable/apps)
-foreach(size IN LISTS GF_ICON_SIZES)
-  install(FILES ${GF_RESOURCES}/icons/graspforge-${size}.png
-          DESTINATION ${CMAKE_INSTALL_DATADIR}/icons/hicolor/${size}x${size}/apps
-          RENAME graspforge.png)
-endforeach()
+# The desktop entry starts the inspector: only a build with the GUI has one.
+if(GRASPFORGE_BUILD_GUI)
+  install(FILES ${GF_RESOURCES}/graspforge.desktop
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/applications)
+  install(FILES ${GF_RESOURCES}/icons/graspforge.svg
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/icons/hicolor/scalable/apps)
+  foreach(size IN LISTS GF_ICON_SIZES)
+    install(FILES ${GF_RESOURCES}/icons/graspforge-${size}.png
+            DESTINATION ${CMAKE_INSTALL_DATADIR}/icons/hicolor/${size}x${size}/apps
+            RENAME graspforge.png)
+  endforeach()
+endif()
 # graspforge looks for presets in <prefix>/share/graspforge/presets (relative to its own path).
 install(DIRECTORY ${GF_RESOURCES}/presets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/graspforge/presets
         FILES_MATCHING PATTERN "*.json")
@@ -76,8 +80,6 @@ set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
 set(CPACK_DEBIAN_COMPRESSION_TYPE xz)
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_STRIP_FILES ON)
-set(CPACK_RESOURCE_FILE_LICENSE ${PROJECT_SOURCE_DIR}/LICENSE)
-# Only what `install()` names above goes into the package; the build tree is the install
-# source (the package target builds `all` once, then installs and packs).
-set(CPACK_PACKAGE_INSTALL_DIRECTORY graspforge)
+# The package holds what the install() rules name, installed from this build tree: the
+# package target builds `all`, then cpack installs into a staging folder and packs it.
 include(CPack)

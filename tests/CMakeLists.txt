@@ -42,7 +42,8 @@ foreach(src IN LISTS GF_TEST_SOURCES)
     target_link_libraries(${name} PRIVATE graspforge_cli)
     add_dependencies(${name} graspforge graspforge_docs graspforge_changelog)
     target_compile_definitions(${name} PRIVATE GF_APP_PATH="$<TARGET_FILE:graspforge>"
-      GF_BUILD_DIR="${PROJECT_BINARY_DIR}" GF_DOCS_DIR="${PROJECT_BINARY_DIR}/app")
+      GF_BUILD_DIR="${PROJECT_BINARY_DIR}" GF_DOCS_DIR="${PROJECT_BINARY_DIR}/app"
+      GF_PACKAGE_HAS_GUI=$<BOOL:${GRASPFORGE_BUILD_GUI}>)
   endif()
   add_test(NAME ${name} COMMAND ${name})
   # QOpenGLWidget needs a real platform: GUI tests run on xcb (packaging/test.sh wraps ctest in

@@ -214,15 +214,16 @@ private slots:
             QVERIFY2(f[1] == "root/root", qPrintable(line));
             entries[f.last()] = f[0];
         }
-        QStringList expected = {"./usr/bin/graspforge",
-                                "./usr/share/man/man1/graspforge.1.gz",
+        QStringList expected = {"./usr/bin/graspforge", "./usr/share/man/man1/graspforge.1.gz",
                                 "./usr/share/bash-completion/completions/graspforge",
-                                "./usr/share/applications/graspforge.desktop",
-                                "./usr/share/icons/hicolor/scalable/apps/graspforge.svg",
                                 "./usr/share/doc/graspforge/copyright",
                                 "./usr/share/doc/graspforge/changelog.gz"};
-        for (const char* s : {"16", "22", "24", "32", "48", "64", "128", "256", "512"})
-            expected << QString("./usr/share/icons/hicolor/%1x%1/apps/graspforge.png").arg(s);
+        if (GF_PACKAGE_HAS_GUI) {
+            expected << "./usr/share/applications/graspforge.desktop"
+                     << "./usr/share/icons/hicolor/scalable/apps/graspforge.svg";
+            for (const char* s : {"16", "22", "24", "32", "48", "64", "128", "256", "512"})
+                expected << QString("./usr/share/icons/hicolor/%1x%1/apps/graspforge.png").arg(s);
+        }
         const QStringList presets =
             QDir(GF_SOURCE_DIR "/resources/presets").entryList({"*.json"}, QDir::Files);
         QVERIFY(presets.size() >= 6);
@@ -256,6 +257,11 @@ private slots:
     }
 
     void desktopEntryAndIcons() {
+        if (!GF_PACKAGE_HAS_GUI) {
+            // A build without the inspector ships no desktop entry (checked in the contents).
+            QVERIFY(!QFile::exists(installed("/usr/share/applications/graspforge.desktop")));
+            return;
+        }
         const QString desktop = installed("/usr/share/applications/graspforge.desktop");
         const Run v = run("desktop-file-validate", {desktop});
         QVERIFY2(v.code == 0 && v.out.isEmpty() && v.err.isEmpty(), qPrintable(v.out + v.err));
