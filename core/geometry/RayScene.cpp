@@ -3,6 +3,7 @@
 
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -123,6 +124,10 @@ RayScene::RayScene(const TriMesh& mesh) {
     // Medium (Embree's default) builds a 20k-triangle scene in a few ms; HIGH took ~45 ms here
     // for queries only a few percent faster, a bad trade for ~100k rays per object.
     rtcSetSceneBuildQuality(impl_->scene.get(), RTC_BUILD_QUALITY_MEDIUM);
+    // Watertight triangle tests: a ray through an edge or vertex shared by several triangles
+    // hits one of them. Without it a ray can slip through a shared edge and report the far side
+    // of a closed mesh seen from outside (depth spikes of centimetres; tests/render/edges).
+    rtcSetSceneFlags(impl_->scene.get(), RTC_SCENE_FLAG_ROBUST);
     const GeometryRef geom(rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE));
     checkEmbree(device, "create the ray scene's triangles");
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom.get(), RTC_BUFFER_TYPE_VERTEX, 0,
@@ -146,6 +151,40 @@ RayScene::RayScene(const TriMesh& mesh) {
 }
 
 RayScene::~RayScene() = default;
+
+RayHit RayScene::intersectSeen(const Vec3& origin, const Vec3& dir, double tnear,
+                               double tfar) const {
+    RayHit out = intersect(origin, dir, tnear, tfar);
+    if (out.hit && out.normal.dot(dir) > 0)
+        resolveBackFace(origin, dir, tnear, tfar, out);
+    return out;
+}
+
+// Embree's robust mode is watertight almost everywhere, but not exactly: about one in a few
+// hundred rays aimed exactly at a shared edge or vertex of a closed mesh still slips through and
+// reports the far side (tests/render/edges). Such a leak always shows as a back-facing first hit
+// (the surface behind an outward surface faces away). So a back-facing hit is checked with two
+// rays offset sideways by a few hundred float ulps: a real back face (an open mesh seen from its
+// inside) is seen by them as a back face too and the hit is kept unchanged, while a leak is not
+// repeated a hair's width away: the offset ray's nearer front-facing hit replaces it.
+// Deterministic (the offsets depend on the ray only); costs two rays per back-facing hit only.
+void RayScene::resolveBackFace(const Vec3& origin, const Vec3& dir, double tnear, double tfar,
+                               RayHit& hit) const {
+    const double len = dir.norm();
+    if (!(len > 0))
+        return;
+    const Vec3 d = dir / len;
+    const Vec3 u = anyPerpendicular(d);
+    const Vec3 v = d.cross(u);
+    const double scale = std::max(
+        {origin.cwiseAbs().maxCoeff(), lo_.cwiseAbs().maxCoeff(), hi_.cwiseAbs().maxCoeff(), 1e-3});
+    const double delta = 1e-5 * scale; // ~200 float ulps of the coordinates involved
+    for (const Vec3& side : {Vec3(delta * u), Vec3(delta * v)}) {
+        const RayHit h = intersect(origin + side, dir, tnear, tfar);
+        if (h.hit && h.t < hit.t && h.normal.dot(d) <= 0)
+            hit = h;
+    }
+}
 
 RayHit RayScene::intersect(const Vec3& origin, const Vec3& dir, double tnear, double tfar) const {
     RTCRayHit rh;
@@ -210,6 +249,20 @@ void RayScene::intersect16(const float* ox, const float* oy, const float* oz, co
             const bool hit = rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
             t[i] = hit ? rh.ray.tfar[k] : std::numeric_limits<float>::infinity();
             face[i] = hit ? int(rh.hit.primID[k]) : -1;
+            if (hit) {
+                const Vec3& fn = faceNormals_[std::size_t(face[i])];
+                const Vec3 d(dx[i], dy[i], dz[i]);
+                if (fn.dot(d) > 0) { // a back face first: maybe a leak (resolveBackFace)
+                    RayHit h;
+                    h.hit = true;
+                    h.t = t[i];
+                    h.face = face[i];
+                    h.normal = fn;
+                    resolveBackFace(Vec3(ox[i], oy[i], oz[i]), d, tnear, tfar, h);
+                    t[i] = float(h.t);
+                    face[i] = h.face;
+                }
+            }
             if (nx && hit) {
                 const Vec3& fn = faceNormals_[std::size_t(face[i])];
                 nx[i] = float(fn.x());

@@ -30,9 +30,15 @@ public:
     RayScene& operator=(const RayScene&) = delete;
 
     /// First hit of the ray origin + t dir, t in [tnear, tfar]. dir need not be unit; t is in
-    /// units of |dir| (pass unit directions to get metres).
+    /// units of |dir| (pass unit directions to get metres). Rays from inside (the grippers'
+    /// through-object queries) use this one: their first hits face away by nature.
     RayHit intersect(const Vec3& origin, const Vec3& dir, double tnear = 0,
                      double tfar = 1e30) const;
+    /// The first hit as a camera sees it from outside: like intersect, but a back-facing first
+    /// hit is checked for a ray that slipped through a shared edge or vertex (resolveBackFace in
+    /// the .cpp), so the far side of a closed mesh never shows through. intersect16 does the same.
+    RayHit intersectSeen(const Vec3& origin, const Vec3& dir, double tnear = 0,
+                         double tfar = 1e30) const;
     /// True when anything is hit in [tnear, tfar] (faster than intersect).
     bool occluded(const Vec3& origin, const Vec3& dir, double tnear = 0, double tfar = 1e30) const;
 
@@ -51,6 +57,8 @@ public:
     const Vec3& boundsMax() const { return hi_; }
 
 private:
+    void resolveBackFace(const Vec3& origin, const Vec3& dir, double tnear, double tfar,
+                         RayHit& hit) const;
     struct Impl;
     std::unique_ptr<Impl> impl_;
     std::vector<Vec3> faceNormals_; ///< unit, per face (the hit normals)

@@ -36,7 +36,7 @@ ContactVisibility contactVisibility(const Vec3& pWorld, const RayScene& scene,
     const double dist = d.norm();
     const double tol = cfg.visibility_tolerance;
     if (dist > 0) {
-        const RayHit hit = scene.intersect(eye, d / dist, 0.0, dist + tol);
+        const RayHit hit = scene.intersectSeen(eye, d / dist, 0.0, dist + tol);
         vis.rayHit = hit.hit && hit.t >= dist - tol;
     }
 

@@ -304,7 +304,10 @@ private slots:
     }
 
     void cylinderWidthLimit() {
-        const double r = 0.025, hgt = 0.10;
+        // 10.4 cm tall, not 10: a vertical approach puts the palm (jaw_depth = 5 cm behind the
+        // mid-height contacts) 2 mm inside the caps instead of exactly in their plane, where a
+        // coplanar ray's hit is a matter of rounding (watertight ray tests call it a miss).
+        const double r = 0.025, hgt = 0.104;
         const Object o = makeObject(primitives::cylinder(r, hgt, 64), 1000);
         const ParallelJawGripper g;
         Config cfg;
@@ -317,14 +320,14 @@ private slots:
         QVERIFY(std::abs(c.width - 2 * r * std::cos(kPi / 64)) < 1e-6);
         // The palm (5 cm behind the contacts) clears the side wall iff its offset 0.05 |a_h|
         // from the cylinder axis exceeds r, i.e. |a_z| < cos 30 deg; near-vertical approaches put
-        // the palm across the cylinder (5 cm from mid-height is inside the 10 cm height).
+        // the palm across the cylinder (5 cm from mid-height is inside the 10.4 cm height).
         for (int k = 0; k < 16; ++k) {
             const bool expectFree = std::abs(approachVec(c.axis, k, 16).z()) < std::cos(kPi / 6);
             QCOMPARE(bool(std::count(c.freeApproaches.begin(), c.freeApproaches.end(), k)),
                      expectFree);
         }
         QVERIFY(std::abs(c.approach.z()) < 1e-9); // middle of a free arc: horizontal
-        // Cap to cap, 10 cm apart: the pair search reaches it (1.5 x 7 cm) and the width filter
+        // Cap to cap, 10.4 cm apart: the pair search reaches it (1.5 x 7 cm) and the width filter
         // rejects it ...
         const Vec3 b(0.005, 0.002, -hgt / 2), t(0.005, 0.002, hgt / 2);
         QCOMPARE(g.classifyPair(b, -Vec3::UnitZ(), t, Vec3::UnitZ(), *o.scene, cfg, nullptr), 1);
