@@ -126,7 +126,7 @@ void Controller::launch() {
     job.current = current_;
     job.cancel = std::make_shared<std::atomic<bool>>(false);
     cancel_ = job.cancel;
-    const std::string prepHash = configHash(cfg_, ObjectSession::prepareKeys());
+    const std::string prepHash = configHash(cfg_, Stage::Prepare);
     auto add = [&](int i) {
         const ObjectState& o = objects_[std::size_t(i)];
         if (!o.failedHash.empty() && o.failedHash == prepHash)
@@ -185,8 +185,7 @@ void Controller::runJob(const Job& job) {
                 auto publish = [&](std::shared_ptr<const SelectionResult> sel) {
                     auto poses = s->cameraPoses(job.cfg, task);
                     auto collision = s->cachedCollisionModel(job.cfg);
-                    const std::string collisionHash =
-                        configHash(job.cfg, ObjectSession::collisionKeys());
+                    const std::string collisionHash = configHash(job.cfg, Stage::Collision);
                     const ObjectSession::Timing timing = s->timing;
                     withObject(s, [this, prep, samp, sel, poses, timing, collision,
                                    collisionHash](int i, ObjectState& o) {
@@ -209,7 +208,7 @@ void Controller::runJob(const Job& job) {
                 publish(s->selection(job.cfg, task));
             } catch (const Error& e) {
                 const QString msg = QString::fromStdString(e.what());
-                const std::string hash = configHash(job.cfg, ObjectSession::prepareKeys());
+                const std::string hash = configHash(job.cfg, Stage::Prepare);
                 withObject(s, [this, msg, hash](int i, ObjectState& o) {
                     o.error = msg;
                     o.failedHash = hash;

@@ -123,8 +123,7 @@ TrialPanel::~TrialPanel() {
 void TrialPanel::setCandidate(std::shared_ptr<const PreparedObject> object, const GraspCandidate* c,
                               const Config& cfg, std::shared_ptr<const CollisionModel> model,
                               const std::string& modelHash) {
-    if (model && object && model != model_ &&
-        modelHash == configHash(cfg, ObjectSession::collisionKeys())) {
+    if (model && object && model != model_ && modelHash == configHash(cfg, Stage::Collision)) {
         model_ = std::move(model);
         modelObject_ = object.get();
         modelHash_ = modelHash;
@@ -189,7 +188,7 @@ void TrialPanel::runTrials() {
     bar_->setValue(0);
     progressTimer_.start();
     updateButtons();
-    const std::string hash = configHash(cfg_, ObjectSession::collisionKeys());
+    const std::string hash = configHash(cfg_, Stage::Collision);
     std::shared_ptr<const CollisionModel> cached =
         (model_ && modelObject_ == object_.get() && modelHash_ == hash) ? model_ : nullptr;
     modelObject_ = object_.get();

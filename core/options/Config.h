@@ -18,10 +18,10 @@ struct Config {
     bool operator==(const member##_t&) const = default;                                            \
     }                                                                                              \
     member;
-#define GF_NUM(path, member, type, def, lo, hi, unit, desc) type member = def;
-#define GF_BOOL(path, member, def, desc) bool member = def;
-#define GF_ENUM(path, member, def, choices, desc) std::string member = def;
-#define GF_LIST(path, member, def, choices, desc)                                                  \
+#define GF_NUM(path, member, stage, type, def, lo, hi, unit, desc) type member = def;
+#define GF_BOOL(path, member, stage, def, desc) bool member = def;
+#define GF_ENUM(path, member, stage, def, choices, desc) std::string member = def;
+#define GF_LIST(path, member, stage, def, choices, desc)                                           \
     std::vector<std::string> member = detail::splitList(def);
 #include "core/options/Options.def"
 #undef GF_GROUP_BEGIN

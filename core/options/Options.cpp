@@ -4,6 +4,7 @@
 #include "core/common/Sha256.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -53,6 +54,27 @@ template <class T> constexpr OptionKind numberKind() {
     return std::is_integral_v<T> ? OptionKind::Integer : OptionKind::Number;
 }
 
+/// "select|evaluate" -> the stage bits; 0 when empty or when a name is not a stage (the option
+/// then counts as feeding every stage, and tests/core/options/test_stage_tags.cpp fails).
+StageMask stageMaskOf(const char* names) {
+    StageMask m = 0;
+    std::string cur;
+    for (const char* p = names;; ++p) {
+        if (*p == '|' || *p == '\0') {
+            Stage s{};
+            if (!parseStage(cur, s))
+                return 0;
+            m |= stageBit(s);
+            cur.clear();
+            if (!*p)
+                break;
+        } else if (*p != ' ') {
+            cur += *p;
+        }
+    }
+    return m;
+}
+
 struct Tables {
     std::vector<OptionSpec> options;
     std::vector<OptionGroup> groups;
@@ -67,7 +89,7 @@ const Tables& tables() {
     t.groups.push_back({keyFromPath(#path), title});                                               \
     stack.push_back(keyFromPath(#path));
 #define GF_GROUP_END(member) stack.pop_back();
-#define GF_NUM(path, member, type, def, lo, hi, unit, desc)                                        \
+#define GF_NUM(path, member, stage, type, def, lo, hi, unit, desc)                                 \
     t.options.push_back(OptionSpec{keyFromPath(#path),                                             \
                                    numberKind<type>(),                                             \
                                    json(static_cast<type>(def)),                                   \
@@ -77,9 +99,10 @@ const Tables& tables() {
                                    desc,                                                           \
                                    {},                                                             \
                                    group(),                                                        \
+                                   stageMaskOf(#stage),                                            \
                                    [](const Config& c) { return json(c.path); },                   \
                                    [](Config& c, const json& v) { c.path = v.get<type>(); }});
-#define GF_BOOL(path, member, def, desc)                                                           \
+#define GF_BOOL(path, member, stage, def, desc)                                                    \
     t.options.push_back(OptionSpec{keyFromPath(#path),                                             \
                                    OptionKind::Bool,                                               \
                                    json(bool(def)),                                                \
@@ -89,18 +112,21 @@ const Tables& tables() {
                                    desc,                                                           \
                                    {},                                                             \
                                    group(),                                                        \
+                                   stageMaskOf(#stage),                                            \
                                    [](const Config& c) { return json(c.path); },                   \
                                    [](Config& c, const json& v) { c.path = v.get<bool>(); }});
-#define GF_ENUM(path, member, def, choices, desc)                                                  \
+#define GF_ENUM(path, member, stage, def, choices, desc)                                           \
     t.options.push_back(                                                                           \
         OptionSpec{keyFromPath(#path), OptionKind::Enum, json(std::string(def)), 0, 0, "", desc,   \
-                   splitChoices(choices), group(), [](const Config& c) { return json(c.path); },   \
+                   splitChoices(choices), group(), stageMaskOf(#stage),                            \
+                   [](const Config& c) { return json(c.path); },                                   \
                    [](Config& c, const json& v) { c.path = v.get<std::string>(); }});
-#define GF_LIST(path, member, def, choices, desc)                                                  \
-    t.options.push_back(OptionSpec{                                                                \
-        keyFromPath(#path), OptionKind::List, json(detail::splitList(def)), 0, 0, "", desc,        \
-        splitChoices(choices), group(), [](const Config& c) { return json(c.path); },              \
-        [](Config& c, const json& v) { c.path = v.get<std::vector<std::string>>(); }});
+#define GF_LIST(path, member, stage, def, choices, desc)                                           \
+    t.options.push_back(                                                                           \
+        OptionSpec{keyFromPath(#path), OptionKind::List, json(detail::splitList(def)), 0, 0, "",   \
+                   desc, splitChoices(choices), group(), stageMaskOf(#stage),                      \
+                   [](const Config& c) { return json(c.path); },                                   \
+                   [](Config& c, const json& v) { c.path = v.get<std::vector<std::string>>(); }});
         auto splitChoices = [](const char* s) {
             std::vector<std::string> out;
             std::string cur;
@@ -563,6 +589,25 @@ std::string configHash(const Config& cfg, const std::vector<std::string>& prefix
         if (take)
             canon += o.key + "=" + o.get(cfg).dump() + "\n";
     }
+    return sha256Hex(canon).substr(0, 16);
+}
+
+const std::vector<const OptionSpec*>& stageOptions(Stage stage) {
+    static const auto byStage = [] {
+        std::array<std::vector<const OptionSpec*>, kStageCount> t;
+        for (int s = 0; s < kStageCount; ++s)
+            for (const auto& o : optionTable())
+                if (o.stages == 0 || (o.stages & stageUpstream(Stage(s))))
+                    t[std::size_t(s)].push_back(&o);
+        return t;
+    }();
+    return byStage[std::size_t(stage)];
+}
+
+std::string configHash(const Config& cfg, Stage stage) {
+    std::string canon;
+    for (const OptionSpec* o : stageOptions(stage))
+        canon += o->key + "=" + o->get(cfg).dump() + "\n";
     return sha256Hex(canon).substr(0, 16);
 }
 

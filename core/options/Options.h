@@ -3,6 +3,7 @@
 #pragma once
 
 #include "core/options/Config.h"
+#include "core/options/Stage.h"
 
 #include <nlohmann/json.hpp>
 
@@ -24,6 +25,7 @@ struct OptionSpec {
     std::string description;
     std::vector<std::string> choices; ///< Enum / List only
     std::string group;                ///< dotted key of the enclosing group
+    StageMask stages = 0;             ///< the pipeline stages that read it first (Options.def)
     std::function<nlohmann::json(const Config&)> get;
     std::function<void(Config&, const nlohmann::json&)> set; ///< value must be validated
 };
@@ -63,6 +65,12 @@ std::string configMarkdownTable();
 void checkConsistency(const Config& cfg, const std::string& source = "config");
 /// Stable hash of a config subset (the dotted key prefixes given), for caching and resume.
 std::string configHash(const Config& cfg, const std::vector<std::string>& prefixes = {});
+/// Hash of every option that feeds `stage`: the options tagged with it or with any stage
+/// upstream of it (Stage.h). ObjectSession keys each cached stage with it. An option without a
+/// valid stage tag counts as feeding every stage.
+std::string configHash(const Config& cfg, Stage stage);
+/// The options configHash(cfg, stage) covers, in declaration order.
+const std::vector<const OptionSpec*>& stageOptions(Stage stage);
 
 /// Levenshtein distance (for "did you mean").
 std::size_t editDistance(const std::string& a, const std::string& b);

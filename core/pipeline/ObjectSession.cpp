@@ -19,11 +19,6 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-std::vector<std::string> concat(std::vector<std::string> a, const std::vector<std::string>& b) {
-    a.insert(a.end(), b.begin(), b.end());
-    return a;
-}
-
 /// Content hash of a generated mesh: its vertex and face arrays, byte for byte.
 std::string meshDigest(const TriMesh& m) {
     std::string bytes;
@@ -53,30 +48,9 @@ TriMesh builtinMesh(const std::string& shape) {
     throw Error("unknown built-in shape \"" + shape + "\" (expected sphere, cube or cylinder)");
 }
 
-const std::vector<std::string>& ObjectSession::prepareKeys() {
-    static const std::vector<std::string> k = {"mesh.", "physics.density", "sampling.seed"};
-    return k;
-}
-const std::vector<std::string>& ObjectSession::sampleKeys() {
-    static const std::vector<std::string> k = concat(prepareKeys(), {"sampling."});
-    return k;
-}
-const std::vector<std::string>& ObjectSession::selectKeys() {
-    static const std::vector<std::string> k = concat(sampleKeys(), {"selection.", "gripper."});
-    return k;
-}
-const std::vector<std::string>& ObjectSession::evaluateKeys() {
-    static const std::vector<std::string> k = concat(selectKeys(), {"metrics.", "physics."});
-    return k;
-}
-const std::vector<std::string>& ObjectSession::renderKeys() {
-    static const std::vector<std::string> k = concat(prepareKeys(), {"camera.", "render."});
-    return k;
-}
-
 std::shared_ptr<const PreparedObject> ObjectSession::prepared(const Config& cfg,
                                                               const TaskContext& task) {
-    const std::string h = configHash(cfg, prepareKeys());
+    const std::string h = configHash(cfg, Stage::Prepare);
     if (prepared_ && h == prepHash_)
         return prepared_;
     task.checkCancel();
@@ -115,6 +89,7 @@ std::shared_ptr<const PreparedObject> ObjectSession::prepared(const Config& cfg,
     timing.prepare = obj->prepareSeconds;
     prepared_ = std::move(obj);
     prepHash_ = h;
+    count(Stage::Prepare);
     samples_.reset();
     selected_.reset();
     evaluated_.reset();
@@ -126,7 +101,7 @@ std::shared_ptr<const PreparedObject> ObjectSession::prepared(const Config& cfg,
 std::shared_ptr<const SampleSet> ObjectSession::samples(const Config& cfg,
                                                         const TaskContext& task) {
     auto obj = prepared(cfg, task);
-    const std::string h = configHash(cfg, sampleKeys());
+    const std::string h = configHash(cfg, Stage::Sample);
     if (samples_ && h == sampleHash_)
         return samples_;
     task.checkCancel();
@@ -135,6 +110,7 @@ std::shared_ptr<const SampleSet> ObjectSession::samples(const Config& cfg,
         sampleSurface(obj->mesh, cfg.sampling, deriveSeed(obj->seed, "sampling"), task));
     timing.sample = secondsSince(t0);
     sampleHash_ = h;
+    count(Stage::Sample);
     selected_.reset();
     evaluated_.reset();
     return samples_;
@@ -144,7 +120,7 @@ std::shared_ptr<const SelectionResult> ObjectSession::filtered(const Config& cfg
                                                                const TaskContext& task) {
     auto obj = prepared(cfg, task);
     auto samp = samples(cfg, task);
-    const std::string hs = configHash(cfg, selectKeys()) + (keepRejected_ ? "+r" : "");
+    const std::string hs = configHash(cfg, Stage::Select) + (keepRejected_ ? "+r" : "");
     if (selected_ && hs == selectHash_)
         return selected_;
     task.checkCancel();
@@ -157,6 +133,7 @@ std::shared_ptr<const SelectionResult> ObjectSession::filtered(const Config& cfg
     selected_ = std::make_shared<SelectionResult>(gripper->select(in, task));
     timing.select = secondsSince(t0);
     selectHash_ = hs;
+    count(Stage::Select);
     evaluated_.reset();
     return selected_;
 }
@@ -165,7 +142,7 @@ std::shared_ptr<const SelectionResult> ObjectSession::selection(const Config& cf
                                                                 const TaskContext& task) {
     auto obj = prepared(cfg, task);
     auto sel = filtered(cfg, task);
-    const std::string he = configHash(cfg, evaluateKeys()) + (keepRejected_ ? "+r" : "");
+    const std::string he = configHash(cfg, Stage::Evaluate) + (keepRejected_ ? "+r" : "");
     if (evaluated_ && he == evalHash_)
         return evaluated_;
     task.checkCancel();
@@ -181,19 +158,14 @@ std::shared_ptr<const SelectionResult> ObjectSession::selection(const Config& cf
     timing.evaluate = secondsSince(t1);
     evaluated_ = std::move(result);
     evalHash_ = he;
+    count(Stage::Evaluate);
     return evaluated_;
-}
-
-const std::vector<std::string>& ObjectSession::collisionKeys() {
-    static const std::vector<std::string> k = concat(
-        prepareKeys(), {"physics.collision", "physics.convexity_tolerance", "physics.hacd_"});
-    return k;
 }
 
 std::shared_ptr<const CollisionModel> ObjectSession::collisionModel(const Config& cfg,
                                                                     const TaskContext& task) {
     auto obj = prepared(cfg, task);
-    const std::string h = configHash(cfg, collisionKeys());
+    const std::string h = configHash(cfg, Stage::Collision);
     if (collision_ && h == collisionHash_)
         return collision_;
     task.checkCancel();
@@ -205,21 +177,23 @@ std::shared_ptr<const CollisionModel> ObjectSession::collisionModel(const Config
         throw Error(source_.name + ": " + e.what());
     }
     collisionHash_ = h;
+    count(Stage::Collision);
     timing.collision = collision_->seconds();
     return collision_;
 }
 
 std::shared_ptr<const CollisionModel> ObjectSession::cachedCollisionModel(const Config& cfg) const {
-    return collision_ && configHash(cfg, collisionKeys()) == collisionHash_ ? collision_ : nullptr;
+    return collision_ && configHash(cfg, Stage::Collision) == collisionHash_ ? collision_ : nullptr;
 }
 
 std::vector<CameraPose> ObjectSession::cameraPoses(const Config& cfg, const TaskContext& task) {
     auto obj = prepared(cfg, task);
-    const std::string h = configHash(cfg, renderKeys());
+    const std::string h = configHash(cfg, Stage::Cameras);
     if (h != poseHash_ || poses_.empty()) {
         poses_ =
             sampleCameraPoses(obj->mesh.mass.com, cfg.render, deriveSeed(obj->seed, "cameras"));
         poseHash_ = h;
+        count(Stage::Cameras);
     }
     return poses_;
 }
@@ -235,8 +209,9 @@ std::shared_ptr<const ViewResult> ObjectSession::view(const Config& cfg, int ind
     if (views_.size() != poses.size())
         views_.assign(poses.size(), {});
     CachedView& cv = views_[std::size_t(index)];
-    const std::string hd = poseHash_;
-    const std::string hl = evalHash_;
+    // A view keeps its depth images while only label options or the candidates change.
+    const std::string hd = configHash(cfg, Stage::Render);
+    const std::string hl = configHash(cfg, Stage::Label) + (keepRejected_ ? "+r" : "");
     if (cv.result && cv.depthHash == hd && cv.labelHash == hl)
         return cv.result;
     task.checkCancel();
@@ -258,10 +233,12 @@ std::shared_ptr<const ViewResult> ObjectSession::view(const Config& cfg, int ind
                 : applyNoise(v->clean, cfg.render, K,
                              deriveSeed(deriveSeed(obj->seed, "noise"), std::uint64_t(index)));
         v->renderSeconds = secondsSince(t0);
+        count(Stage::Render);
     }
     const auto t1 = std::chrono::steady_clock::now();
     v->grasps = labelView(sel->candidates, *obj->scene, K, v->pose, v->noisy, cfg.render);
     v->labelSeconds = secondsSince(t1);
+    count(Stage::Label);
     cv = {hd, hl, v};
     return v;
 }

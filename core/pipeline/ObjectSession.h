@@ -1,10 +1,11 @@
-// The chain of pure stages for one object, cached (docs/DESIGN.md 2, "Stages, cached"):
-//   prepare -> sample -> select (+ evaluate) -> render views
-// Each stage's output is kept under a hash of the options it depends on plus its inputs, so
-// changing a rendering parameter never resamples and changing a selection threshold never
-// reloads. The GUI keeps one session per object and asks for what it shows; the batch exporter
-// asks for everything once. Thread-compatible: one thread at a time per session (the GUI works
-// on a copy of the config in a worker).
+// The chain of pure stages for one object, cached: the stages of core/options/Stage.h,
+//   prepare -> sample -> select -> evaluate (with the collision model, built from prepare)
+//   prepare -> cameras -> render views -> label views (with the evaluated candidates)
+// Each stage's output is kept under configHash(cfg, stage), the hash of every option tagged in
+// Options.def with that stage or one upstream of it, so changing a rendering parameter never
+// resamples and changing a selection threshold never reloads. The GUI keeps one session per object
+// and asks for what it shows; the batch exporter asks for everything once. Thread-compatible: one
+// thread at a time per session (the GUI works on a copy of the config in a worker).
 #pragma once
 
 #include "core/common/Task.h"
@@ -12,11 +13,13 @@
 #include "core/grasp/Candidate.h"
 #include "core/mesh/Mesh.h"
 #include "core/options/Config.h"
+#include "core/options/Stage.h"
 #include "core/physics/Physics.h"
 #include "core/render/DepthRenderer.h"
 #include "core/render/Visibility.h"
 #include "core/sampling/Sampler.h"
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -92,17 +95,15 @@ public:
         double collision = 0; ///< collision model (convex hull or decomposition)
     } timing;
 
-    /// Option prefixes each stage depends on (for hashing), exposed for tests and the GUI.
-    static const std::vector<std::string>& prepareKeys();
-    static const std::vector<std::string>& sampleKeys();
-    static const std::vector<std::string>& selectKeys();
-    static const std::vector<std::string>& evaluateKeys();
-    static const std::vector<std::string>& renderKeys();
-    static const std::vector<std::string>& collisionKeys();
+    /// How often each stage was computed rather than served from the cache (render and label
+    /// count once per view; export is not a session stage and stays 0).
+    int computations(Stage stage) const { return computed_[std::size_t(stage)]; }
 
 private:
     ObjectSource source_;
     bool keepRejected_ = false;
+    std::array<int, kStageCount> computed_{};
+    void count(Stage s) { ++computed_[std::size_t(s)]; }
     std::string prepHash_, sampleHash_, selectHash_, evalHash_, poseHash_;
     std::shared_ptr<PreparedObject> prepared_;
     std::shared_ptr<SampleSet> samples_;
