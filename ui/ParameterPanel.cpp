@@ -85,8 +85,9 @@ ParameterPanel::ParameterPanel(const Config& cfg, QWidget* parent) : QWidget(par
             continue;
         try {
             const auto j = nlohmann::json::parse(file.readAll().toStdString());
-            const QString name = QString::fromStdString(j.at("name").get<std::string>());
-            presetConfigs_[name] = j.at("config");
+            // A preset is a config file whose "$name" titles it (the loader skips "$" keys).
+            const QString name = QString::fromStdString(j.at("$name").get<std::string>());
+            presetConfigs_[name] = j;
             presetOrder_ << name;
         } catch (const std::exception&) {
         }

@@ -238,7 +238,7 @@ json datasetDocument(const Config& cfg, const json& objects, const json& images,
     doc["version"] = kDatasetVersion;
     doc["generator"] = {{"name", "graspforge"}, {"version", GRASPFORGE_VERSION}};
     doc["complete"] = complete;
-    doc["config"] = configToJson(cfg);
+    doc["config"] = configToJson(resolvedConfig(cfg));
     doc["metrics"] = metricCatalogue(cfg);
     doc["camera"] = cameraRecord(cfg);
     doc["objects"] = objects;

@@ -2,11 +2,12 @@
 
 #include "core/common/Error.h"
 #include "core/common/Sha256.h"
+#include "internal/JsonText.h"
+#include "internal/OptionsInternal.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <fstream>
 #include <iomanip>
 #include <limits>
 #include <map>
@@ -35,6 +36,9 @@ std::vector<std::string> splitList(const char* commaSeparated) {
     return out;
 }
 } // namespace detail
+
+using detail::fmtNumber;
+using detail::joinChoices;
 
 namespace {
 
@@ -154,14 +158,35 @@ const Tables& tables() {
     return t;
 }
 
-bool isGroup(const std::string& key) {
+} // namespace
+
+namespace detail {
+
+const OptionGroup* findGroup(const std::string& key) {
     for (const auto& g : tables().groups)
         if (g.key == key)
-            return true;
-    return false;
+            return &g;
+    return nullptr;
+}
+
+const std::vector<std::string>& allKeys() {
+    static const std::vector<std::string> keys = [] {
+        std::vector<std::string> k;
+        for (const auto& o : tables().options)
+            k.push_back(o.key);
+        for (const auto& g : tables().groups)
+            k.push_back(g.key);
+        return k;
+    }();
+    return keys;
 }
 
 std::string closest(const std::string& key, const std::vector<std::string>& candidates) {
+    std::size_t longest = 0;
+    for (const auto& c : candidates)
+        longest = std::max(longest, c.size());
+    if (key.size() > 2 * longest + 8)
+        return {}; // nothing is close to it; the distances alone would cost seconds
     std::string best;
     std::size_t bestD = std::numeric_limits<std::size_t>::max();
     // Compare against full keys and against the last component, so that a misspelled leaf in the
@@ -177,14 +202,49 @@ std::string closest(const std::string& key, const std::vector<std::string>& cand
             best = c;
         }
     }
-    return best;
+    // A suggestion that shares little with the key ("a" -> "camera.fx") misleads more than none.
+    return bestD <= std::max<std::size_t>(2, key.size() / 3) ? best : std::string();
 }
 
-std::string describeValue(const json& v) {
-    std::string s = v.dump();
-    if (s.size() > 60)
-        s = s.substr(0, 57) + "...";
-    return s;
+namespace {
+void describeInto(const json& v, int depth, std::string& out) {
+    if (out.size() > 100)
+        return;
+    if (v.is_string()) {
+        out += jsontext::quote(v.get_ref<const std::string&>(), 60);
+    } else if (v.is_array() || v.is_object()) {
+        const bool obj = v.is_object();
+        out += obj ? '{' : '[';
+        if (depth >= 3 && !v.empty()) {
+            out += "...";
+        } else {
+            bool first = true;
+            for (auto it = v.begin(); it != v.end(); ++it) {
+                if (out.size() > 100) {
+                    out += ", ...";
+                    break;
+                }
+                if (!first)
+                    out += ", ";
+                first = false;
+                if (obj)
+                    out += jsontext::quote(it.key(), 40) + ": ";
+                describeInto(*it, depth + 1, out);
+            }
+        }
+        out += obj ? '}' : ']';
+    } else if (v.is_number_float() && !std::isfinite(v.get<double>())) {
+        out += v.get<double>() > 0 ? "1e400" : "-1e400"; // what a too-large number parsed to
+    } else {
+        out += v.dump(); // numbers, booleans, null: short and always valid
+    }
+}
+} // namespace
+
+std::string describeJson(const json& v) {
+    std::string out;
+    describeInto(v, 0, out);
+    return out;
 }
 
 std::string joinChoices(const std::vector<std::string>& c) {
@@ -200,120 +260,62 @@ std::string fmtNumber(double v) {
     return ss.str();
 }
 
-using Locator = std::function<std::string(const std::string& key)>;
-
-[[noreturn]] void fail(const Locator& where, const std::string& key, const std::string& msg) {
-    throw ConfigError(where(key) + ": " + msg);
-}
-
-void validateAt(const OptionSpec& spec, const json& v, const Locator& where) {
+std::string checkValue(const OptionSpec& spec, const json& v, const std::string& shown) {
     const std::string q = "\"" + spec.key + "\"";
+    const auto didYouMean = [&](const std::string& s) {
+        const std::string c = closest(s, spec.choices);
+        return c.empty() ? std::string() : " (did you mean \"" + c + "\"?)";
+    };
     switch (spec.kind) {
     case OptionKind::Number:
     case OptionKind::Integer: {
+        const char* what = spec.kind == OptionKind::Integer ? "an integer" : "a number";
         if (!v.is_number())
-            fail(where, spec.key,
-                 q + " must be " + (spec.kind == OptionKind::Integer ? "an integer" : "a number") +
-                     ", got " + describeValue(v));
+            return q + " must be " + what + ", got " + shown;
         const double d = v.get<double>();
-        if (!std::isfinite(d))
-            fail(where, spec.key, q + " must be finite");
-        if (spec.kind == OptionKind::Integer && !v.is_number_integer() && d != std::floor(d))
-            fail(where, spec.key, q + " must be an integer, got " + describeValue(v));
-        if (d < spec.min || d > spec.max)
-            fail(where, spec.key,
-                 q + " = " + describeValue(v) + " is out of range [" + fmtNumber(spec.min) + ", " +
-                     fmtNumber(spec.max) + "]" + (spec.unit.empty() ? "" : " " + spec.unit));
-        break;
+        if (spec.kind == OptionKind::Integer && v.is_number_float() && std::isfinite(d) &&
+            d != std::floor(d))
+            return q + " must be an integer, got " + shown;
+        if (!std::isfinite(d) || d < spec.min || d > spec.max)
+            return q + " = " + shown + " is out of range [" + fmtNumber(spec.min) + ", " +
+                   fmtNumber(spec.max) + "]" + (spec.unit.empty() ? "" : " " + spec.unit);
+        return {};
     }
     case OptionKind::Bool:
-        if (!v.is_boolean())
-            fail(where, spec.key, q + " must be true or false, got " + describeValue(v));
-        break;
+        return v.is_boolean() ? std::string() : q + " must be true or false, got " + shown;
     case OptionKind::Enum: {
         if (!v.is_string())
-            fail(where, spec.key,
-                 q + " must be one of " + joinChoices(spec.choices) + ", got " + describeValue(v));
-        const auto s = v.get<std::string>();
+            return q + " must be one of " + joinChoices(spec.choices) + ", got " + shown;
+        const auto& s = v.get_ref<const std::string&>();
         if (std::find(spec.choices.begin(), spec.choices.end(), s) == spec.choices.end())
-            fail(where, spec.key,
-                 q + " must be one of " + joinChoices(spec.choices) + ", got \"" + s +
-                     "\" (did you mean \"" + closest(s, spec.choices) + "\"?)");
-        break;
+            return q + " must be one of " + joinChoices(spec.choices) + ", got " +
+                   jsontext::quote(s) + didYouMean(s);
+        return {};
     }
     case OptionKind::List: {
         if (!v.is_array())
-            fail(where, spec.key,
-                 q + " must be a list of " + joinChoices(spec.choices) + ", got " +
-                     describeValue(v));
+            return q + " must be a list of " + joinChoices(spec.choices) + ", got " + shown;
         std::vector<std::string> seen;
         for (const auto& e : v) {
             if (!e.is_string())
-                fail(where, spec.key, q + " entries must be strings, got " + describeValue(e));
-            const auto s = e.get<std::string>();
+                return q + " entries must be strings, got " + describeJson(e);
+            const auto& s = e.get_ref<const std::string&>();
             if (std::find(spec.choices.begin(), spec.choices.end(), s) == spec.choices.end())
-                fail(where, spec.key,
-                     q + ": unknown entry \"" + s + "\" (did you mean \"" +
-                         closest(s, spec.choices) + "\"?); valid: " + joinChoices(spec.choices));
+                return q + ": unknown entry " + jsontext::quote(s) + didYouMean(s) +
+                       "; valid: " + joinChoices(spec.choices);
             if (std::find(seen.begin(), seen.end(), s) != seen.end())
-                fail(where, spec.key, q + ": entry \"" + s + "\" is listed twice");
+                return q + ": entry \"" + s + "\" is listed twice";
             seen.push_back(s);
         }
-        break;
+        return {};
     }
     }
+    return {};
 }
 
-void applyJson(const json& j, const std::string& prefix, Config& cfg, const Locator& where) {
-    if (!j.is_object())
-        fail(where, prefix,
-             (prefix.empty() ? std::string("the config") : "\"" + prefix + "\"") +
-                 " must be a JSON object, got " + describeValue(j));
-    for (auto it = j.begin(); it != j.end(); ++it) {
-        const std::string& k = it.key();
-        if (!k.empty() && (k[0] == '$' || k.rfind("//", 0) == 0))
-            continue; // "$schema", "$comment" and "//" notes are allowed anywhere
-        const std::string full = prefix.empty() ? k : prefix + "." + k;
-        if (const OptionSpec* spec = findOption(full)) {
-            validateAt(*spec, it.value(), where);
-            spec->set(cfg, it.value());
-        } else if (isGroup(full)) {
-            applyJson(it.value(), full, cfg, where);
-        } else {
-            std::vector<std::string> keys;
-            for (const auto& o : optionTable())
-                keys.push_back(o.key);
-            for (const auto& g : optionGroups())
-                keys.push_back(g.key);
-            fail(where, full,
-                 "unknown key \"" + full + "\"; did you mean \"" + closest(full, keys) + "\"?");
-        }
-    }
-}
+} // namespace detail
 
-/// Line of a dotted key in the config text: finds each quoted component in turn.
-int lineOfKey(const std::string& text, const std::string& key) {
-    std::size_t pos = 0;
-    std::size_t start = 0;
-    bool found = false;
-    while (start <= key.size()) {
-        std::size_t dot = key.find('.', start);
-        if (dot == std::string::npos)
-            dot = key.size();
-        std::string comp(1, '"');
-        comp.append(key, start, dot - start);
-        comp.push_back('"');
-        const std::size_t p = text.find(comp, pos);
-        if (p != std::string::npos) {
-            pos = p + comp.size();
-            found = true;
-        }
-        start = dot + 1;
-    }
-    if (!found)
-        return 0;
-    return 1 + int(std::count(text.begin(), text.begin() + std::ptrdiff_t(pos), '\n'));
-}
+namespace {
 
 void emitDocumented(std::ostringstream& out, const Config& cfg, const std::string& prefix,
                     int depth) {
@@ -428,7 +430,9 @@ const OptionSpec* findOption(const std::string& key) {
 }
 
 void validateOption(const OptionSpec& spec, const json& value) {
-    validateAt(spec, value, [](const std::string&) { return std::string("config"); });
+    const std::string problem = detail::checkValue(spec, value, detail::describeJson(value));
+    if (!problem.empty())
+        throw ConfigError("config: " + problem);
 }
 
 json configToJson(const Config& cfg) {
@@ -449,69 +453,21 @@ json configToJson(const Config& cfg) {
     return j;
 }
 
-Config configFromJson(const json& j, const Config& base, const std::string& source) {
-    Config cfg = base;
-    applyJson(j, "", cfg, [&](const std::string&) { return source; });
-    checkConsistency(cfg, source);
-    return cfg;
-}
-
-Config parseConfigText(const std::string& text, const std::string& source) {
-    json j;
-    try {
-        j = json::parse(text, nullptr, true, /*ignore_comments=*/true);
-    } catch (const json::parse_error& e) {
-        // Convert the byte offset to line:column so the user can jump to it.
-        const std::size_t off = std::min<std::size_t>(e.byte, text.size());
-        const std::size_t upto = off > 0 ? off - 1 : 0;
-        const int line =
-            1 + int(std::count(text.begin(), text.begin() + std::ptrdiff_t(upto), '\n'));
-        const std::size_t ls = text.rfind('\n', upto == 0 ? 0 : upto - 1);
-        const std::size_t col = ls == std::string::npos ? upto + 1 : upto - ls;
-        std::string what = e.what();
-        const auto p = what.find("syntax error");
-        if (p != std::string::npos)
-            what = what.substr(p);
-        throw ConfigError(source + ":" + std::to_string(line) + ":" + std::to_string(col) +
-                          ": invalid JSON: " + what);
-    }
-    Config cfg;
-    applyJson(j, "", cfg, [&](const std::string& key) {
-        const int line = key.empty() ? 0 : lineOfKey(text, key);
-        return line > 0 ? source + ":" + std::to_string(line) : source;
-    });
-    checkConsistency(cfg, source);
-    return cfg;
-}
-
-Config loadConfigFile(const std::filesystem::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    if (!in)
-        throw ConfigError(file.string() + ": cannot open config file");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return parseConfigText(ss.str(), file.string());
-}
-
-void checkConsistency(const Config& cfg, const std::string& source) {
-    auto need = [&](bool ok, const std::string& msg) {
-        if (!ok)
-            throw ConfigError(source + ": " + msg);
-    };
-    const auto& pj = cfg.gripper.parallel_jaw;
-    need(pj.min_width <= pj.max_width,
-         "\"gripper.parallel_jaw.min_width\" (" + fmtNumber(pj.min_width) +
-             ") must not exceed \"gripper.parallel_jaw.max_width\" (" + fmtNumber(pj.max_width) +
-             ")");
-    need(!pj.modes.empty(), "\"gripper.parallel_jaw.modes\" must name at least one mode");
-    need(cfg.render.radius_min <= cfg.render.radius_max,
-         "\"render.radius_min\" (" + fmtNumber(cfg.render.radius_min) +
-             ") must not exceed \"render.radius_max\" (" + fmtNumber(cfg.render.radius_max) + ")");
-    need(cfg.camera.near < cfg.camera.far, "\"camera.near\" (" + fmtNumber(cfg.camera.near) +
-                                               ") must be less than \"camera.far\" (" +
-                                               fmtNumber(cfg.camera.far) + ")");
-    need(cfg.export_.png || cfg.export_.exr,
-         "at least one of \"export.png\" and \"export.exr\" must be true");
+Config resolvedConfig(const Config& cfg) {
+    Config r = cfg;
+    // Pixel (i, j) covers [i, i+1) x [j, j+1): the centre of a W-pixel row is at W/2
+    // (CameraIntrinsics::fromConfig).
+    if (r.camera.cx < 0)
+        r.camera.cx = 0.5 * r.camera.width;
+    if (r.camera.cy < 0)
+        r.camera.cy = 0.5 * r.camera.height;
+    // The trials' fingertip friction (trialFriction in core/physics/GraspTrial.cpp; a test keeps
+    // the two in step): the gripper's own coefficient, 0.5 for a cup's lip.
+    if (r.physics.friction < 0)
+        r.physics.friction = r.gripper.type == "three_finger"   ? r.gripper.three_finger.friction
+                             : r.gripper.type == "parallel_jaw" ? r.gripper.parallel_jaw.friction
+                                                                : 0.5;
+    return r;
 }
 
 std::string documentedConfig(const Config& cfg) {
@@ -579,7 +535,8 @@ std::string configMarkdownTable() {
     return out.str();
 }
 
-std::string configHash(const Config& cfg, const std::vector<std::string>& prefixes) {
+std::string configHash(const Config& config, const std::vector<std::string>& prefixes) {
+    const Config cfg = resolvedConfig(config);
     std::string canon;
     for (const auto& o : optionTable()) {
         bool take = prefixes.empty();
@@ -604,7 +561,8 @@ const std::vector<const OptionSpec*>& stageOptions(Stage stage) {
     return byStage[std::size_t(stage)];
 }
 
-std::string configHash(const Config& cfg, Stage stage) {
+std::string configHash(const Config& config, Stage stage) {
+    const Config cfg = resolvedConfig(config);
     std::string canon;
     for (const OptionSpec* o : stageOptions(stage))
         canon += o->key + "=" + o->get(cfg).dump() + "\n";
