@@ -6,6 +6,10 @@ gf_stage_headers(${GF_STAGED_INCLUDES}/app app ${GF_APP_HEADERS})
 add_library(graspforge_cli STATIC HeadlessCli.cpp Docs.cpp)
 target_include_directories(graspforge_cli PUBLIC ${GF_STAGED_INCLUDES}/app)
 target_link_libraries(graspforge_cli PUBLIC graspforge_core)
+# Last folder searched for --preset (after $GRASPFORGE_PRESET_DIR and the installed
+# <prefix>/share/graspforge/presets): the source tree, so a build runs without installing.
+target_compile_definitions(graspforge_cli PRIVATE
+  GRASPFORGE_SOURCE_PRESET_DIR="${PROJECT_SOURCE_DIR}/resources/presets")
 
 add_executable(graspforge main.cpp)
 target_link_libraries(graspforge PRIVATE graspforge_cli)

@@ -13,57 +13,18 @@
 namespace gf::cli {
 namespace {
 
-// Value placeholder and help line of each flag the parser accepts (optionNames()). The list of
-// flags itself comes from the parser; a flag missing here stops the build at the man page.
-struct FlagHelp {
-    std::string alias, value, help;
-};
-
-const std::map<std::string, FlagHelp>& flagHelp() {
-    static const std::map<std::string, FlagHelp> h = {
-        {"--headless",
-         {"", "",
-          "Run the batch exporter instead of opening the desktop inspector; needs no display"}},
-        {"--config",
-         {"", "FILE", "Read the job configuration from FILE (JSON; see CONFIGURATION)"}},
-        {"--input",
-         {"", "PATH",
-          "Mesh files, folders (searched recursively) and list files (.txt/.lst, one path per "
-          "line); several may follow; default: the three demo shapes"}},
-        {"--output", {"", "DIR", "Write the dataset into DIR (default ./graspforge-out)"}},
-        {"--jobs",
-         {"", "N", "Objects processed in parallel (default: all cores); the output is the same"}},
-        {"--resume",
-         {"", "",
-          "Reuse every object already finished in the output with the same config and mesh"}},
-        {"--seed", {"", "S", "Use S as sampling.seed"}},
-        {"--quiet", {"", "", "Print only warnings, errors and failures"}},
-        {"--print-default-config",
-         {"", "", "Print the full default configuration as commented JSON, and exit"}},
-        {"--print-schema", {"", "", "Print the JSON schema of the configuration, and exit"}},
-        {"--print-config-table",
-         {"", "", "Print the configuration keys as a Markdown table, and exit"}},
-        {"--print-man", {"", "", "Print this manual page (man(7) source), and exit"}},
-        {"--print-completion",
-         {"", "SHELL", "Print the completion script for SHELL (bash), and exit"}},
-        {"--help", {"-h", "", "Print the usage, and exit"}},
-        {"--version", {"", "", "Print the version, and exit"}},
-    };
-    return h;
-}
-
-// The completion of a value follows from its placeholder; a few flags take more than one value
-// or a fixed word.
-FlagDoc makeFlag(const std::string& name, const FlagHelp& h) {
+// The completion of a value follows from its placeholder (flagTable() in HeadlessCli.cpp, the
+// one list of flags, with their placeholders and help lines).
+FlagDoc makeFlag(const Flag& t) {
     FlagDoc f;
-    f.name = name;
-    f.alias = h.alias;
-    f.value = h.value;
-    f.help = h.help;
-    const std::string& v = h.value;
+    f.name = t.name;
+    f.alias = t.alias;
+    f.value = t.value;
+    f.help = t.help;
+    const std::string& v = f.value;
     if (v.empty())
         f.kind = ValueKind::None;
-    else if (v == "FILE" && name == "--config")
+    else if (v == "FILE" && f.name == "--config")
         f.kind = ValueKind::ConfigFile;
     else if (v == "FILE")
         f.kind = ValueKind::File;
@@ -80,7 +41,7 @@ FlagDoc makeFlag(const std::string& name, const FlagHelp& h) {
         f.words = {"bash"};
     } else
         f.kind = ValueKind::Number;
-    f.repeats = name == "--input";
+    f.repeats = t.repeats;
     return f;
 }
 
@@ -267,12 +228,11 @@ std::string flagWords(const std::vector<FlagDoc>& flags) {
 const CliReference& cliReference() {
     static const CliReference ref = [] {
         CliReference r;
-        for (const auto& name : optionNames()) {
-            const auto it = flagHelp().find(name);
-            if (it == flagHelp().end())
-                throw std::logic_error("the command-line flag " + name +
-                                       " has no help line (app/Docs.cpp)");
-            r.flags.push_back(makeFlag(name, it->second));
+        for (const Flag& t : flagTable()) {
+            if (!*t.help)
+                throw std::logic_error(std::string("the command-line flag ") + t.name +
+                                       " has no help line (flagTable() in app/HeadlessCli.cpp)");
+            r.flags.push_back(makeFlag(t));
         }
         // Subcommands: one SubcommandDoc each, e.g. {"report", "OUT", ValueKind::Directory,
         // "Write OUT/report.html ...", {flags}}.
@@ -358,7 +318,10 @@ std::string manPage(const CliReference& ref) {
       << "). Keys not given keep their defaults. Lengths are in metres, angles in degrees.\n"
       << bold("graspforge --print-default-config")
       << " prints every key with its documentation; an unknown key or a value out of range "
-         "is an error naming the file, line and key.\n";
+         "is an error naming the file, line and key, and every error of the file is reported "
+         "at once. The configuration is built from the defaults, then "
+      << bold("--config") << ", then " << bold("--preset") << ", then each " << bold("--set")
+      << " in order.\n";
     std::string group;
     for (const auto& o : optionTable()) {
         if (o.group != group) {
@@ -378,6 +341,10 @@ std::string manPage(const CliReference& ref) {
       << bold("--resume") << " continues.\n";
 
     m << ".SH ENVIRONMENT\n"
+         ".TP\n.B GRASPFORGE_PRESET_DIR\n"
+         "Folders (separated by :) searched for "
+      << bold("--preset") << " names before " << italic("/usr/share/graspforge/presets")
+      << ".\n"
          ".TP\n.B DISPLAY\n"
          "The inspector needs an X server; "
       << bold("--headless")

@@ -4,14 +4,19 @@
 
 #include "core/common/Error.h"
 #include "core/options/Options.h"
+#include "core/options/Presets.h"
 #include "core/pipeline/BatchExporter.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <mutex>
+#include <sstream>
 #include <unistd.h>
 
 namespace gf::cli {
@@ -24,33 +29,24 @@ extern "C" void onSignal(int) {
         _exit(130); // second Ctrl-C: stop now (records already written stay valid)
 }
 
-const std::vector<std::string> kOptions = {"--headless",
-                                           "--config",
-                                           "--input",
-                                           "--output",
-                                           "--jobs",
-                                           "--resume",
-                                           "--seed",
-                                           "--quiet",
-                                           "--print-default-config",
-                                           "--print-schema",
-                                           "--print-config-table",
-                                           "--print-man",
-                                           "--print-completion",
-                                           "--help",
-                                           "--version"};
-
 std::string closestOption(const std::string& a) {
     std::string best;
     std::size_t bestD = 1000;
-    for (const auto& o : kOptions) {
-        const std::size_t d = editDistance(a, o);
+    for (const Flag& f : flagTable()) {
+        const std::size_t d = editDistance(a, f.name);
         if (d < bestD) {
             bestD = d;
-            best = o;
+            best = f.name;
         }
     }
     return best;
+}
+
+const Flag* findFlag(const std::string& arg) {
+    for (const Flag& f : flagTable())
+        if (arg == f.name || (*f.alias && arg == f.alias))
+            return &f;
+    return nullptr;
 }
 
 long long parseInteger(const std::string& opt, const std::string& v, long long lo, long long hi) {
@@ -77,25 +73,92 @@ std::string fmtSeconds(double s) {
 
 } // namespace
 
+const std::vector<Flag>& flagTable() {
+    static const std::vector<Flag> flags = {
+        {FlagId::Headless, "--headless", "", "",
+         "Run the batch exporter instead of opening the desktop inspector; needs no display"},
+        {FlagId::Config, "--config", "", "FILE",
+         "Read the job configuration from FILE (JSON with comments; see CONFIGURATION)"},
+        {FlagId::Preset, "--preset", "", "NAME",
+         "Apply the preset NAME over the configuration (see --list-presets)"},
+        {FlagId::Set, "--set", "", "KEY=VALUE",
+         "Set one config key after --config and --preset; repeatable; VALUE is JSON or, for "
+         "choices and lists, plain text"},
+        {FlagId::Input, "--input", "", "PATH",
+         "Mesh files, folders (searched recursively) and list files (.txt/.lst, one path per "
+         "line); several may follow; default: the three demo shapes",
+         true},
+        {FlagId::Output, "--output", "", "DIR",
+         "Write the dataset into DIR (default ./graspforge-out)"},
+        {FlagId::Jobs, "--jobs", "", "N",
+         "Objects processed in parallel (default: all cores); the output is the same"},
+        {FlagId::Resume, "--resume", "", "",
+         "Reuse every object already finished in the output with the same config and mesh"},
+        {FlagId::Seed, "--seed", "", "S", "Use S as sampling.seed"},
+        {FlagId::Quiet, "--quiet", "", "", "Print only warnings, errors and failures"},
+        {FlagId::ListPresets, "--list-presets", "", "",
+         "Print the presets (name and title), and exit"},
+        {FlagId::PrintDefaultConfig, "--print-default-config", "", "",
+         "Print the full default configuration as commented JSON, and exit"},
+        {FlagId::PrintSchema, "--print-schema", "", "",
+         "Print the JSON schema of the configuration, and exit"},
+        {FlagId::PrintConfigTable, "--print-config-table", "", "",
+         "Print the configuration keys as a Markdown table, and exit"},
+        {FlagId::PrintMan, "--print-man", "", "",
+         "Print the manual page (man(7) source), and exit"},
+        {FlagId::PrintCompletion, "--print-completion", "", "SHELL",
+         "Print the completion script for SHELL (bash), and exit"},
+        {FlagId::Help, "--help", "-h", "", "Print the usage, and exit"},
+        {FlagId::Version, "--version", "", "", "Print the version, and exit"},
+    };
+    return flags;
+}
+
 const std::vector<std::string>& optionNames() {
-    return kOptions;
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> n;
+        for (const Flag& f : flagTable())
+            n.push_back(f.name);
+        return n;
+    }();
+    return names;
 }
 
 std::string usage() {
-    return "Usage:\n"
-           "  graspforge [FILE|FOLDER ...]                 open the desktop inspector\n"
-           "  graspforge --headless [--config job.json] [--input PATH ...] [--output DIR]\n"
-           "             [--jobs N] [--resume] [--seed S] [--quiet]\n"
-           "  graspforge --print-default-config           the full documented config\n"
-           "  graspforge --print-schema                   JSON schema of the config\n"
-           "  graspforge --print-man | --print-completion bash   manual page, shell completion\n"
-           "\n"
-           "Headless export: without --input, the three demo shapes (sphere, cube, cylinder).\n"
-           "--input takes mesh files (OBJ STL PLY OFF glTF GLB DAE FBX 3DS), folders (searched\n"
-           "recursively) and list files (.txt/.lst, one path per line). --output defaults to\n"
-           "./graspforge-out. --jobs defaults to all cores. --resume keeps finished objects.\n"
-           "Exit codes: 0 all done, 1 some objects failed, 2 bad usage or config, 130 "
-           "interrupted.\n";
+    std::string out = "Usage:\n"
+                      "  graspforge [FILE|FOLDER ...]       open the desktop inspector\n"
+                      "  graspforge --headless [OPTION ...]  export a dataset\n"
+                      "\n"
+                      "Options:\n";
+    // Each flag with its placeholder, its help wrapped at 80 columns beside it.
+    constexpr std::size_t kHelpColumn = 28, kWidth = 80;
+    for (const Flag& f : flagTable()) {
+        std::string line = "  " + (*f.alias ? std::string(f.alias) + ", " : std::string()) +
+                           f.name + (*f.value ? std::string(" ") + f.value : std::string()) +
+                           (f.repeats ? " ..." : "");
+        std::istringstream words(f.help);
+        std::string w;
+        bool first = true;
+        while (words >> w) {
+            const std::size_t col = std::max(line.size() + 1, kHelpColumn);
+            if (!first && col + w.size() > kWidth) {
+                out += line + "\n";
+                line.clear();
+            }
+            line += std::string(std::max(line.size() + 1, kHelpColumn) - line.size(), ' ') + w;
+            first = false;
+        }
+        out += line + "\n";
+    }
+    out += "\n"
+           "Without --input, the headless export runs on the three demo shapes (sphere,\n"
+           "cube, cylinder). Meshes: OBJ STL PLY OFF glTF GLB DAE FBX 3DS. The config is\n"
+           "built from the defaults, then --config, then --preset, then each --set in\n"
+           "order. Presets are looked up in $GRASPFORGE_PRESET_DIR,\n"
+           "<prefix>/share/graspforge/presets and the source tree's resources/presets.\n"
+           "Exit codes: 0 all done, 1 some objects failed, 2 bad usage or config,\n"
+           "130 interrupted.\n";
+    return out;
 }
 
 Arguments parseArguments(const std::vector<std::string>& args) {
@@ -118,11 +181,30 @@ Arguments parseArguments(const std::vector<std::string>& args) {
             }
         }
         auto val = [&](const std::string& opt) { return hasInline ? inlineValue : value(i, opt); };
-        if (arg == "--headless")
+        const Flag* flag = findFlag(arg);
+        if (!flag) {
+            if (arg.rfind("-", 0) == 0 && arg.size() > 1)
+                throw ConfigError("unknown option " + arg + "; did you mean " + closestOption(arg) +
+                                  "?");
+            a.positional.push_back(arg);
+            continue;
+        }
+        if (hasInline && !*flag->value)
+            throw ConfigError(arg + " takes no value");
+        switch (flag->id) {
+        case FlagId::Headless:
             a.headless = true;
-        else if (arg == "--config")
+            break;
+        case FlagId::Config:
             a.config = val(arg);
-        else if (arg == "--input") {
+            break;
+        case FlagId::Preset:
+            a.preset = val(arg);
+            break;
+        case FlagId::Set:
+            a.sets.push_back(val(arg));
+            break;
+        case FlagId::Input:
             if (hasInline)
                 a.inputs.push_back(inlineValue);
             else {
@@ -132,45 +214,95 @@ Arguments parseArguments(const std::vector<std::string>& args) {
                 if (a.inputs.size() == before)
                     throw ConfigError("--input expects at least one file or folder");
             }
-        } else if (arg == "--output")
+            break;
+        case FlagId::Output:
             a.output = val(arg);
-        else if (arg == "--jobs")
+            break;
+        case FlagId::Jobs:
             a.jobs = int(parseInteger(arg, val(arg), 1, 4096));
-        else if (arg == "--resume")
+            break;
+        case FlagId::Resume:
             a.resume = true;
-        else if (arg == "--seed") {
+            break;
+        case FlagId::Seed:
             a.seed = parseInteger(arg, val(arg), 0, 9007199254740991LL);
             a.haveSeed = true;
-        } else if (arg == "--quiet")
+            break;
+        case FlagId::Quiet:
             a.quiet = true;
-        else if (arg == "--print-default-config")
+            break;
+        case FlagId::ListPresets:
+            a.listPresets = true;
+            break;
+        case FlagId::PrintDefaultConfig:
             a.printDefaultConfig = true;
-        else if (arg == "--print-schema")
+            break;
+        case FlagId::PrintSchema:
             a.printSchema = true;
-        else if (arg == "--print-config-table")
+            break;
+        case FlagId::PrintConfigTable:
             a.printConfigTable = true;
-        else if (arg == "--print-man")
+            break;
+        case FlagId::PrintMan:
             a.printMan = true;
-        else if (arg == "--print-completion") {
+            break;
+        case FlagId::PrintCompletion:
             a.printCompletion = val(arg);
             if (a.printCompletion != "bash")
                 throw ConfigError("--print-completion supports bash, got \"" + a.printCompletion +
                                   "\"");
-        } else if (arg == "--help" || arg == "-h")
-            a.help = true;
-        else if (arg == "--version")
+            break;
+        case FlagId::Version:
             a.version = true;
-        else if (arg.rfind("-", 0) == 0 && arg.size() > 1)
-            throw ConfigError("unknown option " + arg + "; did you mean " + closestOption(arg) +
-                              "?");
-        else
-            a.positional.push_back(arg);
+            break;
+        case FlagId::Help:
+            a.help = true;
+            break;
+        }
     }
     if (a.headless && !a.positional.empty())
         throw ConfigError("unexpected argument \"" + a.positional.front() +
                           "\" (pass meshes with --input)");
     return a;
 }
+
+std::vector<std::string> presetFolders() {
+    std::vector<std::string> dirs;
+    if (const char* env = std::getenv("GRASPFORGE_PRESET_DIR"); env && *env) {
+        std::string cur;
+        for (const char* p = env;; ++p) {
+            if (*p == ':' || *p == '\0') {
+                if (!cur.empty())
+                    dirs.push_back(cur);
+                cur.clear();
+                if (!*p)
+                    break;
+            } else {
+                cur += *p;
+            }
+        }
+    }
+    std::error_code ec;
+    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (!ec)
+        dirs.push_back(
+            (exe.parent_path().parent_path() / "share" / "graspforge" / "presets").string());
+#ifdef GRASPFORGE_SOURCE_PRESET_DIR
+    dirs.push_back(GRASPFORGE_SOURCE_PRESET_DIR);
+#endif
+    return dirs;
+}
+
+namespace {
+
+std::vector<std::filesystem::path> presetPaths() {
+    std::vector<std::filesystem::path> out;
+    for (const auto& d : presetFolders())
+        out.emplace_back(d);
+    return out;
+}
+
+} // namespace
 
 int runInfoCommands(const Arguments& a) {
     if (a.help) {
@@ -201,6 +333,22 @@ int runInfoCommands(const Arguments& a) {
         std::cout << bashCompletion();
         return 0;
     }
+    if (a.listPresets) {
+        const auto presets = listPresets(presetPaths());
+        if (presets.empty()) {
+            std::cerr << "graspforge: no presets found in";
+            for (const auto& d : presetFolders())
+                std::cerr << " " << d;
+            std::cerr << "\n";
+            return 2;
+        }
+        std::size_t width = 0;
+        for (const auto& p : presets)
+            width = std::max(width, p.name.size());
+        for (const auto& p : presets)
+            std::cout << p.name << std::string(width + 2 - p.name.size(), ' ') << p.title << "\n";
+        return 0;
+    }
     return -1;
 }
 
@@ -208,8 +356,16 @@ int runHeadless(const Arguments& a) {
     Config cfg;
     std::vector<ObjectSource> objects;
     try {
+        // Layers in order: defaults, --config, --preset, each --set; every problem of every
+        // layer is reported at once.
+        ConfigLoader loader;
         if (!a.config.empty())
-            cfg = loadConfigFile(a.config);
+            loader.addFile(a.config);
+        if (!a.preset.empty())
+            loader.addFile(findPreset(a.preset, presetPaths()).file);
+        for (const auto& s : a.sets)
+            loader.addAssignment(s, "--set " + (s.size() > 100 ? s.substr(0, 100) + "..." : s));
+        cfg = loader.finish();
         if (a.haveSeed)
             cfg.sampling.seed = a.seed;
         objects = a.inputs.empty() ? demoObjects() : collectInputs(a.inputs);

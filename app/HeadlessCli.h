@@ -7,6 +7,39 @@
 
 namespace gf::cli {
 
+enum class FlagId {
+    Headless,
+    Config,
+    Preset,
+    Set,
+    Input,
+    Output,
+    Jobs,
+    Resume,
+    Seed,
+    Quiet,
+    ListPresets,
+    PrintDefaultConfig,
+    PrintSchema,
+    PrintConfigTable,
+    PrintMan,
+    PrintCompletion,
+    Version,
+    Help
+};
+
+/// One command-line flag. flagTable() is the one list of flags: the parser, usage(), the "did
+/// you mean" of a mistyped flag, the man page and the shell completion (app/Docs.cpp) come from it.
+struct Flag {
+    FlagId id;
+    const char* name;     ///< "--config"
+    const char* alias;    ///< "-h" or ""
+    const char* value;    ///< placeholder of its value ("FILE"), "" for a switch
+    const char* help;     ///< one line
+    bool repeats = false; ///< takes several values in a row (--input a.obj b.obj)
+};
+const std::vector<Flag>& flagTable();
+
 struct Arguments {
     bool headless = false;
     bool printDefaultConfig = false;
@@ -16,7 +49,10 @@ struct Arguments {
     std::string printCompletion; ///< shell name; empty: not asked
     bool help = false;
     bool version = false;
+    bool listPresets = false;
     std::string config;
+    std::string preset;
+    std::vector<std::string> sets; ///< --set KEY=VALUE, in order
     std::vector<std::string> inputs;
     std::string output;
     int jobs = 0;
@@ -30,12 +66,17 @@ struct Arguments {
 /// Throws gf::ConfigError for bad usage (exit code 2).
 Arguments parseArguments(const std::vector<std::string>& args);
 std::string usage();
-/// Every flag the parser accepts, in the order --help documents them (man page and completion).
+/// Every flag the parser accepts (flagTable()'s names), in the order --help documents them.
 const std::vector<std::string>& optionNames();
 
 /// Exit codes: 0 all done, 1 some objects failed, 2 bad usage or config, 130 interrupted.
 int runHeadless(const Arguments& args);
-/// Handles --help, --version, --print-*; returns -1 when none applies.
+/// Folders searched for --preset NAME, in order: $GRASPFORGE_PRESET_DIR (':'-separated) if set,
+/// <folder of the executable>/../share/graspforge/presets (the installed layout), then the
+/// source tree's resources/presets.
+std::vector<std::string> presetFolders();
+
+/// Handles --help, --version, --print-*, --list-presets; returns -1 when none applies.
 int runInfoCommands(const Arguments& args);
 
 } // namespace gf::cli

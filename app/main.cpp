@@ -29,6 +29,11 @@ int main(int argc, char** argv) {
         return rc;
     if (a.headless)
         return gf::cli::runHeadless(a);
+    if (!a.preset.empty() || !a.sets.empty()) {
+        std::cerr << "graspforge: --preset and --set apply to --headless runs (the inspector has a "
+                     "preset menu and a parameter panel)\n";
+        return 2;
+    }
 #ifdef GRASPFORGE_HAVE_GUI_APP
     return gf::ui::runGui(argc, argv, a.positional);
 #else
