@@ -304,7 +304,7 @@ private slots:
              QDir(GF_SOURCE_DIR "/resources/presets").entryList({"*.json"}, QDir::Files)) {
             const QString dest = installed("/usr/share/graspforge/presets/" + p);
             QCOMPARE(slurp(dest), slurp(GF_SOURCE_DIR "/resources/presets/" + p));
-            QVERIFY(json::parse(slurp(dest)).contains("config"));
+            QVERIFY(json::parse(slurp(dest)).contains("$name")); // a config file with a title
         }
     }
 
