@@ -29,6 +29,8 @@ find_package(TBB REQUIRED)
 find_package(OpenEXR REQUIRED)
 find_package(Qhull REQUIRED)
 find_package(PNG REQUIRED)
+# Label files in HDF5 (core/dataset/LabelHdf5.cpp only): the C API of Debian's libhdf5-dev.
+find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Threads REQUIRED)
 
 # Public headers of each library are staged (symbolic links) under build/include/<target>/ so that a

@@ -3,6 +3,9 @@
 #include "app/Docs.h"
 
 #include "core/common/Error.h"
+#include "core/dataset/OutputLock.h"
+#include "core/dataset/Publish.h"
+#include "core/dataset/SingleJson.h"
 #include "core/options/Options.h"
 #include "core/options/Presets.h"
 #include "core/pipeline/BatchExporter.h"
@@ -15,6 +18,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <sstream>
 #include <unistd.h>
@@ -68,6 +72,19 @@ long long parseInteger(const std::string& opt, const std::string& v, long long l
 std::string fmtSeconds(double s) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.2f s", s);
+    return buf;
+}
+
+/// "1h02m", "3m05s", "12s": the remaining time of a run.
+std::string fmtDuration(double s) {
+    char buf[32];
+    const long long t = (long long)(s + 0.5);
+    if (t >= 3600)
+        std::snprintf(buf, sizeof buf, "%lldh%02lldm", t / 3600, (t / 60) % 60);
+    else if (t >= 60)
+        std::snprintf(buf, sizeof buf, "%lldm%02llds", t / 60, t % 60);
+    else
+        std::snprintf(buf, sizeof buf, "%llds", t);
     return buf;
 }
 
@@ -128,6 +145,8 @@ std::string usage() {
     std::string out = "Usage:\n"
                       "  graspforge [FILE|FOLDER ...]       open the desktop inspector\n"
                       "  graspforge --headless [OPTION ...]  export a dataset\n"
+                      "  graspforge export-json DATASET DEST  DATASET as one JSON file,\n"
+                      "                                      DEST/dataset.json\n"
                       "\n"
                       "Options:\n";
     // Each flag with its placeholder, its help wrapped at 80 columns beside it.
@@ -156,13 +175,29 @@ std::string usage() {
            "built from the defaults, then --config, then --preset, then each --set in\n"
            "order. Presets are looked up in $GRASPFORGE_PRESET_DIR,\n"
            "<prefix>/share/graspforge/presets and the source tree's resources/presets.\n"
-           "Exit codes: 0 all done, 1 some objects failed, 2 bad usage or config,\n"
-           "130 interrupted.\n";
+           "Exit codes: 0 all done, 1 some objects failed or the output could not be\n"
+           "written, 2 bad usage or config (or the output folder is in use), 130\n"
+           "interrupted.\n";
     return out;
 }
 
 Arguments parseArguments(const std::vector<std::string>& args) {
     Arguments a;
+    if (!args.empty() && args.front() == "export-json") {
+        a.command = args.front();
+        for (std::size_t i = 1; i < args.size(); ++i) {
+            if (args[i] == "--help" || args[i] == "-h")
+                a.help = true;
+            else if (args[i].rfind("-", 0) == 0 && args[i].size() > 1)
+                throw ConfigError("export-json: unknown option " + args[i]);
+            else
+                a.positional.push_back(args[i]);
+        }
+        if (!a.help && a.positional.size() != 2)
+            throw ConfigError("export-json expects a dataset folder and a destination folder "
+                              "(graspforge export-json DATASET DEST)");
+        return a;
+    }
     auto value = [&](std::size_t& i, const std::string& opt) -> std::string {
         if (i + 1 >= args.size() || (args[i + 1].rfind("--", 0) == 0 && args[i + 1].size() > 2))
             throw ConfigError(opt + " expects a value");
@@ -387,48 +422,127 @@ int runHeadless(const Arguments& a) {
     opts.cancel = &gCancel;
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
+    // A write past RLIMIT_FSIZE then fails with EFBIG (reported as a write failure) instead of
+    // killing the process.
+    std::signal(SIGXFSZ, SIG_IGN);
     const bool tty = ::isatty(2);
     std::mutex mu;
     const auto t0 = std::chrono::steady_clock::now();
+    auto elapsed = [&] {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
+    // ETA from the objects computed in this run (resumed ones cost nothing): the time so far
+    // over the work done, counting the running objects' rendered fraction.
+    int computed = 0, resumed = 0, total = int(objects.size());
+    std::map<int, double> running; ///< object index -> fraction of its views rendered
+    std::map<int, std::string> runningStage;
+    double lastLine = -1e9;
+    auto eta = [&]() -> std::string {
+        double partial = 0;
+        for (const auto& [i, f] : running)
+            partial += f;
+        const double work = computed + partial;
+        const int left = total - computed - resumed;
+        if (work <= 0.05 || left <= 0)
+            return "";
+        return "ETA " + fmtDuration(elapsed() / work * (double(left) - partial));
+    };
+    auto bar = [&](int done) {
+        const int width = 30;
+        const int filled = total ? done * width / total : width;
+        return "[" + std::string(std::size_t(filled), '#') +
+               std::string(std::size_t(width - filled), '.') + "] " + std::to_string(done) + "/" +
+               std::to_string(total);
+    };
+    int doneCount = 0;
     opts.onEvent = [&](const ExportEvent& ev) {
-        if (ev.kind == ExportEvent::Started)
-            return;
         std::lock_guard<std::mutex> lock(mu);
+        if (ev.kind == ExportEvent::Started) {
+            running[ev.index] = 0;
+            runningStage[ev.index] = "load";
+            return;
+        }
+        if (ev.kind == ExportEvent::Progress) {
+            runningStage[ev.index] = ev.stage;
+            if (ev.stage == "render" && ev.fraction >= 0)
+                running[ev.index] = ev.fraction;
+            if (a.quiet)
+                return;
+            // The stage of a long object: redrawn on a terminal, a line every 10 s otherwise.
+            const double now = elapsed();
+            if (now - lastLine < (tty ? 0.2 : 10.0))
+                return;
+            lastLine = now;
+            std::string line = bar(doneCount) + "  " + ev.name + ": " + ev.stage;
+            if (ev.fraction >= 0) {
+                char pct[16];
+                std::snprintf(pct, sizeof pct, " %.0f%%", 100.0 * ev.fraction);
+                line += pct;
+            }
+            const std::string e = eta();
+            if (!e.empty())
+                line += "  " + e;
+            if (tty)
+                std::cerr << "\r\033[K" << line << std::flush;
+            else
+                std::cerr << line << " (" << fmtSeconds(now) << " elapsed)\n";
+            return;
+        }
+        running.erase(ev.index);
+        runningStage.erase(ev.index);
+        doneCount = ev.done;
+        if (ev.kind == ExportEvent::Skipped)
+            ++resumed;
+        else
+            ++computed;
         for (const auto& w : ev.warnings)
-            std::cerr << (tty ? "\r\033[K" : "") << "warning: " << w << "\n";
+            std::cerr << (tty ? "\r\033[K" : "") << "warning: " << ev.name << ": " << w << "\n";
         if (ev.kind == ExportEvent::Failed) {
             std::cerr << (tty ? "\r\033[K" : "") << "error: " << ev.name << ": " << ev.message
                       << "\n";
         } else if (!a.quiet) {
-            const double el =
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            if (tty) {
-                const int width = 30;
-                const int filled = ev.total ? ev.done * width / ev.total : width;
-                std::cerr << "\r\033[K[" << std::string(std::size_t(filled), '#')
-                          << std::string(std::size_t(width - filled), '.') << "] " << ev.done << "/"
-                          << ev.total << "  " << ev.name << ": " << ev.message
-                          << (ev.kind == ExportEvent::Skipped ? " (resumed)" : "") << std::flush;
-            } else {
-                std::cerr << "[" << ev.done << "/" << ev.total << "] " << ev.name << ": "
-                          << ev.message << (ev.kind == ExportEvent::Skipped ? " (resumed)" : "")
-                          << " (" << fmtSeconds(el) << " elapsed)\n";
-            }
+            if (ev.kind == ExportEvent::Finished && ev.candidates == 0)
+                std::cerr << (tty ? "\r\033[K" : "") << "warning: " << ev.name
+                          << ": no grasp candidate passed the filters (see its funnel)\n";
+            const std::string e = eta();
+            const std::string line = bar(ev.done) + "  " + ev.name + ": " + ev.message +
+                                     (ev.kind == ExportEvent::Skipped ? " (resumed)" : "") +
+                                     (e.empty() ? "" : "  " + e);
+            if (tty)
+                std::cerr << "\r\033[K" << line << std::flush;
+            else
+                std::cerr << line << " (" << fmtSeconds(elapsed()) << " elapsed)\n";
+            lastLine = elapsed();
         }
     };
     ExportSummary sum;
     try {
         sum = runExport(cfg, objects, opts);
-    } catch (const IoError& e) {
-        std::cerr << (tty ? "\n" : "") << "graspforge: " << e.what() << "\n";
+    } catch (const LockedError& e) {
+        std::cerr << "graspforge: " << e.what() << "\n";
         return 2;
+    } catch (const ConfigError& e) {
+        std::cerr << "graspforge: " << e.what() << "\n";
+        return 2;
+    } catch (const IoError& e) {
+        std::cerr << (tty ? "\n" : "") << "graspforge: " << e.what() << "\n"
+                  << "graspforge: 0 of " << objects.size()
+                  << " objects exported; nothing was written\n";
+        return 1;
     } catch (const std::exception& e) {
         std::cerr << (tty ? "\n" : "") << "graspforge: " << e.what() << "\n";
         return 1;
     }
     if (tty && !a.quiet)
-        std::cerr << "\n";
-    if (!a.quiet || sum.failed > 0 || sum.cancelled) {
+        std::cerr << "\r\033[K";
+    if (sum.lockTakenFrom && !a.quiet)
+        std::cerr << "graspforge: took over the lock of an earlier run (PID " << sum.lockTakenFrom
+                  << ") that is no longer running\n";
+    if (sum.staleTemporaries && !a.quiet)
+        std::cerr << "graspforge: removed " << sum.staleTemporaries
+                  << " temporary files of an interrupted run\n";
+    const bool trouble = sum.failed > 0 || sum.cancelled || !sum.writeError.empty();
+    if (!a.quiet || trouble || !sum.noCandidates.empty()) {
         std::cerr << "graspforge: " << sum.done << " of " << sum.objects << " objects exported";
         if (sum.resumed)
             std::cerr << " (" << sum.resumed << " resumed)";
@@ -449,6 +563,26 @@ int runHeadless(const Arguments& a) {
         }
         for (const auto& [name, err] : sum.failures)
             std::cerr << "  failed: " << name << ": " << err << "\n";
+        if (!sum.noCandidates.empty()) {
+            std::cerr << "  warning: " << sum.noCandidates.size()
+                      << " object(s) exported with zero grasp candidates (their funnels say which "
+                         "filter removed them):";
+            for (std::size_t i = 0; i < sum.noCandidates.size() && i < 20; ++i)
+                std::cerr << " " << sum.noCandidates[i];
+            if (sum.noCandidates.size() > 20)
+                std::cerr << " ...";
+            std::cerr << "\n";
+        }
+    }
+    if (!sum.writeError.empty()) {
+        std::cerr << "graspforge: writing the output failed: " << sum.writeError << "\n"
+                  << "graspforge: the run stopped; "
+                  << (sum.manifestWritten ? "dataset.json lists the " + std::to_string(sum.done) +
+                                                " finished objects (complete: false)"
+                                          : std::string("dataset.json could not be written"))
+                  << "; partial files were removed. Free space (or make the output writable) "
+                     "and run again with --resume.\n";
+        return 1;
     }
     if (sum.cancelled) {
         std::cerr << "graspforge: interrupted; dataset.json lists the finished objects. Run again "
@@ -456,6 +590,29 @@ int runHeadless(const Arguments& a) {
         return 130;
     }
     return sum.failed > 0 ? 1 : 0;
+}
+
+int runCommand(const Arguments& a) {
+    if (a.help) {
+        std::cout << "Usage: graspforge export-json DATASET DEST\n"
+                     "Writes DEST/dataset.json: the dataset in DATASET (its manifest and label "
+                     "files) as one JSON file\nin the single-file layout, image paths relative to "
+                     "DEST (docs/DATASET.md).\n";
+        return 0;
+    }
+    try {
+        const SingleJsonStats st = writeSingleJson(a.positional[0], a.positional[1]);
+        std::cerr << "graspforge: " << st.objects << " objects, " << st.images << " images, "
+                  << st.grasps << " grasps -> "
+                  << (std::filesystem::path(a.positional[1]) / "dataset.json").string() << "\n";
+        return 0;
+    } catch (const Error& e) {
+        std::cerr << "graspforge: export-json: " << e.what() << "\n";
+        return 1;
+    } catch (const std::exception& e) {
+        std::cerr << "graspforge: export-json: " << e.what() << "\n";
+        return 1;
+    }
 }
 
 } // namespace gf::cli

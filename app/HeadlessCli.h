@@ -61,6 +61,8 @@ struct Arguments {
     bool haveSeed = false;
     long long seed = 0;
     std::vector<std::string> positional; ///< GUI: files or folders to open
+    /// A command word before the flags ("export-json"); its operands are in `positional`.
+    std::string command;
 };
 
 /// Throws gf::ConfigError for bad usage (exit code 2).
@@ -69,13 +71,17 @@ std::string usage();
 /// Every flag the parser accepts (flagTable()'s names), in the order --help documents them.
 const std::vector<std::string>& optionNames();
 
-/// Exit codes: 0 all done, 1 some objects failed, 2 bad usage or config, 130 interrupted.
+/// Exit codes: 0 all done, 1 some objects failed or the output could not be written (disk
+/// full, read-only), 2 bad usage or config (or the output folder is in use), 130 interrupted.
 int runHeadless(const Arguments& args);
 /// Folders searched for --preset NAME, in order: $GRASPFORGE_PRESET_DIR (':'-separated) if set,
 /// <folder of the executable>/../share/graspforge/presets (the installed layout), then the
 /// source tree's resources/presets.
 std::vector<std::string> presetFolders();
 
+/// `graspforge export-json DATASET DEST`: the single-file JSON of a dataset (docs/DATASET.md).
+/// Exit codes: 0 written, 1 the dataset cannot be read or DEST written, 2 bad usage.
+int runCommand(const Arguments& args);
 /// Handles --help, --version, --print-*, --list-presets; returns -1 when none applies.
 int runInfoCommands(const Arguments& args);
 

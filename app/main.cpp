@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
     }
     if (const int rc = gf::cli::runInfoCommands(a); rc >= 0)
         return rc;
+    if (!a.command.empty())
+        return gf::cli::runCommand(a);
     if (a.headless)
         return gf::cli::runHeadless(a);
     if (!a.preset.empty() || !a.sets.empty()) {

@@ -6,8 +6,9 @@
 // Never a pass/fail test: results go to docs/PERFORMANCE.md by hand.
 #include "BenchUtil.h"
 #include "core/common/Rng.h"
-#include "core/dataset/DatasetWriter.h"
 #include "core/dataset/ImageIO.h"
+#include "core/dataset/LabelFile.h"
+#include "core/dataset/Records.h"
 #include "core/mesh/Mesh.h"
 #include "core/options/Options.h"
 #include "core/pipeline/ObjectSession.h"
@@ -50,7 +51,13 @@ void runObject(const ObjectSource& src, const Config& cfg, int reps, StageTimes&
         auto sel = s.selection(cfg);
         double render = 0, write = 0;
         long long grasps = 0;
-        nlohmann::json images = nlohmann::json::array();
+        const fs::path label = fs::temp_directory_path() / "graspforge-bench-label.json";
+        const auto tl = Clock::now();
+        auto writer = LabelWriter::create(LabelFormat::Json, label);
+        writer->begin(
+            {src.name, src.name, src.sourceLabel(), obj->sha256, "bench", cfg.gripper.type},
+            objectRecord(obj->scale, obj->mesh, *samples, *sel), sel->candidates);
+        write += since(tl);
         for (int v = 0; v < cfg.render.views; ++v) {
             const auto tr = Clock::now();
             auto view = s.view(cfg, v);
@@ -58,21 +65,16 @@ void runObject(const ObjectSource& src, const Config& cfg, int reps, StageTimes&
             const auto tw = Clock::now();
             const std::string png = encodePng16(view->noisy.depth, view->noisy.width,
                                                 view->noisy.height, cfg.export_.depth_scale);
-            images.push_back(imageRecord(0, src.name, cfg, view->pose, view->grasps,
-                                         {"x.png", "", "", "", ""}, *sel));
+            writer->addView(v, {"x.png", "", "", "", ""}, view->pose.T_world_camera,
+                            cfg.render.noise, view->grasps);
             write += since(tw);
             grasps += (long long)view->grasps.size();
             (void)png;
         }
         const auto tw = Clock::now();
-        const nlohmann::json doc = datasetDocument(
-            cfg,
-            nlohmann::json::array(
-                {objectRecord({0, src.name, src.sourceLabel(), obj->sha256, obj->scale}, obj->mesh,
-                              *samples, *sel)}),
-            images, nlohmann::json::array(), true);
-        const std::string text = serializeDataset(doc, -1);
+        writer->finish({}, {});
         write += since(tw);
+        fs::remove(label);
         st.total.push_back(since(t0));
         st.load.push_back(s.timing.load);
         st.prepare.push_back(s.timing.prepare);
@@ -151,7 +153,7 @@ int main(int argc, char** argv) {
         row(name + " (0.1 m)", st);
     }
     std::printf("\nstage columns in seconds; render = 10 depth images with visibility labels; "
-                "write = PNG encoding + JSON records\n");
+                "write = PNG encoding + the JSON label file\n");
 
     if (curve && !scans.empty()) {
         const auto& [name, file] = scans.front();

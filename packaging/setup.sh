@@ -13,6 +13,8 @@ PACKAGES=(
   xvfb xauth mesa-utils libgl1-mesa-dri assimp-testmodels
   # the local Slurm cluster of tests/cluster
   slurm-wlm munge python3-yaml
+  # HDF5 label files (core/dataset/LabelHdf5.cpp); numpy and PIL for the README snippet test
+  libhdf5-dev python3-numpy python3-pil
   # the .deb and its checks (tests/packaging): dpkg-shlibdeps, lintian, desktop-file-validate,
   # bash-completion, man
   dpkg-dev lintian desktop-file-utils bash-completion man-db file

@@ -725,7 +725,7 @@ void MainWindow::startExport(const QString& dir) {
             Qt::QueuedConnection);
     };
     opts.onEvent = [this](const ExportEvent& ev) {
-        if (ev.kind == ExportEvent::Started)
+        if (ev.kind == ExportEvent::Started || ev.kind == ExportEvent::Progress)
             return;
         const QString line =
             QStringLiteral("export [%1/%2] %3: %4")

@@ -1,11 +1,20 @@
-// The batch exporter (docs/DESIGN.md 3.6, 4.1), shared by --headless and the GUI's export dialog.
-// Objects run in parallel (TBB, `jobs` threads); each object's output depends only on the config
-// and the object, and dataset.json is assembled in input order, so any thread count gives the
-// same bytes. Each finished object leaves an atomic record in OUT/.graspforge/objects/, which
-// --resume reuses; dataset.json is written atomically at the end (and on cancellation, marked
-// "complete": false), so an interrupted run never leaves a truncated file.
+// The batch exporter (docs/DESIGN.md 3.6, 4.1; the on-disk contract is docs/DATASET.md), shared by
+// --headless and the GUI's export dialog. Objects run in parallel (TBB, `jobs` threads); each
+// object's output depends only on the config and the object, and the manifest lists objects by
+// id, so any thread count and any input order give the same bytes.
+//
+// Per object: its views are rendered one at a time and streamed into its label file; images go
+// to temporary names, then are renamed, then the label file (the object's commit record, listing
+// every file with size and SHA-256) is renamed last. The object is then dropped from memory; the
+// manifest is built from small per-object summaries. A run holds OUT/.graspforge/lock, starts by
+// writing an empty manifest (complete: false), refreshes it as objects finish, and writes the
+// final one (complete: true only when every object is accounted for and every file it references
+// was written or verified). --resume reuses an object only when its label file has the same
+// resume key (version, config, id, content hash: never the input index) and every file it lists
+// matches.
 #pragma once
 
+#include "core/dataset/LabelFile.h"
 #include "core/options/Config.h"
 #include "core/pipeline/ObjectSession.h"
 
@@ -19,19 +28,30 @@ namespace gf {
 
 /// Expand --input arguments: files (any extension), folders (recursively, by mesh extension),
 /// and list files (*.txt / *.lst: one path per line, '#' comments, relative to the list's
-/// folder). Sorted by path, names made unique. Throws ConfigError for a missing path.
+/// folder). Each object gets its dataset id (docs/DATASET.md, "Object ids": the path relative to
+/// the folder argument it was found under, extension stripped and escaped; a file given directly
+/// uses its stem; ids that would still collide keep their extension, then their root folder's
+/// name). Sorted by id; the same ids for any argument order. Throws ConfigError for a missing
+/// path or one that is not a file or folder (FIFO, device, dangling symlink, symlink loop: said
+/// as such).
 std::vector<ObjectSource> collectInputs(const std::vector<std::string>& args);
 /// Mesh extensions picked up in folders (lower case, with the dot).
 const std::vector<std::string>& meshExtensions();
+/// What a path is when it is not a regular file or folder ("a FIFO (named pipe)", "a dangling
+/// symbolic link to X", ...); empty for a regular file or a folder.
+std::string describeNonRegular(const std::filesystem::path& p);
 
 struct ExportEvent {
-    enum Kind { Started, Finished, Failed, Skipped } kind;
-    int index = 0; ///< object index
-    int total = 0; ///< number of objects
-    std::string name;
-    std::string message; ///< error (Failed) or a one-line summary (Finished)
-    std::vector<std::string> warnings;
-    int done = 0; ///< objects finished so far (any outcome)
+    enum Kind { Started, Finished, Failed, Skipped, Progress } kind = Started;
+    int index = 0;                          ///< object index (in id order)
+    int total = 0;                          ///< number of objects
+    std::string name = {};                  ///< the object's id
+    std::string message = {};               ///< error (Failed) or a one-line summary (Finished)
+    std::vector<std::string> warnings = {}; ///< mesh warnings (Finished)
+    int done = 0;                           ///< objects finished so far (any outcome)
+    std::string stage = {};                 ///< Progress: load, sample, select, metrics, render
+    double fraction = -1;     ///< Progress: of the stage, in [0, 1]; < 0 = the stage starts
+    long long candidates = 0; ///< Finished / Skipped
 };
 
 struct ExportOptions {
@@ -43,6 +63,8 @@ struct ExportOptions {
     /// Fraction of the whole export in [0, 1]; worker threads.
     std::function<void(double)> onProgress;
     const std::atomic<bool>* cancel = nullptr;
+    /// Seconds between refreshes of the manifest while the run goes on.
+    double manifestInterval = 30;
 };
 
 struct StageSeconds {
@@ -57,18 +79,32 @@ struct StageSeconds {
 struct ExportSummary {
     int objects = 0, done = 0, failed = 0, resumed = 0;
     long long candidates = 0, images = 0, grasps = 0;
-    std::vector<std::pair<std::string, std::string>> failures; ///< name, error
-    StageSeconds seconds;                                      ///< summed over objects
+    std::vector<std::pair<std::string, std::string>> failures; ///< id, error
+    std::vector<std::string> noCandidates; ///< ids of exported objects with zero candidates
+    StageSeconds seconds;                  ///< summed over objects
     double wallSeconds = 0;
     bool cancelled = false;
+    bool complete = false;  ///< what the manifest says
+    std::string writeError; ///< the output could not be written (disk full, read-only...)
+    bool manifestWritten = false;
+    int lockTakenFrom = 0;    ///< PID of a dead run whose lock was taken over
+    int staleTemporaries = 0; ///< temporaries of killed runs removed at the start
+    double peakRssMb = 0;
     std::filesystem::path dataset; ///< path of dataset.json
 };
 
-/// Check that `dir` can be created and written; throws IoError naming it otherwise.
+/// Check that `dir` can be created and written. Throws ConfigError when it exists and is not a
+/// folder, WriteError when it cannot be created or written (read-only, no space).
 void checkOutputWritable(const std::filesystem::path& dir);
 
-/// Run the export. Throws IoError when the output folder is unusable; per-object errors are
-/// reported in the summary and in dataset.json's "failures", never thrown.
+/// Refuse, before any work, a config whose per-view buffers cannot fit in the memory available
+/// to `jobs` parallel objects (ConfigError with the numbers).
+void checkMemoryFits(const Config& cfg, int jobs);
+
+/// Run the export. Throws LockedError (another run holds the folder), ConfigError or WriteError
+/// when the output folder is unusable; write failures during the run end it early and are
+/// reported in ExportSummary::writeError; per-object errors are reported in the summary and in
+/// the manifest's "failures", never thrown.
 ExportSummary runExport(const Config& cfg, const std::vector<ObjectSource>& objects,
                         const ExportOptions& opts);
 

@@ -3,6 +3,7 @@
 #include "core/common/Error.h"
 #include "core/common/Rng.h"
 #include "core/common/Sha256.h"
+#include "core/dataset/Names.h"
 #include "core/grippers/Gripper.h"
 #include "core/mesh/MeshPreflight.h"
 #include "core/mesh/Primitives.h"
@@ -32,6 +33,10 @@ std::string meshDigest(const TriMesh& m) {
 
 std::string ObjectSource::sourceLabel() const {
     return builtin.empty() ? file.string() : "builtin:" + builtin;
+}
+
+std::string ObjectSource::datasetId() const {
+    return id.empty() ? escapeIdSegment(name.empty() ? std::string("object") : name) : id;
 }
 
 std::vector<ObjectSource> demoObjects() {
@@ -196,6 +201,11 @@ std::vector<CameraPose> ObjectSession::cameraPoses(const Config& cfg, const Task
         count(Stage::Cameras);
     }
     return poses_;
+}
+
+void ObjectSession::dropView(int index) {
+    if (index >= 0 && std::size_t(index) < views_.size())
+        views_[std::size_t(index)] = {};
 }
 
 std::shared_ptr<const ViewResult> ObjectSession::view(const Config& cfg, int index,

@@ -29,10 +29,14 @@ namespace gf {
 
 /// Where an object comes from: a mesh file, or a built-in analytic shape.
 struct ObjectSource {
-    std::string name;                ///< unique object name in the dataset (file stem)
-    std::filesystem::path file;      ///< empty for built-in shapes
-    std::string builtin;             ///< "sphere", "cube", "cylinder" (demo shapes) or empty
+    std::string name;           ///< display name (file stem; need not be unique)
+    std::filesystem::path file; ///< empty for built-in shapes
+    std::string builtin;        ///< "sphere", "cube", "cylinder" (demo shapes) or empty
+    /// The dataset id (docs/DATASET.md, "Object ids"): unique, stable, file-safe; empty = the
+    /// escaped name.
+    std::string id = {};
     std::string sourceLabel() const; ///< file path, or "builtin:<shape>"
+    std::string datasetId() const;   ///< id, or the escaped name when id is empty
 };
 
 /// The three demo shapes of the paper, in metres: sphere r 0.03, cube edge 0.05, cylinder
@@ -85,6 +89,10 @@ public:
     /// One view (depth, noise, labels); views are cached individually.
     std::shared_ptr<const ViewResult> view(const Config& cfg, int index,
                                            const TaskContext& task = noTask());
+
+    /// Forget the cached images and labels of one view (the batch exporter streams views and
+    /// keeps none of them; the next view(index) renders it again).
+    void dropView(int index);
 
     /// Record rejected pairs in selection() (GUI only; costs memory).
     void setKeepRejected(bool keep) { keepRejected_ = keep; }

@@ -1,0 +1,105 @@
+// Per-object label files (docs/DATASET.md, "Label files"): JSON (labels/<id>.json) or HDF5
+// (labels/<id>.h5). One file holds the object's record, its candidates once in the object frame
+// (with T_object_gripper), and per view the camera pose and the visible candidates (ids, pixels,
+// per-contact visibility), then every file it references with size and SHA-256, the counts the
+// manifest keeps, and the resume key. Camera-frame grasps are not stored: they are
+// T_world_camera^-1 applied to the object-frame candidate. Views are appended as they are
+// rendered, so a label file of any number of views is written in bounded memory. HDF5 stays in
+// LabelHdf5.cpp.
+#pragma once
+
+#include "core/common/Types.h"
+#include "core/dataset/Publish.h"
+#include "core/dataset/Records.h"
+#include "core/grasp/Candidate.h"
+#include "core/render/Visibility.h"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace gf {
+
+enum class LabelFormat { Json, Hdf5 };
+/// "json" / "hdf5"; throws ConfigError for anything else.
+LabelFormat labelFormatFromName(const std::string& name);
+const char* labelFormatName(LabelFormat f);
+const char* labelExtension(LabelFormat f); ///< ".json" / ".h5"
+/// labels/<id><extension>
+std::string labelPath(const std::string& id, LabelFormat f);
+
+/// Who the object is, at the top of its label file.
+struct LabelIdentity {
+    std::string id, name, source, sha256;
+    std::string resumeKey; ///< version, config hash, id and content hash: never the input index
+    std::string gripper;
+};
+
+/// What the manifest keeps of an object.
+struct LabelCounts {
+    long long candidates = 0, kept = 0, pruned = 0, reviewed = 0, views = 0, viewGrasps = 0;
+    bool operator==(const LabelCounts&) const = default;
+};
+
+/// The cheap part of a label file: enough to decide a resume and to write the manifest.
+struct LabelSummary {
+    std::string format, version;
+    LabelIdentity identity;
+    LabelCounts counts;
+    std::vector<FileRecord> files;
+};
+
+class LabelWriter {
+public:
+    virtual ~LabelWriter() = default;
+    /// Write to `file` (normally a temporary name). Throws WriteError.
+    static std::unique_ptr<LabelWriter>
+    create(LabelFormat format, const std::filesystem::path& file, int jsonIndent = -1);
+    virtual void begin(const LabelIdentity& who, const nlohmann::json& objectRecord,
+                       const std::vector<GraspCandidate>& candidates) = 0;
+    virtual void addView(int index, const ViewFiles& files, const Isometry& T_world_camera,
+                         const std::string& noise, const std::vector<ViewGrasp>& grasps) = 0;
+    /// The files the label references and the counts; closes (and fsyncs) the file.
+    virtual void finish(const std::vector<FileRecord>& files, const LabelCounts& counts) = 0;
+};
+
+/// One view as read back.
+struct LabelView {
+    int index = 0;
+    ViewFiles files;
+    Mat4 T_world_camera = Mat4::Identity();
+    std::string noise;
+    std::vector<int> candidates;            ///< candidate ids of the visible grasps
+    std::vector<std::vector<Vec2>> pixels;  ///< per grasp, per contact
+    std::vector<std::vector<char>> visible; ///< per grasp, per contact
+};
+
+/// A whole label file as read back (one object).
+struct LabelData {
+    LabelSummary summary;
+    nlohmann::json object;                  ///< the object record (Records.h)
+    std::vector<GraspCandidate> candidates; ///< object frame; metrics NaN where null
+    std::vector<Mat4> T_object_gripper;
+    std::vector<char> reviewed;
+    std::vector<LabelView> views;
+};
+
+/// Throws IoError naming the file (and what is wrong) for a missing or malformed file.
+LabelSummary readLabelSummary(const std::filesystem::path& file);
+LabelData readLabels(const std::filesystem::path& file);
+
+namespace detail {
+std::unique_ptr<LabelWriter> createHdf5Writer(const std::filesystem::path& file);
+LabelSummary readHdf5Summary(const std::filesystem::path& file);
+LabelData readHdf5Labels(const std::filesystem::path& file);
+/// The candidate columns both formats share, rounded.
+nlohmann::json filesJson(const std::vector<FileRecord>& files);
+std::vector<FileRecord> filesFromJson(const nlohmann::json& j, const std::string& where);
+nlohmann::json countsJson(const LabelCounts& c);
+LabelCounts countsFromJson(const nlohmann::json& j);
+} // namespace detail
+
+} // namespace gf
