@@ -8,10 +8,13 @@ file(GLOB_RECURSE GF_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 add_library(gf_test_support INTERFACE)
 # Tests may reach any header, internal ones included (they test modules from inside).
 target_include_directories(gf_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
+# support/DatasetReader.h reads HDF5 label files on its own (independently of core/dataset).
+target_link_libraries(gf_test_support INTERFACE HDF5::HDF5)
 target_compile_definitions(gf_test_support INTERFACE
   GF_TEST_DATA_DIR="${GF_TEST_DATA_DIR}"
   GF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  GF_ASSIMP_MODELS="/usr/share/assimp/models")
+  GF_ASSIMP_MODELS="/usr/share/assimp/models"
+  GF_PYTHON="/usr/bin/python3")
 
 foreach(src IN LISTS GF_TEST_SOURCES)
   get_filename_component(name ${src} NAME_WE)

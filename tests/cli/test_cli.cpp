@@ -1,8 +1,10 @@
 // End-to-end tests of the graspforge binary: the headless export on the demo shapes and on the
-// assimp test models, the dataset validated against docs/dataset.schema.json, determinism across
-// --jobs, every error path of the command line, resume after a kill.
+// assimp test models, the manifest and label files validated against their schemas
+// (docs/dataset.schema.json, docs/labels.schema.json), determinism across --jobs, every error
+// path of the command line, resume after a kill.
 #include "core/dataset/ImageIO.h"
 #include "core/mesh/Primitives.h"
+#include "support/DatasetReader.h"
 #include "support/JsonSchema.h"
 
 #include <nlohmann/json.hpp>
@@ -88,6 +90,16 @@ QStringList filesUnder(const QString& dir) {
     return out;
 }
 
+gftest::Labels labelsOf(const QString& out, const json& object) {
+    return gftest::readLabelFile((out + "/").toStdString() +
+                                 object["labels"]["path"].get<std::string>());
+}
+
+std::vector<std::string> schemaProblems(const json& doc, const char* schemaFile) {
+    gftest::SchemaChecker schema(json::parse(slurp(QString(GF_SOURCE_DIR "/docs/") + schemaFile)));
+    return schema.check(doc);
+}
+
 } // namespace
 
 class TestCli : public QObject {
@@ -101,44 +113,59 @@ private slots:
         const Run r = runApp({"--headless", "--config", quickConfig(tmp_.path()), "--output", out});
         QVERIFY2(r.code == 0, qPrintable(r.err));
         QVERIFY2(r.err.contains("3 of 3 objects exported"), qPrintable(r.err));
+        QVERIFY2(r.err.contains("ETA"), qPrintable(r.err)); // progress says what is left
         const json ds = loadJson(out + "/dataset.json");
-        gftest::SchemaChecker schema(json::parse(slurp(GF_SOURCE_DIR "/docs/dataset.schema.json")));
-        const auto problems = schema.check(ds);
+        const auto problems = schemaProblems(ds, "dataset.schema.json");
         QVERIFY2(problems.empty(), problems.empty() ? "" : problems.front().c_str());
         QCOMPARE(ds["format"].get<std::string>(), std::string("graspforge-dataset"));
+        QCOMPARE(ds["version"].get<std::string>(), std::string("2.0"));
         QCOMPARE(ds["objects"].size(), std::size_t(3));
-        QCOMPARE(ds["images"].size(), std::size_t(9));
         QCOMPARE(ds["complete"].get<bool>(), true);
         QCOMPARE(ds["config"]["sampling"]["count"].get<int>(), 300);
+        QVERIFY(ds["grippers"].contains("parallel_jaw"));
+        // The manifest holds no grasps: it stays small.
+        QVERIFY(!ds.contains("images"));
+        QVERIFY(slurp(out + "/dataset.json").size() < 20000);
         std::set<std::string> names;
+        int images = 0;
+        const double scale = ds["camera"]["depth_scale"].get<double>();
+        QCOMPARE(scale, 0.0001);
         for (const auto& o : ds["objects"]) {
             names.insert(o["name"].get<std::string>());
-            QVERIFY(o["candidates"].size() > 0);
-            QCOMPARE(o["funnel"].size(), std::size_t(5));
-            QCOMPARE(o["com_method"].get<std::string>(), std::string("volume"));
+            QCOMPARE(o["id"], o["name"]); // builtin shapes: the id is the name
+            QVERIFY(o["candidates"].get<int>() > 0);
+            const json lj = loadJson(out + "/" + QString::fromStdString(o["labels"]["path"]));
+            const auto lp = schemaProblems(lj, "labels.schema.json");
+            QVERIFY2(lp.empty(), lp.empty() ? "" : lp.front().c_str());
+            const gftest::Labels L = labelsOf(out, o);
+            QCOMPARE(int(L.candidates.size()), o["candidates"].get<int>());
+            QCOMPARE(L.object["funnel"].size(), std::size_t(5));
+            QCOMPARE(L.object["com_method"].get<std::string>(), std::string("volume"));
             // The funnel chains: what leaves one filter enters the next.
-            for (std::size_t k = 1; k < o["funnel"].size(); ++k)
-                QCOMPARE(o["funnel"][k]["in"].get<long long>(),
-                         o["funnel"][k - 1]["out"].get<long long>());
+            for (std::size_t k = 1; k < L.object["funnel"].size(); ++k)
+                QCOMPARE(L.object["funnel"][k]["in"].get<long long>(),
+                         L.object["funnel"][k - 1]["out"].get<long long>());
+            QCOMPARE(int(L.views.size()), 3);
+            // Every image file exists, is 16-bit and has the camera's size.
+            for (const auto& v : L.views) {
+                ++images;
+                int w = 0, h = 0;
+                const auto px =
+                    gf::decodePng16(slurp(out + "/" + QString::fromStdString(v.png)), w, h);
+                QCOMPARE(w, 640);
+                QCOMPARE(h, 480);
+                QVERIFY(std::any_of(px.begin(), px.end(), [](std::uint16_t x) { return x > 0; }));
+                // The object lies 0.35-0.6 m away: every return is in that range (± size).
+                for (auto x : px)
+                    if (x)
+                        QVERIFY(x * scale > 0.25 && x * scale < 0.7);
+            }
         }
+        QCOMPARE(images, 9);
         QCOMPARE(names, (std::set<std::string>{"sphere", "cube", "cylinder"}));
         // Metric catalogue documents every enabled metric.
         QCOMPARE(ds["metrics"].size(), std::size_t(5));
-        // Every image file exists, is 16-bit and has the camera's size.
-        const double scale = ds["camera"]["depth_scale"].get<double>();
-        QCOMPARE(scale, 0.0001);
-        for (const auto& im : ds["images"]) {
-            int w = 0, h = 0;
-            const auto px =
-                gf::decodePng16(slurp(out + "/" + QString::fromStdString(im["file"])), w, h);
-            QCOMPARE(w, 640);
-            QCOMPARE(h, 480);
-            QVERIFY(std::any_of(px.begin(), px.end(), [](std::uint16_t v) { return v > 0; }));
-            // The object lies 0.35-0.6 m away: every return is in that range (± object size).
-            for (auto v : px)
-                if (v)
-                    QVERIFY(v * scale > 0.25 && v * scale < 0.7);
-        }
+        QVERIFY(gftest::verifyDataset(out.toStdString()).empty());
         QVERIFY(QFile::exists(out + "/report.json"));
     }
 
@@ -175,20 +202,26 @@ private slots:
             0);
         QVERIFY(slurp(a + "/dataset.json") == slurp(b + "/dataset.json"));
         const json d = loadJson(b + "/dataset.json");
-        gftest::SchemaChecker schema(json::parse(slurp(GF_SOURCE_DIR "/docs/dataset.schema.json")));
-        const auto problems = schema.check(d);
+        const auto problems = schemaProblems(d, "dataset.schema.json");
         QVERIFY2(problems.empty(), problems.empty() ? "" : problems.front().c_str());
         int candidates = 0;
-        for (const auto& o : d["objects"])
-            for (const auto& c : o["candidates"]) {
+        for (const auto& o : d["objects"]) {
+            QVERIFY(slurp(a + "/" + QString::fromStdString(o["labels"]["path"])) ==
+                    slurp(b + "/" + QString::fromStdString(o["labels"]["path"])));
+            const auto lp =
+                schemaProblems(loadJson(b + "/" + QString::fromStdString(o["labels"]["path"])),
+                               "labels.schema.json");
+            QVERIFY2(lp.empty(), lp.empty() ? "" : lp.front().c_str());
+            for (const auto& c : labelsOf(b, o).candidates) {
                 ++candidates;
-                QCOMPARE(int(c["trials"].size()), 6);
+                QCOMPARE(c.trials, 6);
                 int held = 0;
-                for (const auto& t : c["trials"])
-                    held += t["success"].get<bool>() ? 1 : 0;
-                QVERIFY(std::abs(c["metrics"]["simulated_success"].get<double>() - held / 6.0) <
+                for (bool t : c.trialSuccess)
+                    held += t ? 1 : 0;
+                QVERIFY(std::abs(c.metrics.at("simulated_success") - held / 6.0) <
                         1e-6); // metrics are exported to 7 significant digits
             }
+        }
         QCOMPARE(candidates, 45);
         bool catalogued = false;
         for (const auto& m : d["metrics"])
@@ -207,7 +240,7 @@ private slots:
         QCOMPARE(
             runApp({"--headless", "--config", cfg, "--output", b, "--seed", "2", "--quiet"}).code,
             0);
-        QVERIFY(slurp(a + "/dataset.json") != slurp(b + "/dataset.json"));
+        QVERIFY(slurp(a + "/labels/cube.json") != slurp(b + "/labels/cube.json"));
         QCOMPARE(loadJson(b + "/dataset.json")["config"]["sampling"]["seed"].get<int>(), 2);
     }
 
@@ -269,7 +302,7 @@ private slots:
         writeText(file, "not a folder");
         const Run r =
             runApp({"--headless", "--config", quickConfig(tmp_.path()), "--output", file + "/out"});
-        QCOMPARE(r.code, 2);
+        QCOMPARE(r.code, 2); // a path through a plain file: bad usage
         QVERIFY2(r.err.contains("output folder") && r.err.contains("plainfile"), qPrintable(r.err));
         QCOMPARE(QString::fromStdString(slurp(file)), QString("not a folder"));
     }
@@ -291,11 +324,11 @@ private slots:
         const json ds = loadJson(out + "/dataset.json");
         std::set<std::string> ok, failed;
         for (const auto& o : ds["objects"])
-            ok.insert(o["name"].get<std::string>());
+            ok.insert(o["id"].get<std::string>());
         for (const auto& f : ds["failures"]) {
-            failed.insert(f["object"].get<std::string>());
+            failed.insert(f["id"].get<std::string>());
             // Each error names the file and says what was wrong.
-            QVERIFY2(f["error"].get<std::string>().find(f["object"].get<std::string>()) !=
+            QVERIFY2(f["error"].get<std::string>().find(f["name"].get<std::string>()) !=
                          std::string::npos,
                      f["error"].get<std::string>().c_str());
         }
@@ -337,9 +370,10 @@ private slots:
             QVERIFY2(failedSources.count((m + "/" + b).toStdString()),
                      qPrintable(b + "\n" + r.err));
         for (const auto& o : ds["objects"]) {
-            QVERIFY(o["mesh"]["triangles"].get<int>() > 0);
-            QVERIFY(
-                QFile::exists(out + "/depth/" + QString::fromStdString(o["name"]) + "/0000.png"));
+            QVERIFY(labelsOf(out, o).object["mesh"]["triangles"].get<int>() > 0);
+            QVERIFY(QFile::exists(out + "/depth/" + QString::fromStdString(o["id"]) + "/0000.png"));
+            QCOMPARE(o["images"][0].get<std::string>(),
+                     "depth/" + o["id"].get<std::string>() + "/0000.png");
         }
         QCOMPARE(int(ds["objects"].size()), int(good.size()));
     }
@@ -352,12 +386,11 @@ private slots:
                     "--output", out, "--quiet"});
         QVERIFY2(r.code == 0, qPrintable(r.err));
         const json ds = loadJson(out + "/dataset.json");
-        const auto& im = ds["images"][0];
+        const gftest::View im = labelsOf(out, ds["objects"][0]).views[0];
         int w = 0, h = 0, we = 0, he = 0;
-        const auto png =
-            gf::decodePng16(slurp(out + "/" + QString::fromStdString(im["png"])), w, h);
+        const auto png = gf::decodePng16(slurp(out + "/" + QString::fromStdString(im.png)), w, h);
         const auto exr =
-            gf::readExr((out + "/" + QString::fromStdString(im["exr"])).toStdString(), we, he);
+            gf::readExr((out + "/" + QString::fromStdString(im.exr)).toStdString(), we, he);
         QCOMPARE(w, we);
         QCOMPARE(h, he);
         int returns = 0;
@@ -369,7 +402,7 @@ private slots:
             }
         }
         QVERIFY(returns > 100);
-        const std::string npy = slurp(out + "/" + QString::fromStdString(im["points"]));
+        const std::string npy = slurp(out + "/" + QString::fromStdString(im.points));
         QCOMPARE(npy.substr(1, 5), std::string("NUMPY"));
         QVERIFY(npy.find("(480, 640, 3)") != std::string::npos);
     }
@@ -391,18 +424,18 @@ private slots:
                 {"--headless", "--config", cfg, "--input", in, "--output", out, "--jobs", "1"});
         QVERIFY(p.waitForStarted());
         QTRY_VERIFY_WITH_TIMEOUT(
-            QDir(out + "/.graspforge/objects").entryList(QDir::Files).size() >= 2, 120000);
+            QDir(out + "/labels").entryList({"*.json"}, QDir::Files).size() >= 2, 120000);
         p.kill(); // SIGKILL: no chance to clean up
         p.waitForFinished();
         if (QFile::exists(out + "/dataset.json"))
             QVERIFY(json::accept(slurp(out + "/dataset.json")));
-        // Finished records are complete JSON; a record being written when the kill came is only
+        // Finished label files are complete JSON; one being written when the kill came is only
         // a temporary file (removed by the next run).
         int before = 0;
-        for (const QString& f : QDir(out + "/.graspforge/objects").entryList(QDir::Files)) {
+        for (const QString& f : QDir(out + "/labels").entryList(QDir::Files)) {
             if (f.contains(".tmp."))
                 continue;
-            QVERIFY2(json::accept(slurp(out + "/.graspforge/objects/" + f)), qPrintable(f));
+            QVERIFY2(json::accept(slurp(out + "/labels/" + f)), qPrintable(f));
             ++before;
         }
         const Run r =
@@ -410,14 +443,16 @@ private slots:
         QVERIFY2(r.code == 0, qPrintable(r.err));
         QVERIFY2(r.err.contains(QString("(%1 resumed)").arg(before)) || before == 10,
                  qPrintable(r.err));
-        QVERIFY(QDir(out + "/.graspforge/objects").entryList({"*.tmp.*"}, QDir::Files).isEmpty());
-        // The resumed dataset equals a fresh run's.
+        QVERIFY(QDir(out + "/labels").entryList({"*.tmp.*"}, QDir::Files).isEmpty());
+        // The resumed dataset equals a fresh run's, file for file.
         const QString fresh = tmp_.path() + "/fresh";
         QCOMPARE(
             runApp({"--headless", "--config", cfg, "--input", in, "--output", fresh, "--quiet"})
                 .code,
             0);
-        QVERIFY(slurp(out + "/dataset.json") == slurp(fresh + "/dataset.json"));
+        QCOMPARE(filesUnder(out), filesUnder(fresh));
+        for (const QString& f : filesUnder(out))
+            QVERIFY2(slurp(out + "/" + f) == slurp(fresh + "/" + f), qPrintable(f));
         QCOMPARE(loadJson(out + "/dataset.json")["objects"].size(), std::size_t(10));
     }
 
@@ -432,14 +467,18 @@ private slots:
                               "--output", out, "--jobs", "1"});
         QVERIFY(p.waitForStarted());
         QTRY_VERIFY_WITH_TIMEOUT(
-            QDir(out + "/.graspforge/objects").entryList(QDir::Files).size() >= 1, 120000);
+            QDir(out + "/labels").entryList({"*.json"}, QDir::Files).size() >= 1, 120000);
         ::kill(pid_t(p.processId()), SIGINT);
         QVERIFY(p.waitForFinished(120000));
         const int code = p.exitCode();
         const json ds = loadJson(out + "/dataset.json");
+        // Whatever the moment, every file the manifest references is there with its content.
+        const auto problems = gftest::verifyDataset(out.toStdString());
+        QVERIFY2(problems.empty(), problems.empty() ? "" : problems.front().c_str());
         if (code == 130) {
             QCOMPARE(ds["complete"].get<bool>(), false);
             QVERIFY(ds["objects"].size() < 8);
+            QVERIFY(ds["objects"].size() >= 1);
             QVERIFY(QString::fromUtf8(p.readAllStandardError()).contains("--resume"));
         } else {
             // The run finished before the signal arrived.
