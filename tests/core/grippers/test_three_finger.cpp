@@ -26,6 +26,7 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include "support/DatasetReader.h"
 #include "support/Fixtures.h"
 
 #include <algorithm>
@@ -445,28 +446,29 @@ private slots:
             names.push_back(m["name"]);
         QVERIFY((names == std::vector<std::string>{"force_closure", "epsilon",
                                                    "robust_force_closure", "com_distance"}));
-        for (const auto& o : doc["objects"]) {
-            QCOMPARE(o["gripper"].get<std::string>(), std::string("three_finger"));
-            QVERIFY(!o["candidates"].empty());
-            for (const auto& c : o["candidates"]) {
-                QCOMPARE(int(c["contacts"].size()), 3);
-                QCOMPARE(int(c["normals"].size()), 3);
-                QVERIFY(!c.contains("width") && !c.contains("mode"));
-                QCOMPARE(c["metrics"]["force_closure"].get<double>(), 1.0);
-            }
-        }
         long long grasps = 0;
-        for (const auto& im : doc["images"]) {
-            QVERIFY(QFile::exists(dir.filePath(QString::fromStdString(im["file"]))));
-            for (const auto& g : im["grasps"]) {
-                QCOMPARE(int(g["contacts"].size()), 3);
-                QCOMPARE(int(g["pixels"].size()), 3);
-                QCOMPARE(int(g["visible"].size()), 3);
-                bool any = false;
-                for (const auto& v : g["visible"])
-                    any = any || v.get<bool>();
-                QVERIFY(any);
-                ++grasps;
+        for (const auto& o : doc["objects"]) {
+            const gftest::Labels L = gftest::readLabelFile(
+                dir.filePath(QString::fromStdString(o["labels"]["path"])).toStdString());
+            QCOMPARE(L.gripper, std::string("three_finger"));
+            QVERIFY(!L.candidates.empty());
+            for (const auto& c : L.candidates) {
+                QCOMPARE(int(c.contacts.size()), 3);
+                QCOMPARE(int(c.normals.size()), 3);
+                QVERIFY(!c.hasWidth && c.mode.empty());
+                QCOMPARE(c.metrics.at("force_closure"), 1.0);
+            }
+            for (const auto& v : L.views) {
+                QVERIFY(QFile::exists(dir.filePath(QString::fromStdString(v.png))));
+                for (const auto& g : v.grasps) {
+                    QCOMPARE(int(g.pixels.size()), 3);
+                    QCOMPARE(int(g.visible.size()), 3);
+                    bool any = false;
+                    for (bool b : g.visible)
+                        any = any || b;
+                    QVERIFY(any);
+                    ++grasps;
+                }
             }
         }
         QCOMPARE(grasps, sum.grasps);

@@ -23,6 +23,7 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include "support/DatasetReader.h"
 #include "support/Fixtures.h"
 
 #include <algorithm>
@@ -383,29 +384,29 @@ private slots:
         QVERIFY((names ==
                  std::vector<std::string>{"com_distance", "seal_quality", "wrench_resistance"}));
         QCOMPARE(doc["config"]["gripper"]["type"].get<std::string>(), std::string("vacuum"));
-        for (const auto& o : doc["objects"]) {
-            QCOMPARE(o["gripper"].get<std::string>(), std::string("vacuum"));
-            QCOMPARE(int(o["funnel"].size()), 4);
-            QVERIFY(!o["candidates"].empty());
-            for (const auto& c : o["candidates"]) {
-                QCOMPARE(int(c["contacts"].size()), 1);
-                QCOMPARE(int(c["normals"].size()), 1);
-                QVERIFY(!c.contains("width") && !c.contains("mode"));
-                QCOMPARE(int(c["metrics"].size()), 3);
-                QVERIFY(c["metrics"]["seal_quality"].get<double>() > 0);
-            }
-        }
         long long grasps = 0;
-        for (const auto& im : doc["images"]) {
-            QVERIFY(QFile::exists(dir.filePath(QString::fromStdString(im["file"]))));
-            for (const auto& g : im["grasps"]) {
-                QCOMPARE(int(g["contacts"].size()), 1);
-                QCOMPARE(int(g["pixels"].size()), 1);
-                QCOMPARE(int(g["visible"].size()), 1);
-                QVERIFY(g["visible"][0].get<bool>());
-                const int id = g["candidate"];
-                QVERIFY(id >= 0);
-                ++grasps;
+        for (const auto& o : doc["objects"]) {
+            const gftest::Labels L = gftest::readLabelFile(
+                dir.filePath(QString::fromStdString(o["labels"]["path"])).toStdString());
+            QCOMPARE(L.gripper, std::string("vacuum"));
+            QCOMPARE(int(L.object["funnel"].size()), 4);
+            QVERIFY(!L.candidates.empty());
+            for (const auto& c : L.candidates) {
+                QCOMPARE(int(c.contacts.size()), 1);
+                QCOMPARE(int(c.normals.size()), 1);
+                QVERIFY(!c.hasWidth && c.mode.empty());
+                QCOMPARE(int(c.metrics.size()), 3);
+                QVERIFY(c.metrics.at("seal_quality") > 0);
+            }
+            for (const auto& v : L.views) {
+                QVERIFY(QFile::exists(dir.filePath(QString::fromStdString(v.png))));
+                for (const auto& g : v.grasps) {
+                    QCOMPARE(int(g.pixels.size()), 1);
+                    QCOMPARE(int(g.visible.size()), 1);
+                    QVERIFY(g.visible[0]);
+                    QVERIFY(g.candidate >= 0);
+                    ++grasps;
+                }
             }
         }
         QCOMPARE(grasps, sum.grasps);
