@@ -1,8 +1,9 @@
 // bench: per-stage timings and throughput of the engine on fixed inputs, paper settings.
-//   build/bench/bench [--reps N] [--scan FILE.off] [--no-curve]
+//   build/bench/bench [--reps N] [--scan FILE.off] [--no-curve] [--labels]
 // Objects: the three demo shapes, and a real scan (CGAL's ChineseDragon-10kv, 20k triangles,
 // and bunny00, 75k, from libcgal-demo's data.tar.gz) scaled to a 0.1 m largest extent. Prints
 // the median of N repetitions for each stage, then the selection time against the sample count.
+// --labels instead writes each object's label file in JSON and in HDF5 (size, write time).
 // Never a pass/fail test: results go to docs/PERFORMANCE.md by hand.
 #include "BenchUtil.h"
 #include "core/common/Rng.h"
@@ -89,13 +90,50 @@ void runObject(const ObjectSource& src, const Config& cfg, int reps, StageTimes&
     }
 }
 
+/// One object's label file written in both formats from the same (cached) views: size and the
+/// median write time (open to close, as the exporter writes it).
+void labelFormats(const std::string& name, const ObjectSource& src, const Config& cfg, int reps) {
+    ObjectSession s(src);
+    auto obj = s.prepared(cfg);
+    auto samples = s.samples(cfg);
+    auto sel = s.selection(cfg);
+    for (int v = 0; v < cfg.render.views; ++v)
+        s.view(cfg, v); // rendered once, outside the timing
+    const nlohmann::json record = objectRecord(obj->scale, obj->mesh, *samples, *sel);
+    std::printf("%-26s %6zu", name.c_str(), sel->candidates.size());
+    for (LabelFormat f : {LabelFormat::Json, LabelFormat::Hdf5}) {
+        const fs::path file =
+            fs::temp_directory_path() / (std::string("graspforge-bench-label") + labelExtension(f));
+        std::vector<double> t;
+        for (int r = 0; r < reps; ++r) {
+            const auto t0 = Clock::now();
+            auto writer = LabelWriter::create(f, file);
+            writer->begin({name, name, src.sourceLabel(), obj->sha256, "bench", cfg.gripper.type},
+                          record, sel->candidates);
+            for (int v = 0; v < cfg.render.views; ++v) {
+                auto view = s.view(cfg, v);
+                writer->addView(v, {"x.png", "", "", "", ""}, view->pose.T_world_camera,
+                                cfg.render.noise, view->grasps);
+            }
+            writer->finish({}, {});
+            t.push_back(since(t0));
+        }
+        std::error_code ec;
+        const auto size = fs::file_size(file, ec);
+        std::printf(" | %9.1f %8.2f", double(size) / 1024.0, 1000.0 * median(t));
+        fs::remove(file, ec);
+    }
+    std::printf("\n");
+    std::fflush(stdout);
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
     mallopt(M_MMAP_THRESHOLD, 64 << 20); // as graspforge's main(): see app/main.cpp
     mallopt(M_TRIM_THRESHOLD, 128 << 20);
     int reps = 5;
-    bool curve = true;
+    bool curve = true, labels = false;
     std::vector<std::pair<std::string, fs::path>> scans;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -105,8 +143,10 @@ int main(int argc, char** argv) {
             scans.push_back({fs::path(argv[i + 1]).stem().string(), argv[i + 1]}), ++i;
         else if (a == "--no-curve")
             curve = false;
+        else if (a == "--labels")
+            labels = true;
         else {
-            std::cerr << "usage: bench [--reps N] [--scan FILE] [--no-curve]\n";
+            std::cerr << "usage: bench [--reps N] [--scan FILE] [--no-curve] [--labels]\n";
             return 2;
         }
     }
@@ -120,6 +160,20 @@ int main(int argc, char** argv) {
         }
     }
     const Config paper; // the defaults are the paper's settings
+    if (labels) {
+        std::printf("Label files of one object, paper settings (%d views), median of %d writes\n\n",
+                    paper.render.views, reps);
+        std::printf("%-26s %6s | %9s %8s | %9s %8s\n", "object", "cands", "JSON KiB", "ms",
+                    "HDF5 KiB", "ms");
+        for (const auto& src : demoObjects())
+            labelFormats(src.name, src, paper, reps);
+        for (const auto& [name, file] : scans) {
+            Config cfg = paper;
+            cfg.mesh.fit_size = 0.1;
+            labelFormats(name + " (0.1 m)", {name, file, ""}, cfg, reps);
+        }
+        return 0;
+    }
     std::printf(
         "GraspForge bench: paper settings (Poisson %d samples, %d views %dx%d, parallel jaw,"
         " metrics:",
