@@ -234,8 +234,15 @@ const CliReference& cliReference() {
                                        " has no help line (flagTable() in app/HeadlessCli.cpp)");
             r.flags.push_back(makeFlag(t));
         }
-        // Subcommands: one SubcommandDoc each, e.g. {"report", "OUT", ValueKind::Directory,
-        // "Write OUT/report.html ...", {flags}}.
+        // Subcommands: one SubcommandDoc each (the parser is parseArguments()).
+        r.subcommands.push_back(
+            {"export-json",
+             "DATASET DEST",
+             ValueKind::Directory,
+             "Write DEST/dataset.json, the single-file JSON of the dataset in DATASET (every "
+             "object's candidates and every image's visible grasps in the camera frame), read "
+             "one label file at a time; DEST must not be DATASET",
+             {makeFlag("--help", {"-h", "", "Print the usage of export-json, and exit"})}});
         return r;
     }();
     return ref;
@@ -278,9 +285,10 @@ std::string manPage(const CliReference& ref) {
       << " it opens the desktop inspector on the given meshes (default: the demo shapes). With "
       << bold("--headless")
       << " it exports a dataset without a display: 16-bit PNG or float EXR depth images, "
-         "optional point clouds, and one "
+         "optional point clouds, one label file per object (JSON or HDF5) and a small "
       << bold("dataset.json")
-      << ". The same config and seed give a byte-identical dataset for any number of jobs.\n"
+      << " manifest. The same config and seed give a byte-identical dataset for any number of "
+         "jobs.\n"
          ".PP\n"
          "Mesh formats: ";
     {
@@ -335,9 +343,12 @@ std::string manPage(const CliReference& ref) {
     m << ".SH EXIT STATUS\n"
          ".TP\n0\nAll done.\n"
          ".TP\n1\nSome objects failed; each is named with its error in the summary and in "
-         "dataset.json's failures, all others are exported.\n"
-         ".TP\n2\nBad usage or configuration.\n"
-         ".TP\n130\nInterrupted; dataset.json lists the finished objects and "
+         "dataset.json's failures, all others are exported; or the output could not be "
+         "written (disk full, read-only), which stops the run and keeps the finished "
+         "objects.\n"
+         ".TP\n2\nBad usage or configuration, or the output folder is in use by another run "
+         "(named by its PID).\n"
+         ".TP\n130\nInterrupted; dataset.json lists the finished objects (complete: false) and "
       << bold("--resume") << " continues.\n";
 
     m << ".SH ENVIRONMENT\n"
@@ -359,16 +370,22 @@ std::string manPage(const CliReference& ref) {
          "settings).\n"
          ".TP\n"
       << italic("OUT/dataset.json")
-      << "\nThe whole dataset: config, metric catalogue, camera, objects with their candidates, "
-         "images with their visible grasps, failures.\n"
+      << "\nThe manifest: config, metric catalogue, camera, gripper frame, and per object its "
+         "id, counts, label file and image files; failures.\n"
          ".TP\n"
-      << italic("OUT/depth/OBJECT/VIEW.png")
+      << italic("OUT/labels/ID.json") << ", " << italic("OUT/labels/ID.h5")
+      << "\nOne object's labels (export.labels): its candidates in the object frame with "
+         "their 6-DoF gripper poses, and per view the camera pose and the visible candidates; "
+         "every file it references with size and SHA-256. "
+      << bold("--resume")
+      << " reuses an object whose label file and files still match.\n"
+         ".TP\n"
+      << italic("OUT/depth/ID/VIEW.png")
       << "\n16-bit depth; value times depth_scale is metres, 0 is no return.\n"
          ".TP\n"
       << italic("OUT/report.json") << "\nTimings of the last run.\n"
       << ".TP\n"
-      << italic("OUT/.graspforge/objects/") << "\nRecords of finished objects, reused by "
-      << bold("--resume") << ".\n";
+      << italic("OUT/.graspforge/lock") << "\nThe lock of the run writing OUT (its PID).\n";
 
     m << ".SH EXAMPLES\n"
          "Export the three demo shapes:\n"
@@ -384,8 +401,9 @@ std::string manPage(const CliReference& ref) {
       << "\n.fi\n.RE\n";
 
     m << ".SH SEE ALSO\n"
-         "The dataset format is described by the JSON schema shipped with the sources "
-         "(docs/dataset.schema.json); the configuration by "
+         "The dataset format is described in docs/DATASET.md and by the JSON schemas shipped "
+         "with the sources (docs/dataset.schema.json, docs/labels.schema.json); the "
+         "configuration by "
       << bold("graspforge --print-schema") << ".\n";
     return m.str();
 }
