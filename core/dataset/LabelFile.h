@@ -62,7 +62,8 @@ public:
                        const std::vector<GraspCandidate>& candidates) = 0;
     virtual void addView(int index, const ViewFiles& files, const Isometry& T_world_camera,
                          const std::string& noise, const std::vector<ViewGrasp>& grasps) = 0;
-    /// The files the label references and the counts; closes (and fsyncs) the file.
+    /// The files the label references and the counts; closes the file (a kill leaves it
+    /// incomplete under its temporary name, which the next run removes).
     virtual void finish(const std::vector<FileRecord>& files, const LabelCounts& counts) = 0;
 };
 

@@ -340,8 +340,12 @@ private slots:
         QCOMPARE(complete(c, "graspforge --headless --input ", cwd), meshes);
         QCOMPARE(complete(c, "graspforge --headless --input bunny.obj ", cwd), meshes);
         QCOMPARE(complete(c, "graspforge --input bunny.obj --quiet ", cwd), meshes);
-        QCOMPARE(complete(c, "graspforge ", cwd), meshes);
+        // The first word is also a subcommand.
+        QCOMPARE(complete(c, "graspforge ", cwd), sorted(meshes + QStringList{"export-json"}));
         QCOMPARE(complete(c, "graspforge b", cwd), QStringList{"bunny.obj"});
+        // export-json takes two folders.
+        QCOMPARE(complete(c, "graspforge export-json ", cwd), QStringList{"sub"});
+        QCOMPARE(complete(c, "graspforge export-json sub ", cwd), QStringList{"sub"});
     }
 
     // KEY=VALUE (for a flag that takes config assignments): keys with '=', then the key's
@@ -371,22 +375,24 @@ private slots:
         writeText(tmp_.filePath("run/a.obj"), "x");
         const QString cwd = tmp_.filePath("run");
         QCOMPARE(complete(script, "graspforge rep", cwd), QStringList{"report"});
-        QCOMPARE(complete(script, "graspforge ", cwd), sorted({"a.obj", "out1", "report"}));
+        QCOMPARE(complete(script, "graspforge ", cwd),
+                 sorted({"a.obj", "export-json", "out1", "report"}));
         QCOMPARE(complete(script, "graspforge report ", cwd), QStringList{"out1"});
         QCOMPARE(complete(script, "graspforge report out1 -", cwd), sorted({"--open", "--format"}));
         QCOMPARE(complete(script, "graspforge report out1 --format ", cwd), sorted({"png", "svg"}));
         QCOMPARE(complete(script, "graspforge --headless rep", cwd), QStringList());
 
         const std::string man = manPage(ref);
-        QVERIFY(man.find(".SH COMMANDS\n.TP\n\\fBreport\\fR \\fIOUT\\fR\nWrite OUT/report.html.\n"
+        QVERIFY(man.find(".SH COMMANDS\n") != std::string::npos);
+        QVERIFY(man.find(".TP\n\\fBreport\\fR \\fIOUT\\fR\nWrite OUT/report.html.\n"
                          ".RS\n.TP\n\\fB\\-\\-open\\fR\n") != std::string::npos);
         QVERIFY(man.find(".B graspforge report\n.I OUT\n") != std::string::npos);
         const QString path = tmp_.filePath("extended.1");
         writeText(path, man);
         QCOMPARE(manWarnings(path), QString());
-        // The real command line has no subcommand yet: no COMMANDS section.
-        QVERIFY(manPage().find(".SH COMMANDS") == std::string::npos ||
-                !cliReference().subcommands.empty());
+        // The real command line's subcommand is in its man page.
+        QVERIFY(manPage().find(".SH COMMANDS\n.TP\n\\fBexport\\-json\\fR \\fIDATASET DEST\\fR\n") !=
+                std::string::npos);
     }
 
     void completionScriptIsValidBash() {
