@@ -325,18 +325,25 @@ private slots:
         QCOMPARE(ds.at("complete").get<bool>(), true);
         QCOMPARE(int(ds.at("objects").size()), 3);
         QCOMPARE(int(ds.at("failures").size()), 0);
+        // The manifest of layout 2.0 (docs/DATASET.md): per object its counts, label file and
+        // images.
         std::set<std::string> names;
-        std::size_t candidates = 0;
+        long long candidates = 0;
+        std::size_t images = 0;
         for (const auto& o : ds.at("objects")) {
             names.insert(o.at("name").get<std::string>());
-            candidates += o.at("candidates").size();
+            candidates += o.at("candidates").get<long long>();
+            const std::string label = o.at("labels").at("path");
+            QVERIFY2(QFile::exists(work + "/out/" + QString::fromStdString(label)), label.c_str());
+            for (const auto& img : o.at("images")) {
+                QVERIFY2(QFile::exists(work + "/out/" + QString::fromStdString(img)),
+                         img.get<std::string>().c_str());
+                ++images;
+            }
         }
         QCOMPARE(int(names.size()), 3);
         QVERIFY(candidates > 0);
-        QVERIFY(!ds.at("images").empty());
-        for (const auto& img : ds.at("images"))
-            QVERIFY2(QFile::exists(work + "/out/" + QString::fromStdString(img.at("file"))),
-                     img.at("file").get<std::string>().c_str());
+        QVERIFY(images > 0);
     }
 };
 
