@@ -242,7 +242,8 @@ const CliReference& cliReference() {
              "Write DEST/dataset.json, the single-file JSON of the dataset in DATASET (every "
              "object's candidates and every image's visible grasps in the camera frame), read "
              "one label file at a time; DEST must not be DATASET",
-             {makeFlag("--help", {"-h", "", "Print the usage of export-json, and exit"})}});
+             {makeFlag(
+                 {FlagId::Help, "--help", "-h", "", "Print the usage of export-json, and exit"})}});
         return r;
     }();
     return ref;
