@@ -116,6 +116,11 @@ gf_add_module(pipeline DEPS common options mesh geometry grasp sampling grippers
   render dataset
   PRIVATE_LIBS TBB::tbb)
 
+# The isolated mesh loader (core/mesh/loader): an executable of its own, built before anything
+# that links the engine, since loadMesh() starts it at run time.
+add_subdirectory(mesh/loader)
+add_dependencies(gf_pipeline graspforge-mesh-loader)
+
 # Bullet in double precision (Debian ships the -float64 builds): our objects are centimetres
 # across and contacts must be resolved to well below a millimetre. Only core/physics includes it;
 # its warnings are not ours.

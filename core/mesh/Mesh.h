@@ -1,6 +1,7 @@
 // Triangle meshes and the per-object report of the prepare stage (docs/DESIGN.md 3.1).
 #pragma once
 
+#include "core/common/Task.h"
 #include "core/common/Types.h"
 
 #include <filesystem>
@@ -64,9 +65,24 @@ struct PreparedMesh {
     std::vector<double> vertexGaussianCurvature; ///< K (1/m^2), per vertex
 };
 
-/// Load a mesh file with assimp: merge every mesh of the scene with node transforms applied,
-/// triangulate. Throws MeshError ("<file>: <what>") for unreadable files, empty scenes, no
-/// triangles, or NaN/Inf coordinates.
+/// Limits of one mesh load (mesh.load_timeout, mesh.load_memory). Files read by assimp are parsed
+/// in a separate loader process that is killed when it exceeds them; the native parsers (OBJ, STL,
+/// PLY, OFF) run in the calling process and refuse files whose size needs more memory than this.
+struct LoadOptions {
+    double timeoutSeconds = 30.0;
+    double memoryBytes = 4.0 * 1024 * 1024 * 1024;
+};
+
+/// Load a mesh file: merge every mesh of the scene with node transforms applied, triangulate.
+/// OBJ, STL, PLY and OFF are read by native parsers that give exactly what assimp gives; other
+/// formats (and files the native parsers leave alone) are read by assimp in an isolated loader
+/// process, so a crash, endless loop or runaway allocation in assimp becomes this file's
+/// MeshError. Throws MeshError ("<file>: <what>") for unreadable files, empty scenes, no
+/// triangles, NaN/Inf coordinates or a loader that crashed or hit a limit; throws Cancelled when
+/// `task` is cancelled while loading (the loader process is killed at once).
+TriMesh loadMesh(const std::filesystem::path& file, const LoadOptions& opts,
+                 const TaskContext& task = noTask());
+/// loadMesh with the default limits.
 TriMesh loadMesh(const std::filesystem::path& file);
 
 struct PrepareOptions {

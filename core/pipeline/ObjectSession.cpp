@@ -4,7 +4,6 @@
 #include "core/common/Rng.h"
 #include "core/common/Sha256.h"
 #include "core/grippers/Gripper.h"
-#include "core/mesh/MeshPreflight.h"
 #include "core/mesh/Primitives.h"
 #include "core/metrics/Metric.h"
 #include "core/options/Options.h"
@@ -62,8 +61,10 @@ std::shared_ptr<const PreparedObject> ObjectSession::prepared(const Config& cfg,
         obj->sha256 = meshDigest(raw);
     } else {
         obj->sha256 = sha256File(source_.file);
-        preflightMeshFile(source_.file);
-        raw = loadMesh(source_.file);
+        LoadOptions lo;
+        lo.timeoutSeconds = cfg.mesh.load_timeout;
+        lo.memoryBytes = cfg.mesh.load_memory * 1024.0 * 1024.0 * 1024.0;
+        raw = loadMesh(source_.file, lo, task);
     }
     obj->loadSeconds = secondsSince(t0);
     const auto t1 = std::chrono::steady_clock::now();

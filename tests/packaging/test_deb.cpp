@@ -214,7 +214,9 @@ private slots:
             QVERIFY2(f[1] == "root/root", qPrintable(line));
             entries[f.last()] = f[0];
         }
-        QStringList expected = {"./usr/bin/graspforge", "./usr/share/man/man1/graspforge.1.gz",
+        QStringList expected = {"./usr/bin/graspforge",
+                                "./usr/libexec/graspforge/graspforge-mesh-loader",
+                                "./usr/share/man/man1/graspforge.1.gz",
                                 "./usr/share/bash-completion/completions/graspforge",
                                 "./usr/share/doc/graspforge/copyright",
                                 "./usr/share/doc/graspforge/changelog.gz"};
@@ -231,7 +233,8 @@ private slots:
             expected << "./usr/share/graspforge/presets/" + p;
         for (const QString& e : expected) {
             QVERIFY2(entries.count(e), qPrintable(e + " is not in the package"));
-            QCOMPARE(entries[e], QString(e.contains("/bin/") ? "-rwxr-xr-x" : "-rw-r--r--"));
+            QCOMPARE(entries[e], QString(e.contains("/bin/") || e.contains("/libexec/") ? "-rwxr-xr-x"
+                                                                                : "-rw-r--r--"));
         }
         // Nothing but files under /usr (and the folders leading to them).
         for (const auto& [path, perms] : entries) {

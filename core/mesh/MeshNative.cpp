@@ -1,0 +1,1174 @@
+// Native OBJ, STL, PLY and OFF parsers (docs/ARCHITECTURE.md, "Loading"). They exist for two
+// reasons: speed (assimp needs 55 ms for a 15k-triangle OBJ, 6.7 s for a 2M-triangle one) and
+// safety (they run in the calling process, so they must be safe on any input: no recursion,
+// every allocation bounded by the file size, every index checked, every loop advancing).
+//
+// They reproduce assimp 5.2's result with aiProcess_Triangulate | JoinIdenticalVertices |
+// SortByPType exactly, because the exported datasets must stay byte-identical to those of the
+// assimp loader (the weld counts of the prepare stage depend on the raw vertex list):
+// - numbers are converted with the same arithmetic as assimp's fast_atoreal_move (not correctly
+//   rounded: integer part, up to 15 fraction digits scaled by a table of doubles, powf for the
+//   exponent);
+// - OBJ, STL and OFF meshes are "verbose" in assimp (one vertex per face corner, with the corner's
+//   normal and texture coordinate), PLY meshes are indexed;
+// - quads are split as assimp's TriangulateProcess splits them (fan from the concave corner) and
+//   the triangles of meshes with quads are rotated by its n-gon encoding;
+// - JoinIdenticalVertices is emulated step by step: assimp keeps an std::unordered_map keyed by
+//   the position's hash whose equality is "position, normal and texture coordinate within 1e-5";
+//   with that non-transitive equality the result depends on which vertices share a bucket, so
+//   the emulation uses the same hash, the same bucket count and the same bucket order (newest
+//   first) as libstdc++'s table.
+// Anything outside that common subset (n-gons, lines and points, vertex colours, several objects
+// or materials, unusual headers, indices out of range...) is declined and goes to assimp in the
+// isolated loader process instead; files that are plainly broken (a PLY header without
+// end_header, data cut short) get a MeshError here.
+#include "core/common/Error.h"
+#include "internal/MeshLoad.h"
+
+#include <assimp/defs.h>
+#include <assimp/vector3.h>
+#include <assimp/vector3.inl>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <vector>
+
+namespace gf::detail {
+namespace {
+
+/// Thrown inside the parsers when the file uses something left to assimp.
+struct Decline {
+    std::string why;
+};
+
+[[noreturn]] void decline(const std::string& why) {
+    throw Decline{why};
+}
+
+constexpr std::size_t kCancelEvery = 1 << 16;
+
+// ---- numbers ---------------------------------------------------------------------------------
+
+/// 10^-k as assimp's fast_atof_table holds them (double literals, so not exact powers).
+constexpr double kFracScale[16] = {0.0,     0.1,     0.01,    0.001,   1e-4,    1e-5,
+                                   1e-6,    1e-7,    1e-8,    1e-9,    1e-10,   1e-11,
+                                   1e-12,   1e-13,   1e-14,   1e-15};
+
+bool isDigit(char c) {
+    return c >= '0' && c <= '9';
+}
+bool isBlank(char c) {
+    return c == ' ' || c == '\t';
+}
+bool isSpace(char c) {
+    return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v';
+}
+
+bool matchNoCase(const char* c, const char* word) {
+    for (; *word != '\0'; ++c, ++word)
+        if ((*c | 0x20) != *word)
+            return false;
+    return true;
+}
+
+/// Parses a real number the way assimp's fast_atoreal_move<Real> does (with its comma-as-point
+/// rule), at c; returns false (and leaves c) when assimp would throw or we would not match it.
+/// The character after the number must be a space or the end (trailing junk is declined).
+template <class Real>
+bool parseReal(const char*& c, Real& out) {
+    const char* p = c;
+    const bool neg = *p == '-';
+    if (neg || *p == '+')
+        ++p;
+    if ((*p == 'n' || *p == 'N') && matchNoCase(p, "nan")) {
+        out = std::numeric_limits<Real>::quiet_NaN();
+        p += 3;
+    } else if ((*p == 'i' || *p == 'I') && matchNoCase(p, "inf")) {
+        out = neg ? -std::numeric_limits<Real>::infinity() : std::numeric_limits<Real>::infinity();
+        p += 3;
+        if (matchNoCase(p, "inity"))
+            p += 5;
+    } else {
+        const bool point = *p == '.' || *p == ',';
+        if (!isDigit(*p) && !(point && isDigit(p[1])))
+            return false;
+        Real f = 0;
+        if (!point) {
+            std::uint64_t v = 0;
+            int digits = 0;
+            while (isDigit(*p)) {
+                if (++digits > 19)
+                    return false; // assimp's overflow path returns 0 without advancing
+                v = v * 10 + std::uint64_t(*p - '0');
+                ++p;
+            }
+            f = static_cast<Real>(v);
+        }
+        if ((*p == '.' || *p == ',') && isDigit(p[1])) {
+            ++p;
+            std::uint64_t v = 0;
+            unsigned used = 0;
+            while (isDigit(*p)) {
+                if (used < 15) {
+                    v = v * 10 + std::uint64_t(*p - '0');
+                    ++used;
+                }
+                ++p;
+            }
+            f += static_cast<Real>(static_cast<double>(v) * kFracScale[used]);
+        } else if (*p == '.') {
+            ++p;
+        }
+        if (*p == 'e' || *p == 'E') {
+            ++p;
+            const bool eneg = *p == '-';
+            if (eneg || *p == '+')
+                ++p;
+            if (!isDigit(*p))
+                return false;
+            std::uint64_t e = 0;
+            int digits = 0;
+            while (isDigit(*p)) {
+                if (++digits > 9)
+                    return false;
+                e = e * 10 + std::uint64_t(*p - '0');
+                ++p;
+            }
+            Real exp = static_cast<Real>(e);
+            if (eneg)
+                exp = -exp;
+            f *= std::pow(static_cast<Real>(10.0), exp);
+        }
+        out = neg ? -f : f;
+    }
+    if (*p != '\0' && !isSpace(*p))
+        return false;
+    c = p;
+    return true;
+}
+
+/// A plain decimal integer (optionally signed) followed by a space or the end.
+bool parseInt(const char*& c, long long& out) {
+    const char* p = c;
+    const bool neg = *p == '-';
+    if (neg || *p == '+')
+        ++p;
+    if (!isDigit(*p))
+        return false;
+    long long v = 0;
+    int digits = 0;
+    while (isDigit(*p)) {
+        if (++digits > 12)
+            return false;
+        v = v * 10 + (*p - '0');
+        ++p;
+    }
+    if (*p != '\0' && !isSpace(*p))
+        return false;
+    out = neg ? -v : v;
+    c = p;
+    return true;
+}
+
+// ---- text scanning ---------------------------------------------------------------------------
+
+struct Text {
+    const char* p;
+    const char* end;
+    bool atEnd() const { return p >= end; }
+    void skipBlanks() {
+        while (p < end && isBlank(*p))
+            ++p;
+    }
+    void skipSpaces() {
+        while (p < end && isSpace(*p))
+            ++p;
+    }
+    void skipLine() {
+        while (p < end && *p != '\n')
+            ++p;
+        if (p < end)
+            ++p;
+    }
+    bool atLineEnd() const { return p >= end || *p == '\n' || *p == '\r'; }
+    /// Only blanks (and a CR) remain on this line.
+    bool restOfLineEmpty() {
+        skipBlanks();
+        return atLineEnd();
+    }
+    std::string_view word() {
+        skipBlanks();
+        const char* s = p;
+        while (p < end && !isSpace(*p))
+            ++p;
+        return {s, std::size_t(p - s)};
+    }
+};
+
+// ---- assimp's post-processing ----------------------------------------------------------------
+
+/// One vertex as JoinIdenticalVertices sees it (positions, normals and one texture channel; the
+/// parsers decline colours, tangents do not occur).
+struct JVertex {
+    std::array<float, 3> p{};
+    std::array<float, 3> n{};
+    std::array<float, 3> t{};
+};
+
+std::size_t hashPosition(const JVertex& v) {
+    // Same combination as assimp's std::hash<Vertex>, over std::hash<float> of x, y, z.
+    std::size_t seed = 0;
+    const std::hash<float> h;
+    for (float c : v.p)
+        seed ^= h(c) + 0x9e3779b9 + (seed << 6) + (seed >> 2);
+    return seed;
+}
+
+float squareDistance(const std::array<float, 3>& a, const std::array<float, 3>& b) {
+    const float x = a[0] - b[0], y = a[1] - b[1], z = a[2] - b[2];
+    return x * x + y * y + z * z;
+}
+
+/// assimp's areVerticesEqual for our attributes. NaN distances compare as "equal", as there.
+bool nearlyEqual(const JVertex& a, const JVertex& b, bool uv) {
+    static const float eps = 1e-5f;
+    static const float sq = eps * eps;
+    if (squareDistance(a.p, b.p) > sq)
+        return false;
+    if (squareDistance(a.n, b.n) > sq)
+        return false;
+    if (uv && squareDistance(a.t, b.t) > sq)
+        return false;
+    return true;
+}
+
+/// The table of JoinIdenticalVertices: buckets of unique vertices, newest first in each bucket,
+/// with libstdc++'s bucket count for a table constructed with and reserved for `n` elements.
+class Joiner {
+public:
+    Joiner(std::size_t n, bool uv) : uv_(uv) {
+        std::unordered_map<int, int> probe(n);
+        probe.reserve(n);
+        buckets_ = probe.bucket_count();
+        head_.assign(buckets_, -1);
+        unique_.reserve(n / 4 + 16);
+        next_.reserve(n / 4 + 16);
+    }
+    /// Index of the unique vertex `v` joins, adding it when it brings something new.
+    int add(const JVertex& v) {
+        const std::size_t b = hashPosition(v) % buckets_;
+        for (int i = head_[b]; i >= 0; i = next_[std::size_t(i)])
+            if (nearlyEqual(unique_[std::size_t(i)], v, uv_))
+                return i;
+        const int id = int(unique_.size());
+        unique_.push_back(v);
+        next_.push_back(head_[b]);
+        head_[b] = id;
+        return id;
+    }
+    const std::vector<JVertex>& unique() const { return unique_; }
+
+private:
+    bool uv_;
+    std::size_t buckets_ = 1;
+    std::vector<int> head_;
+    std::vector<int> next_;
+    std::vector<JVertex> unique_;
+};
+
+/// assimp's quad split: fan from the concave corner, if any (computed on assimp's own vector type
+/// so that every float operation is the same).
+int quadStart(const std::array<std::array<float, 3>, 4>& q) {
+    for (int i = 0; i < 4; ++i) {
+        const aiVector3D v0(q[(i + 3) % 4][0], q[(i + 3) % 4][1], q[(i + 3) % 4][2]);
+        const aiVector3D v1(q[(i + 2) % 4][0], q[(i + 2) % 4][1], q[(i + 2) % 4][2]);
+        const aiVector3D v2(q[(i + 1) % 4][0], q[(i + 1) % 4][1], q[(i + 1) % 4][2]);
+        const aiVector3D v(q[i][0], q[i][1], q[i][2]);
+        aiVector3D left = v0 - v;
+        aiVector3D diag = v1 - v;
+        aiVector3D right = v2 - v;
+        left.Normalize();
+        diag.Normalize();
+        right.Normalize();
+        const float angle = std::acos(left * diag) + std::acos(right * diag);
+        if (angle > AI_MATH_PI_F)
+            return i;
+    }
+    return 0;
+}
+
+/// TriangulateProcess's n-gon encoding: a triangle whose first index equals the first index of
+/// the previous polygon is rotated so that it is not read as part of it.
+class NgonEncoder {
+public:
+    void triangle(Face& t) {
+        if (t[0] == last_) {
+            std::swap(t[0], t[2]);
+            std::swap(t[1], t[2]);
+        }
+        last_ = t[0];
+    }
+    void quad(Face& a, Face& b) {
+        if (a[0] == last_) {
+            std::swap(a[0], a[2]);
+            std::swap(a[1], a[2]);
+            std::swap(b[1], b[2]);
+            std::swap(b[0], b[2]);
+        }
+        last_ = a[0];
+    }
+
+private:
+    int last_ = -1;
+};
+
+/// A polygon (3 or 4 corners) given as indices into `pos`, triangulated the way assimp does;
+/// `encode` applies the n-gon encoding (only meshes that contained polygons get it).
+void triangulate(const int* idx, int count, const std::vector<std::array<float, 3>>& pos,
+                 bool encode, NgonEncoder& enc, std::vector<Face>& out) {
+    if (count == 3) {
+        Face t{idx[0], idx[1], idx[2]};
+        if (encode)
+            enc.triangle(t);
+        out.push_back(t);
+        return;
+    }
+    const std::array<std::array<float, 3>, 4> q = {pos[std::size_t(idx[0])], pos[std::size_t(idx[1])],
+                                                   pos[std::size_t(idx[2])], pos[std::size_t(idx[3])]};
+    const int s = quadStart(q);
+    Face a{idx[s], idx[(s + 1) % 4], idx[(s + 2) % 4]};
+    Face b{idx[s], idx[(s + 2) % 4], idx[(s + 3) % 4]};
+    enc.quad(a, b);
+    out.push_back(a);
+    out.push_back(b);
+}
+
+/// appendMesh()'s identity node transform, 1*x + 0*y + 0*z + 0 in float: -0 becomes +0.
+double fromFloat(float x) {
+    return double(x + 0.0f);
+}
+
+/// The final soup: unique vertices in join order, faces through `remap`.
+TriMesh emit(const std::vector<JVertex>& unique, std::vector<Face> faces,
+             const std::vector<int>& remap) {
+    TriMesh out;
+    out.vertices.reserve(unique.size());
+    for (const JVertex& v : unique)
+        out.vertices.emplace_back(fromFloat(v.p[0]), fromFloat(v.p[1]), fromFloat(v.p[2]));
+    for (Face& f : faces)
+        for (int& i : f)
+            i = remap[std::size_t(i)];
+    out.faces = std::move(faces);
+    return out;
+}
+
+void pollCancel(const TaskContext& task, std::size_t i) {
+    if ((i & (kCancelEvery - 1)) == 0)
+        task.checkCancel();
+}
+
+/// An indexed mesh (PLY, OFF) as assimp post-processes it: polygons triangulated on the vertex
+/// array (with the n-gon encoding when there were quads), then the vertices the faces use joined
+/// in index order. `nrm` is empty or one normal per vertex.
+TriMesh indexedMesh(const std::vector<std::array<float, 3>>& pos,
+                    const std::vector<std::array<float, 3>>& nrm, const std::vector<int>& idx,
+                    const std::vector<int>& faceSize, const TaskContext& task) {
+    bool anyQuad = false;
+    for (int n : faceSize)
+        anyQuad = anyQuad || n == 4;
+    std::vector<Face> faces;
+    faces.reserve(idx.size());
+    NgonEncoder enc;
+    std::size_t base = 0;
+    for (int n : faceSize) {
+        triangulate(idx.data() + base, n, pos, anyQuad, enc, faces);
+        base += std::size_t(n);
+    }
+    std::vector<char> used(pos.size(), 0);
+    for (int i : idx)
+        used[std::size_t(i)] = 1;
+    Joiner join(pos.size(), false);
+    std::vector<int> remap(pos.size(), -1);
+    for (std::size_t i = 0; i < pos.size(); ++i) {
+        pollCancel(task, i);
+        if (!used[i])
+            continue;
+        JVertex jv;
+        jv.p = pos[i];
+        if (!nrm.empty())
+            jv.n = nrm[i];
+        remap[i] = join.add(jv);
+    }
+    return emit(join.unique(), std::move(faces), remap);
+}
+
+// ---- OBJ -------------------------------------------------------------------------------------
+
+struct ObjCorner {
+    int v, t, n;
+};
+
+TriMesh parseObj(const FileBytes& data, const TaskContext& task) {
+    Text s{data.bytes.c_str(), data.bytes.c_str() + data.bytes.size()};
+    std::vector<std::array<float, 3>> v, vt, vn;
+    std::vector<ObjCorner> corners;
+    std::vector<int> faceSize;
+    bool anyT = false, anyN = false, seenFace = false;
+    std::size_t line = 0;
+    while (!s.atEnd()) {
+        pollCancel(task, ++line);
+        s.skipBlanks();
+        if (s.atLineEnd()) {
+            s.skipLine();
+            continue;
+        }
+        const char c0 = *s.p;
+        if (c0 == '#') {
+            s.skipLine();
+            continue;
+        }
+        const std::string_view key = s.word();
+        if (key == "v" || key == "vn" || key == "vt") {
+            std::array<float, 3> x{};
+            int n = 0;
+            for (;;) {
+                s.skipBlanks();
+                if (s.atLineEnd())
+                    break;
+                if (n == 3)
+                    decline("a \"" + std::string(key) + "\" line with more than 3 numbers");
+                if (!parseReal(s.p, x[std::size_t(n)]))
+                    decline("a number assimp reads differently");
+                ++n;
+            }
+            if (key == "vt") {
+                if (n != 2 && n != 3)
+                    decline("a texture coordinate with " + std::to_string(n) + " numbers");
+                // assimp sets non-finite texture coordinates to 0 (the OBJ default).
+                for (float& t : x)
+                    if (!std::isfinite(t))
+                        t = 0;
+                vt.push_back(x);
+            } else {
+                if (n != 3)
+                    decline("a \"" + std::string(key) + "\" line with " + std::to_string(n) +
+                            " numbers");
+                (key == "v" ? v : vn).push_back(x);
+            }
+        } else if (key == "f") {
+            int count = 0, withT = 0, withN = 0;
+            ObjCorner face[4];
+            for (;;) {
+                s.skipBlanks();
+                if (s.atLineEnd())
+                    break;
+                if (count == 4)
+                    decline("a polygon with more than 4 corners");
+                long long idx[3] = {0, 0, 0};
+                bool have[3] = {false, false, false};
+                for (int part = 0; part < 3; ++part) {
+                    if (part > 0) {
+                        if (*s.p != '/')
+                            break;
+                        ++s.p;
+                    }
+                    if (*s.p == '/' || isSpace(*s.p) || *s.p == '\0') {
+                        if (part == 0)
+                            decline("a face corner without a vertex index");
+                        continue;
+                    }
+                    // An index ends at '/' or a space; parseInt wants a space, so cut at '/'.
+                    const char* q = s.p;
+                    const bool neg = *q == '-';
+                    if (neg)
+                        ++q;
+                    if (!isDigit(*q) || *q == '0')
+                        decline("a face index assimp reads differently");
+                    long long val = 0;
+                    int digits = 0;
+                    while (isDigit(*q)) {
+                        if (++digits > 10)
+                            decline("a face index out of range");
+                        val = val * 10 + (*q - '0');
+                        ++q;
+                    }
+                    idx[part] = neg ? -val : val;
+                    have[part] = true;
+                    s.p = q;
+                }
+                if (!(s.atEnd() || isSpace(*s.p)))
+                    decline("a face corner assimp reads differently");
+                if (have[1] && vt.empty())
+                    decline("a texture index without texture coordinates");
+                // OBJ indices are 1-based; negative ones count back from the last element.
+                auto resolve = [](long long i, std::size_t size) -> long long {
+                    return i > 0 ? i - 1 : (long long)size + i;
+                };
+                ObjCorner cr{int(resolve(idx[0], v.size())), -1, -1};
+                if (have[1])
+                    cr.t = int(resolve(idx[1], vt.size()));
+                if (have[2])
+                    cr.n = int(resolve(idx[2], vn.size()));
+                if (cr.v < 0 || (have[1] && cr.t < 0) || (have[2] && cr.n < 0))
+                    decline("a relative face index before the first element");
+                withT += have[1] ? 1 : 0;
+                withN += have[2] ? 1 : 0;
+                face[count++] = cr;
+            }
+            if (count < 3)
+                decline("a face with fewer than 3 corners");
+            if ((withT != 0 && withT != count) || (withN != 0 && withN != count))
+                decline("a face whose corners mix index forms");
+            anyT = anyT || withT > 0;
+            anyN = anyN || withN > 0;
+            for (int k = 0; k < count; ++k)
+                corners.push_back(face[k]);
+            faceSize.push_back(count);
+            seenFace = true;
+        } else if (key == "o" || key == "g" || key == "usemtl") {
+            if (seenFace)
+                decline("several objects, groups or materials");
+        } else if (key == "s" || key == "mtllib") {
+            // Smoothing groups and material libraries do not change the geometry.
+        } else {
+            decline("an OBJ statement \"" + std::string(key.substr(0, 16)) + "\"");
+        }
+        s.skipLine();
+    }
+    if (faceSize.empty())
+        decline("no faces");
+    for (const ObjCorner& c : corners) {
+        if (std::size_t(c.v) >= v.size() || (c.t >= 0 && std::size_t(c.t) >= vt.size()) ||
+            (c.n >= 0 && std::size_t(c.n) >= vn.size()))
+            decline("a face index out of range");
+    }
+    const bool hasN = anyN && !vn.empty();
+    const bool hasT = anyT && !vt.empty();
+
+    // The verbose mesh: one vertex per corner, in corner order.
+    std::vector<std::array<float, 3>> pos(corners.size());
+    for (std::size_t i = 0; i < corners.size(); ++i)
+        pos[i] = v[std::size_t(corners[i].v)];
+    std::vector<Face> faces;
+    faces.reserve(corners.size());
+    NgonEncoder enc;
+    bool anyQuad = false;
+    for (int n : faceSize)
+        anyQuad = anyQuad || n == 4;
+    std::size_t base = 0;
+    for (int n : faceSize) {
+        int idx[4];
+        for (int k = 0; k < n; ++k)
+            idx[k] = int(base) + k;
+        triangulate(idx, n, pos, anyQuad, enc, faces);
+        base += std::size_t(n);
+    }
+
+    // Join. Corners repeating an earlier corner's (v, vt, vn) have its values, so they join the
+    // same unique vertex; the cache per position index saves most table look-ups.
+    Joiner join(corners.size(), hasT);
+    std::vector<int> remap(corners.size());
+    struct Seen {
+        int t = -2, n = -2, id = -1;
+    };
+    std::vector<Seen> seen(v.size());
+    for (std::size_t i = 0; i < corners.size(); ++i) {
+        pollCancel(task, i);
+        const ObjCorner& c = corners[i];
+        Seen& sv = seen[std::size_t(c.v)];
+        const int t = hasT ? c.t : -1, n = hasN ? c.n : -1;
+        if (sv.id >= 0 && sv.t == t && sv.n == n) {
+            remap[i] = sv.id;
+            continue;
+        }
+        JVertex jv;
+        jv.p = v[std::size_t(c.v)];
+        if (n >= 0)
+            jv.n = vn[std::size_t(n)];
+        if (t >= 0)
+            jv.t = vt[std::size_t(t)];
+        const int id = join.add(jv);
+        remap[i] = id;
+        if (sv.id < 0)
+            sv = {t, n, id};
+    }
+    return emit(join.unique(), std::move(faces), remap);
+}
+
+// ---- STL -------------------------------------------------------------------------------------
+
+float readF32(const unsigned char* p, bool bigEndian) {
+    std::uint32_t u = 0;
+    for (int k = 0; k < 4; ++k)
+        u |= std::uint32_t(p[bigEndian ? 3 - k : k]) << (8 * k);
+    float f;
+    std::memcpy(&f, &u, 4);
+    return f;
+}
+
+/// Corners of STL facets (verbose, each with the facet normal) through join and emit.
+TriMesh stlMesh(const std::vector<std::array<float, 3>>& pos,
+                const std::vector<std::array<float, 3>>& nrm, const TaskContext& task) {
+    const std::size_t n = pos.size();
+    Joiner join(n, false);
+    std::vector<int> remap(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        pollCancel(task, i);
+        JVertex jv;
+        jv.p = pos[i];
+        jv.n = nrm[i / 3];
+        remap[i] = join.add(jv);
+    }
+    std::vector<Face> faces(n / 3);
+    for (std::size_t f = 0; f < faces.size(); ++f)
+        faces[f] = Face{int(3 * f), int(3 * f + 1), int(3 * f + 2)};
+    return emit(join.unique(), std::move(faces), remap);
+}
+
+TriMesh parseStl(const std::filesystem::path& file, const FileBytes& data,
+                 const TaskContext& task) {
+    const std::string& b = data.bytes;
+    const auto* u = reinterpret_cast<const unsigned char*>(b.data());
+    if (b.size() >= 84) {
+        const std::uint32_t n = std::uint32_t(u[80]) | std::uint32_t(u[81]) << 8 |
+                                std::uint32_t(u[82]) << 16 | std::uint32_t(u[83]) << 24;
+        if (84 + std::uint64_t(n) * 50 == b.size()) {
+            if (n == 0)
+                decline("an empty binary STL");
+            if (std::string_view(b.data(), 80).find("COLOR=") != std::string_view::npos)
+                decline("a binary STL with colours");
+            std::vector<std::array<float, 3>> pos(std::size_t(n) * 3), nrm(n);
+            for (std::uint32_t f = 0; f < n; ++f) {
+                pollCancel(task, f);
+                const unsigned char* r = u + 84 + std::size_t(f) * 50;
+                if ((r[48] | r[49] << 8) & 0x8000)
+                    decline("a binary STL with colours");
+                for (int k = 0; k < 3; ++k)
+                    nrm[f][std::size_t(k)] = readF32(r + 4 * k, false);
+                for (int c = 0; c < 3; ++c)
+                    for (int k = 0; k < 3; ++k)
+                        pos[std::size_t(f) * 3 + std::size_t(c)][std::size_t(k)] =
+                            readF32(r + 12 + 12 * c + 4 * k, false);
+            }
+            return stlMesh(pos, nrm, task);
+        }
+    }
+    Text s{b.c_str(), b.c_str() + b.size()};
+    s.skipSpaces();
+    if (s.end - s.p < 6 || std::strncmp(s.p, "solid", 5) != 0)
+        decline("neither an ASCII STL nor a binary STL of matching size");
+    s.skipLine(); // "solid <name>"
+    std::vector<std::array<float, 3>> pos, nrm;
+    auto expect = [&](const char* w) {
+        s.skipSpaces();
+        if (s.word() != w)
+            decline(std::string("an ASCII STL without the expected \"") + w + "\"");
+    };
+    auto triple = [&]() {
+        std::array<float, 3> x{};
+        for (float& c : x) {
+            s.skipBlanks();
+            if (!parseReal(s.p, c))
+                decline("a number assimp reads differently");
+        }
+        return x;
+    };
+    std::size_t facets = 0;
+    for (;;) {
+        pollCancel(task, ++facets);
+        s.skipSpaces();
+        if (s.atEnd())
+            throw MeshError(file.string() + ": the ASCII STL ends without \"endsolid\" "
+                                            "(truncated file?)");
+        const std::string_view w = s.word();
+        if (w == "endsolid")
+            break;
+        if (w != "facet")
+            decline("an ASCII STL statement \"" + std::string(w.substr(0, 16)) + "\"");
+        expect("normal");
+        nrm.push_back(triple());
+        expect("outer");
+        expect("loop");
+        for (int k = 0; k < 3; ++k) {
+            expect("vertex");
+            pos.push_back(triple());
+        }
+        expect("endloop");
+        expect("endfacet");
+    }
+    s.skipLine();
+    s.skipSpaces();
+    if (!s.atEnd())
+        decline("several solids in one ASCII STL");
+    if (nrm.empty())
+        decline("an ASCII STL without facets");
+    return stlMesh(pos, nrm, task);
+}
+
+// ---- OFF -------------------------------------------------------------------------------------
+
+/// The next line with content (blank lines skipped); false at the end of the file.
+bool nextContentLine(Text& s) {
+    for (;;) {
+        s.skipSpaces();
+        if (s.atEnd())
+            return false;
+        if (*s.p == '#')
+            decline("comments in the body of an OFF file");
+        return true;
+    }
+}
+
+TriMesh parseOff(const std::filesystem::path& file, const FileBytes& data,
+                 const TaskContext& task) {
+    Text s{data.bytes.c_str(), data.bytes.c_str() + data.bytes.size()};
+    s.skipSpaces();
+    if (s.word() != "OFF" || !s.restOfLineEmpty())
+        decline("an OFF variant (only plain \"OFF\" headers are read natively)");
+    s.skipLine();
+    if (!nextContentLine(s))
+        throw MeshError(file.string() + ": the OFF file ends after its header");
+    long long nv = 0, nf = 0, ne = 0;
+    s.skipBlanks();
+    if (!parseInt(s.p, nv))
+        decline("an OFF header assimp reads differently");
+    s.skipBlanks();
+    if (!parseInt(s.p, nf))
+        decline("an OFF header assimp reads differently");
+    s.skipBlanks();
+    if (!s.atLineEnd() && !parseInt(s.p, ne))
+        decline("an OFF header assimp reads differently");
+    if (!s.restOfLineEmpty())
+        decline("an OFF header assimp reads differently");
+    // Every vertex needs at least 6 bytes, every face 8 (checked by the preflight as well).
+    const auto size = (long long)data.bytes.size();
+    if (nv <= 0 || nf <= 0 || nv > size / 6 || nf > size / 8)
+        decline("an OFF header with counts assimp rejects");
+    std::vector<std::array<float, 3>> v(static_cast<std::size_t>(nv));
+    for (long long i = 0; i < nv; ++i) {
+        pollCancel(task, std::size_t(i));
+        if (!nextContentLine(s))
+            throw MeshError(file.string() + ": the OFF file ends after " + std::to_string(i) +
+                            " of its " + std::to_string(nv) + " vertices (truncated file?)");
+        for (float& c : v[std::size_t(i)]) {
+            s.skipBlanks();
+            if (!parseReal(s.p, c))
+                decline("an OFF vertex line assimp reads differently");
+        }
+        if (!s.restOfLineEmpty())
+            decline("an OFF vertex line with more than 3 numbers");
+    }
+    std::vector<int> cornerVertex;
+    std::vector<int> faceSize;
+    cornerVertex.reserve(std::size_t(nf) * 3);
+    faceSize.reserve(std::size_t(nf));
+    for (long long i = 0; i < nf; ++i) {
+        pollCancel(task, std::size_t(i));
+        if (!nextContentLine(s))
+            throw MeshError(file.string() + ": the OFF file ends after " + std::to_string(i) +
+                            " of its " + std::to_string(nf) + " faces (truncated file?)");
+        long long n = 0;
+        if (!parseInt(s.p, n) || n < 3 || n > 4)
+            decline("an OFF face that is not a triangle or a quad");
+        for (long long k = 0; k < n; ++k) {
+            long long idx = 0;
+            s.skipBlanks();
+            if (!parseInt(s.p, idx) || idx < 0 || idx >= nv)
+                decline("an OFF face index out of range");
+            cornerVertex.push_back(int(idx));
+        }
+        faceSize.push_back(int(n));
+        s.skipLine(); // per-face colours are ignored, as assimp does
+    }
+    // assimp 5.2's OFF mesh is indexed: triangulate on the vertex array, join the vertices the
+    // faces use, in index order.
+    return indexedMesh(v, {}, cornerVertex, faceSize, task);
+}
+
+// ---- PLY -------------------------------------------------------------------------------------
+
+enum class PlyType { I8, U8, I16, U16, I32, U32, F32, F64 };
+
+bool plyType(std::string_view n, PlyType& t) {
+    static const std::pair<const char*, PlyType> names[] = {
+        {"char", PlyType::I8},     {"int8", PlyType::I8},     {"uchar", PlyType::U8},
+        {"uint8", PlyType::U8},    {"short", PlyType::I16},   {"int16", PlyType::I16},
+        {"ushort", PlyType::U16},  {"uint16", PlyType::U16},  {"int", PlyType::I32},
+        {"int32", PlyType::I32},   {"uint", PlyType::U32},    {"uint32", PlyType::U32},
+        {"float", PlyType::F32},   {"float32", PlyType::F32}, {"double", PlyType::F64},
+        {"float64", PlyType::F64}};
+    for (const auto& [name, type] : names)
+        if (n == name) {
+            t = type;
+            return true;
+        }
+    return false;
+}
+
+int plySize(PlyType t) {
+    switch (t) {
+    case PlyType::I8:
+    case PlyType::U8:
+        return 1;
+    case PlyType::I16:
+    case PlyType::U16:
+        return 2;
+    case PlyType::I32:
+    case PlyType::U32:
+    case PlyType::F32:
+        return 4;
+    case PlyType::F64:
+        return 8;
+    }
+    return 1;
+}
+
+struct PlyProperty {
+    std::string name;
+    PlyType type = PlyType::F32;
+    bool list = false;
+    PlyType countType = PlyType::U8;
+};
+
+struct PlyElement {
+    std::string name;
+    long long count = 0;
+    std::vector<PlyProperty> props;
+};
+
+/// A scalar value of a PLY property, as assimp converts it: floats to float (doubles through
+/// float), integers exactly.
+struct PlyValue {
+    double asDouble = 0; ///< integers and floats as double
+    float asFloat = 0;   ///< the float assimp stores
+    long long asInt = 0;
+    bool integral = false;
+};
+
+class PlyReader {
+public:
+    PlyReader(const FileBytes& data, std::size_t offset, int format)
+        : b_(data.bytes), pos_(offset), format_(format),
+          text_{data.bytes.c_str() + offset, data.bytes.c_str() + data.bytes.size()} {}
+
+    bool read(PlyType t, PlyValue& out) {
+        if (format_ == 0)
+            return readAscii(t, out);
+        const int n = plySize(t);
+        if (pos_ + std::size_t(n) > b_.size())
+            return false;
+        unsigned char raw[8];
+        for (int k = 0; k < n; ++k)
+            raw[k] = static_cast<unsigned char>(b_[pos_ + std::size_t(format_ == 2 ? n - 1 - k : k)]);
+        pos_ += std::size_t(n);
+        switch (t) {
+        case PlyType::I8:
+            setInt(out, static_cast<std::int8_t>(raw[0]));
+            break;
+        case PlyType::U8:
+            setInt(out, raw[0]);
+            break;
+        case PlyType::I16: {
+            std::int16_t x;
+            std::memcpy(&x, raw, 2);
+            setInt(out, x);
+            break;
+        }
+        case PlyType::U16: {
+            std::uint16_t x;
+            std::memcpy(&x, raw, 2);
+            setInt(out, x);
+            break;
+        }
+        case PlyType::I32: {
+            std::int32_t x;
+            std::memcpy(&x, raw, 4);
+            setInt(out, x);
+            break;
+        }
+        case PlyType::U32: {
+            std::uint32_t x;
+            std::memcpy(&x, raw, 4);
+            setInt(out, x);
+            break;
+        }
+        case PlyType::F32: {
+            float x;
+            std::memcpy(&x, raw, 4);
+            out.asFloat = x;
+            out.asDouble = x;
+            out.integral = false;
+            break;
+        }
+        case PlyType::F64: {
+            double x;
+            std::memcpy(&x, raw, 8);
+            out.asFloat = static_cast<float>(x);
+            out.asDouble = x;
+            out.integral = false;
+            break;
+        }
+        }
+        return true;
+    }
+
+private:
+    static void setInt(PlyValue& out, long long x) {
+        out.asInt = x;
+        out.asDouble = double(x);
+        out.asFloat = static_cast<float>(x);
+        out.integral = true;
+    }
+
+    bool readAscii(PlyType t, PlyValue& out) {
+        text_.skipSpaces();
+        if (text_.atEnd())
+            return false;
+        if (t == PlyType::F32) {
+            float x;
+            if (!parseReal(text_.p, x))
+                decline("a PLY number assimp reads differently");
+            out.asFloat = x;
+            out.asDouble = x;
+            out.integral = false;
+        } else if (t == PlyType::F64) {
+            double x;
+            if (!parseReal(text_.p, x))
+                decline("a PLY number assimp reads differently");
+            out.asFloat = static_cast<float>(x);
+            out.asDouble = x;
+            out.integral = false;
+        } else {
+            long long x;
+            if (!parseInt(text_.p, x))
+                decline("a PLY integer assimp reads differently");
+            setInt(out, x);
+        }
+        return true;
+    }
+
+    const std::string& b_;
+    std::size_t pos_;
+    int format_; ///< 0 ascii, 1 binary little endian, 2 binary big endian
+    Text text_;
+};
+
+TriMesh parsePly(const std::filesystem::path& file, const FileBytes& data,
+                 const TaskContext& task) {
+    const std::string& b = data.bytes;
+    auto bad = [&](const std::string& what) -> MeshError {
+        return MeshError(file.string() + ": " + what);
+    };
+    // Header: one statement per line, up to end_header.
+    std::size_t at = 0;
+    auto nextLine = [&](std::string_view& line) {
+        if (at >= b.size())
+            return false;
+        std::size_t e = b.find('\n', at);
+        if (e == std::string::npos)
+            e = b.size();
+        line = std::string_view(b).substr(at, e - at);
+        if (!line.empty() && line.back() == '\r')
+            line.remove_suffix(1);
+        at = e + 1;
+        return true;
+    };
+    std::string_view line;
+    if (!nextLine(line) || line != "ply")
+        decline("a PLY magic line assimp reads differently");
+    int format = -1;
+    std::vector<PlyElement> elements;
+    bool ended = false;
+    for (int i = 0; i < 10000 && nextLine(line); ++i) {
+        Text t{line.data(), line.data() + line.size()};
+        const std::string_view kw = t.word();
+        if (kw == "format") {
+            const std::string_view f = t.word();
+            const std::string_view version = t.word();
+            if (version != "1.0")
+                decline("a PLY format version other than 1.0");
+            format = f == "ascii"                  ? 0
+                     : f == "binary_little_endian" ? 1
+                     : f == "binary_big_endian"    ? 2
+                                                   : -2;
+            if (format < 0)
+                throw bad("unknown PLY format \"" + std::string(f.substr(0, 40)) + "\"");
+        } else if (kw == "comment" || kw == "obj_info") {
+        } else if (kw == "element") {
+            PlyElement e;
+            e.name = std::string(t.word());
+            t.skipBlanks();
+            if (!parseInt(t.p, e.count) || e.count < 0)
+                throw bad("a PLY element \"" + e.name.substr(0, 40) + "\" without a valid count");
+            elements.push_back(std::move(e));
+        } else if (kw == "property") {
+            if (elements.empty())
+                throw bad("a PLY property before any element");
+            PlyProperty p;
+            std::string_view type = t.word();
+            if (type == "list") {
+                p.list = true;
+                if (!plyType(t.word(), p.countType))
+                    decline("an unknown PLY list count type");
+                type = t.word();
+            }
+            if (!plyType(type, p.type))
+                decline("an unknown PLY property type \"" + std::string(type.substr(0, 20)) + "\"");
+            p.name = std::string(t.word());
+            elements.back().props.push_back(p);
+        } else if (kw == "end_header") {
+            ended = true;
+            break;
+        } else if (kw.empty()) {
+        } else {
+            decline("a PLY header statement \"" + std::string(kw.substr(0, 20)) + "\"");
+        }
+    }
+    if (!ended)
+        throw bad("the PLY header has no end_header line (truncated or not a PLY file)");
+    if (format < 0)
+        throw bad("the PLY header has no format line");
+    if (elements.size() != 2 || elements[0].name != "vertex" || elements[1].name != "face")
+        decline("PLY elements other than \"vertex\" then \"face\"");
+    const PlyElement& ve = elements[0];
+    const PlyElement& fe = elements[1];
+    int ix = -1, iy = -1, iz = -1, inx = -1, iny = -1, inz = -1;
+    for (std::size_t k = 0; k < ve.props.size(); ++k) {
+        const PlyProperty& p = ve.props[k];
+        if (p.list)
+            decline("a list property on PLY vertices");
+        const std::string& n = p.name;
+        int* slot = n == "x" ? &ix : n == "y" ? &iy : n == "z" ? &iz : n == "nx" ? &inx
+                               : n == "ny"  ? &iny
+                               : n == "nz"  ? &inz
+                                            : nullptr;
+        if (slot != nullptr) {
+            if (*slot >= 0)
+                decline("a repeated PLY vertex property");
+            *slot = int(k);
+            continue;
+        }
+        // assimp reads colours and texture coordinates into the mesh (and so into the join).
+        static const char* const attrs[] = {"red",  "green", "blue",      "alpha",     "r",
+                                            "g",    "b",     "a",         "u",         "v",
+                                            "s",    "t",     "texture_u", "texture_v", "texture_s",
+                                            "texture_t", "tx", "ty", "diffuse_red",
+                                            "diffuse_green", "diffuse_blue", "diffuse_alpha"};
+        for (const char* a : attrs)
+            if (n == a)
+                decline("PLY vertex colours or texture coordinates");
+    }
+    if (ix < 0 || iy < 0 || iz < 0)
+        decline("PLY vertices without x, y and z");
+    const bool hasN = inx >= 0 || iny >= 0 || inz >= 0;
+    if (hasN && (inx < 0 || iny < 0 || inz < 0))
+        decline("PLY vertices with only some normal components");
+    if (fe.props.size() != 1 || !fe.props[0].list ||
+        (fe.props[0].name != "vertex_indices" && fe.props[0].name != "vertex_index"))
+        decline("PLY faces with properties besides their vertex index list");
+    const PlyProperty& fp = fe.props[0];
+    if (fp.type == PlyType::F32 || fp.type == PlyType::F64 || fp.countType == PlyType::F32 ||
+        fp.countType == PlyType::F64)
+        decline("PLY face indices of a floating-point type");
+    if (fe.count == 0)
+        decline("a PLY file without faces");
+
+    // Sizes the header promises must fit the data: at least one byte per binary value, two per
+    // ascii value ("0 "); only then is anything reserved.
+    const std::size_t body = b.size() - std::min(at, b.size());
+    std::size_t minVertex = 0;
+    for (const PlyProperty& p : ve.props)
+        minVertex += format == 0 ? 2 : std::size_t(plySize(p.type));
+    const std::size_t minFace = format == 0 ? 8 : std::size_t(plySize(fp.countType)) + 3;
+    if (std::uint64_t(ve.count) > body / std::max<std::size_t>(minVertex, 1) ||
+        std::uint64_t(fe.count) > body / minFace ||
+        std::uint64_t(ve.count) * minVertex + std::uint64_t(fe.count) * minFace > body)
+        throw bad("the PLY header declares " + std::to_string(ve.count) + " vertices and " +
+                  std::to_string(fe.count) + " faces, more than the " + std::to_string(body) +
+                  " bytes after it can hold (truncated file?)");
+
+    PlyReader r(data, at, format);
+    std::vector<std::array<float, 3>> pos(static_cast<std::size_t>(ve.count)), nrm;
+    if (hasN)
+        nrm.resize(std::size_t(ve.count));
+    PlyValue val;
+    for (long long i = 0; i < ve.count; ++i) {
+        pollCancel(task, std::size_t(i));
+        for (std::size_t k = 0; k < ve.props.size(); ++k) {
+            if (!r.read(ve.props[k].type, val))
+                throw bad("the PLY data ends after " + std::to_string(i) + " of its " +
+                          std::to_string(ve.count) + " vertices (truncated file?)");
+            const int ki = int(k);
+            auto& p = pos[std::size_t(i)];
+            if (ki == ix)
+                p[0] = val.asFloat;
+            else if (ki == iy)
+                p[1] = val.asFloat;
+            else if (ki == iz)
+                p[2] = val.asFloat;
+            else if (ki == inx)
+                nrm[std::size_t(i)][0] = val.asFloat;
+            else if (ki == iny)
+                nrm[std::size_t(i)][1] = val.asFloat;
+            else if (ki == inz)
+                nrm[std::size_t(i)][2] = val.asFloat;
+        }
+    }
+    std::vector<int> idx;
+    std::vector<int> faceSize;
+    idx.reserve(std::size_t(fe.count) * 3);
+    faceSize.reserve(std::size_t(fe.count));
+    for (long long i = 0; i < fe.count; ++i) {
+        pollCancel(task, std::size_t(i));
+        if (!r.read(fp.countType, val))
+            throw bad("the PLY data ends after " + std::to_string(i) + " of its " +
+                      std::to_string(fe.count) + " faces (truncated file?)");
+        if (val.asInt < 3 || val.asInt > 4)
+            decline("a PLY face that is not a triangle or a quad");
+        const int n = int(val.asInt);
+        for (int k = 0; k < n; ++k) {
+            if (!r.read(fp.type, val))
+                throw bad("the PLY data ends inside face " + std::to_string(i) + " of " +
+                          std::to_string(fe.count) + " (truncated file?)");
+            if (val.asInt < 0 || val.asInt >= ve.count)
+                decline("a PLY face index out of range");
+            idx.push_back(int(val.asInt));
+        }
+        faceSize.push_back(n);
+    }
+
+    return indexedMesh(pos, nrm, idx, faceSize, task);
+}
+
+} // namespace
+
+std::optional<TriMesh> parseNative(const std::filesystem::path& file, const FileBytes& data,
+                                   const TaskContext& task, std::string* declined) {
+    const std::string format =
+        nativeFormat(file, std::string_view(data.bytes).substr(0, std::min<std::size_t>(64, data.bytes.size())));
+    try {
+        if (format == "obj")
+            return parseObj(data, task);
+        if (format == "stl")
+            return parseStl(file, data, task);
+        if (format == "off")
+            return parseOff(file, data, task);
+        if (format == "ply")
+            return parsePly(file, data, task);
+        decline("not a format with a native parser");
+    } catch (const Decline& d) {
+        if (declined != nullptr)
+            *declined = d.why;
+    }
+    return std::nullopt;
+}
+
+} // namespace gf::detail
