@@ -50,7 +50,11 @@ struct Decline {
 };
 
 [[noreturn]] void decline(const std::string& why) {
-    throw Decline{why};
+    std::string clean = why;
+    for (char& c : clean)
+        if (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) > 126)
+            c = '?';
+    throw Decline{clean};
 }
 
 constexpr std::size_t kCancelEvery = 1 << 16;
