@@ -56,9 +56,14 @@ void addPath(const fs::path& p, const std::string& origin, std::vector<fs::path>
         std::vector<fs::path> found;
         for (auto it = fs::recursive_directory_iterator(
                  p, fs::directory_options::skip_permission_denied, ec);
-             !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
-            if (it->is_regular_file(ec) && isMeshFile(it->path()))
+             !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+            // Everything named like a mesh is an object, whatever it is: a directory, FIFO,
+            // device, socket or dangling link then fails with loadMesh's description of it
+            // instead of silently vanishing from the batch (directories are searched as well).
+            // No status query here: a dangling link's error would end the scan.
+            if (isMeshFile(it->path()))
                 found.push_back(it->path());
+        }
         out.insert(out.end(), found.begin(), found.end());
     } else if (fs::is_regular_file(p, ec)) {
         if (isListFile(p) && depth == 0) {
@@ -90,6 +95,10 @@ std::string objectDigest(const ObjectSource& src, const Config& cfg) {
         ObjectSession s(src);
         return s.prepared(cfg)->sha256;
     }
+    // Only regular files are hashed here (reading a FIFO would block); the load names the rest.
+    std::error_code ec;
+    if (!fs::is_regular_file(src.file, ec))
+        return "";
     return sha256File(src.file);
 }
 
