@@ -9,8 +9,8 @@
 // - numbers are converted with the same arithmetic as assimp's fast_atoreal_move (not correctly
 //   rounded: integer part, up to 15 fraction digits scaled by a table of doubles, powf for the
 //   exponent);
-// - OBJ, STL and OFF meshes are "verbose" in assimp (one vertex per face corner, with the corner's
-//   normal and texture coordinate), PLY meshes are indexed;
+// - OBJ and STL meshes are "verbose" in assimp (one vertex per face corner, with the corner's
+//   normal and texture coordinate), PLY and OFF meshes are indexed;
 // - quads are split as assimp's TriangulateProcess splits them (fan from the concave corner) and
 //   the triangles of meshes with quads are rotated by its n-gon encoding;
 // - JoinIdenticalVertices is emulated step by step: assimp keeps an std::unordered_map keyed by
@@ -62,9 +62,8 @@ constexpr std::size_t kCancelEvery = 1 << 16;
 // ---- numbers ---------------------------------------------------------------------------------
 
 /// 10^-k as assimp's fast_atof_table holds them (double literals, so not exact powers).
-constexpr double kFracScale[16] = {0.0,     0.1,     0.01,    0.001,   1e-4,    1e-5,
-                                   1e-6,    1e-7,    1e-8,    1e-9,    1e-10,   1e-11,
-                                   1e-12,   1e-13,   1e-14,   1e-15};
+constexpr double kFracScale[16] = {0.0,  0.1,  0.01,  0.001, 1e-4,  1e-5,  1e-6,  1e-7,
+                                   1e-8, 1e-9, 1e-10, 1e-11, 1e-12, 1e-13, 1e-14, 1e-15};
 
 bool isDigit(char c) {
     return c >= '0' && c <= '9';
@@ -86,8 +85,7 @@ bool matchNoCase(const char* c, const char* word) {
 /// Parses a real number the way assimp's fast_atoreal_move<Real> does (with its comma-as-point
 /// rule), at c; returns false (and leaves c) when assimp would throw or we would not match it.
 /// The character after the number must be a space or the end (trailing junk is declined).
-template <class Real>
-bool parseReal(const char*& c, Real& out) {
+template <class Real> bool parseReal(const char*& c, Real& out) {
     const char* p = c;
     const bool neg = *p == '-';
     if (neg || *p == '+')
@@ -345,8 +343,9 @@ void triangulate(const int* idx, int count, const std::vector<std::array<float, 
         out.push_back(t);
         return;
     }
-    const std::array<std::array<float, 3>, 4> q = {pos[std::size_t(idx[0])], pos[std::size_t(idx[1])],
-                                                   pos[std::size_t(idx[2])], pos[std::size_t(idx[3])]};
+    const std::array<std::array<float, 3>, 4> q = {
+        pos[std::size_t(idx[0])], pos[std::size_t(idx[1])], pos[std::size_t(idx[2])],
+        pos[std::size_t(idx[3])]};
     const int s = quadStart(q);
     Face a{idx[s], idx[(s + 1) % 4], idx[(s + 2) % 4]};
     Face b{idx[s], idx[(s + 2) % 4], idx[(s + 3) % 4]};
@@ -420,12 +419,74 @@ struct ObjCorner {
     int v, t, n;
 };
 
+/// One mesh of assimp's OBJ model: a material and the faces given while it was current.
+struct ObjMesh {
+    bool hasMaterial = false;
+    std::string material;
+    std::vector<ObjCorner> corners;
+    std::vector<int> faceSize;
+    bool anyT = false, anyN = false;
+};
+
+/// assimp's OBJ model structure: objects (from "o" and "g"), each with its meshes (a new one
+/// when "usemtl" switches material after faces), in the order they were created; the scene
+/// holds every object's meshes that have faces, in that order.
+struct ObjModel {
+    std::vector<ObjMesh> meshes;
+    std::vector<std::pair<std::string, std::vector<int>>> objects;
+    int object = -1, mesh = -1;
+    bool haveMaterial = false;
+    std::string material, group;
+
+    void createMesh() {
+        meshes.emplace_back();
+        mesh = int(meshes.size()) - 1;
+        if (object >= 0) // a mesh created before any object belongs to none (and stays empty)
+            objects[std::size_t(object)].second.push_back(mesh);
+    }
+    void createObject(const std::string& name) {
+        objects.push_back({name, {}});
+        object = int(objects.size()) - 1;
+        createMesh();
+        if (haveMaterial) {
+            meshes[std::size_t(mesh)].hasMaterial = true;
+            meshes[std::size_t(mesh)].material = material;
+        }
+    }
+    void useMaterial(const std::string& name) {
+        if (haveMaterial && material == name)
+            return;
+        haveMaterial = true;
+        material = name;
+        const bool fresh = mesh < 0 || (meshes[std::size_t(mesh)].hasMaterial &&
+                                        meshes[std::size_t(mesh)].material != name &&
+                                        !meshes[std::size_t(mesh)].faceSize.empty());
+        if (fresh)
+            createMesh();
+        meshes[std::size_t(mesh)].hasMaterial = true;
+        meshes[std::size_t(mesh)].material = name;
+    }
+    ObjMesh& faceMesh() {
+        if (object < 0)
+            createObject("defaultobject");
+        if (mesh < 0)
+            createMesh();
+        return meshes[std::size_t(mesh)];
+    }
+};
+
+/// The single name after an "o", "g" or "usemtl" keyword; declines anything else.
+std::string objName(Text& s) {
+    const std::string_view w = s.word();
+    if (w.empty() || !s.restOfLineEmpty())
+        decline("an OBJ name that is empty or has spaces");
+    return std::string(w);
+}
+
 TriMesh parseObj(const FileBytes& data, const TaskContext& task) {
     Text s{data.bytes.c_str(), data.bytes.c_str() + data.bytes.size()};
     std::vector<std::array<float, 3>> v, vt, vn;
-    std::vector<ObjCorner> corners;
-    std::vector<int> faceSize;
-    bool anyT = false, anyN = false, seenFace = false;
+    ObjModel model;
     std::size_t line = 0;
     while (!s.atEnd()) {
         pollCancel(task, ++line);
@@ -434,8 +495,7 @@ TriMesh parseObj(const FileBytes& data, const TaskContext& task) {
             s.skipLine();
             continue;
         }
-        const char c0 = *s.p;
-        if (c0 == '#') {
+        if (*s.p == '#') {
             s.skipLine();
             continue;
         }
@@ -489,17 +549,18 @@ TriMesh parseObj(const FileBytes& data, const TaskContext& task) {
                             decline("a face corner without a vertex index");
                         continue;
                     }
-                    // An index ends at '/' or a space; parseInt wants a space, so cut at '/'.
                     const char* q = s.p;
                     const bool neg = *q == '-';
                     if (neg)
                         ++q;
+                    // assimp steps over an index by its value's digit count: leading zeros or
+                    // a '+' would be read differently.
                     if (!isDigit(*q) || *q == '0')
                         decline("a face index assimp reads differently");
                     long long val = 0;
                     int digits = 0;
                     while (isDigit(*q)) {
-                        if (++digits > 10)
+                        if (++digits > 9)
                             decline("a face index out of range");
                         val = val * 10 + (*q - '0');
                         ++q;
@@ -531,15 +592,30 @@ TriMesh parseObj(const FileBytes& data, const TaskContext& task) {
                 decline("a face with fewer than 3 corners");
             if ((withT != 0 && withT != count) || (withN != 0 && withN != count))
                 decline("a face whose corners mix index forms");
-            anyT = anyT || withT > 0;
-            anyN = anyN || withN > 0;
+            ObjMesh& m = model.faceMesh();
+            m.anyT = m.anyT || withT > 0;
+            m.anyN = m.anyN || withN > 0;
             for (int k = 0; k < count; ++k)
-                corners.push_back(face[k]);
-            faceSize.push_back(count);
-            seenFace = true;
-        } else if (key == "o" || key == "g" || key == "usemtl") {
-            if (seenFace)
-                decline("several objects, groups or materials");
+                m.corners.push_back(face[k]);
+            m.faceSize.push_back(count);
+        } else if (key == "o") {
+            const std::string name = objName(s);
+            model.object = -1;
+            for (std::size_t i = 0; i < model.objects.size(); ++i)
+                if (model.objects[i].first == name) {
+                    model.object = int(i);
+                    break;
+                }
+            if (model.object < 0)
+                model.createObject(name);
+        } else if (key == "g") {
+            const std::string name = objName(s);
+            if (name != model.group) {
+                model.createObject(name);
+                model.group = name;
+            }
+        } else if (key == "usemtl") {
+            model.useMaterial(objName(s));
         } else if (key == "s" || key == "mtllib") {
             // Smoothing groups and material libraries do not change the geometry.
         } else {
@@ -547,64 +623,83 @@ TriMesh parseObj(const FileBytes& data, const TaskContext& task) {
         }
         s.skipLine();
     }
-    if (faceSize.empty())
-        decline("no faces");
-    for (const ObjCorner& c : corners) {
-        if (std::size_t(c.v) >= v.size() || (c.t >= 0 && std::size_t(c.t) >= vt.size()) ||
-            (c.n >= 0 && std::size_t(c.n) >= vn.size()))
-            decline("a face index out of range");
-    }
-    const bool hasN = anyN && !vn.empty();
-    const bool hasT = anyT && !vt.empty();
 
-    // The verbose mesh: one vertex per corner, in corner order.
-    std::vector<std::array<float, 3>> pos(corners.size());
-    for (std::size_t i = 0; i < corners.size(); ++i)
-        pos[i] = v[std::size_t(corners[i].v)];
-    std::vector<Face> faces;
-    faces.reserve(corners.size());
-    NgonEncoder enc;
-    bool anyQuad = false;
-    for (int n : faceSize)
-        anyQuad = anyQuad || n == 4;
-    std::size_t base = 0;
-    for (int n : faceSize) {
-        int idx[4];
-        for (int k = 0; k < n; ++k)
-            idx[k] = int(base) + k;
-        triangulate(idx, n, pos, anyQuad, enc, faces);
-        base += std::size_t(n);
-    }
-
-    // Join. Corners repeating an earlier corner's (v, vt, vn) have its values, so they join the
-    // same unique vertex; the cache per position index saves most table look-ups.
-    Joiner join(corners.size(), hasT);
-    std::vector<int> remap(corners.size());
+    // Every mesh with faces, object by object: verbose (one vertex per corner, in corner
+    // order), triangulated, joined on its own, appended.
+    TriMesh out;
     struct Seen {
-        int t = -2, n = -2, id = -1;
+        int mesh = -1, t = -2, n = -2, id = -1;
     };
     std::vector<Seen> seen(v.size());
-    for (std::size_t i = 0; i < corners.size(); ++i) {
-        pollCancel(task, i);
-        const ObjCorner& c = corners[i];
-        Seen& sv = seen[std::size_t(c.v)];
-        const int t = hasT ? c.t : -1, n = hasN ? c.n : -1;
-        if (sv.id >= 0 && sv.t == t && sv.n == n) {
-            remap[i] = sv.id;
-            continue;
+    int meshNo = 0;
+    for (const auto& object : model.objects) {
+        for (int mi : object.second) {
+            const ObjMesh& m = model.meshes[std::size_t(mi)];
+            if (m.faceSize.empty())
+                continue;
+            ++meshNo;
+            for (const ObjCorner& c : m.corners)
+                if (std::size_t(c.v) >= v.size() || (c.t >= 0 && std::size_t(c.t) >= vt.size()) ||
+                    (c.n >= 0 && std::size_t(c.n) >= vn.size()))
+                    decline("a face index out of range");
+            const bool hasN = m.anyN && !vn.empty();
+            const bool hasT = m.anyT && !vt.empty();
+            std::vector<std::array<float, 3>> pos(m.corners.size());
+            for (std::size_t i = 0; i < m.corners.size(); ++i)
+                pos[i] = v[std::size_t(m.corners[i].v)];
+            std::vector<Face> faces;
+            faces.reserve(m.corners.size());
+            NgonEncoder enc;
+            bool anyQuad = false;
+            for (int n : m.faceSize)
+                anyQuad = anyQuad || n == 4;
+            std::size_t base = 0;
+            for (int n : m.faceSize) {
+                int idx[4];
+                for (int k = 0; k < n; ++k)
+                    idx[k] = int(base) + k;
+                triangulate(idx, n, pos, anyQuad, enc, faces);
+                base += std::size_t(n);
+            }
+            // Corners repeating an earlier corner's (v, vt, vn) have its values, so they join
+            // the same unique vertex (with assimp's bucket order there is no other candidate
+            // unless three distinct vertices lie within 1e-5 of each other); a cache per
+            // position index saves most table look-ups.
+            Joiner join(m.corners.size(), hasT);
+            std::vector<int> remap(m.corners.size());
+            for (std::size_t i = 0; i < m.corners.size(); ++i) {
+                pollCancel(task, i);
+                const ObjCorner& c = m.corners[i];
+                Seen& sv = seen[std::size_t(c.v)];
+                const int t = hasT ? c.t : -1, n = hasN ? c.n : -1;
+                if (sv.mesh == meshNo && sv.t == t && sv.n == n) {
+                    remap[i] = sv.id;
+                    continue;
+                }
+                JVertex jv;
+                jv.p = v[std::size_t(c.v)];
+                if (n >= 0)
+                    jv.n = vn[std::size_t(n)];
+                if (t >= 0)
+                    jv.t = vt[std::size_t(t)];
+                const int id = join.add(jv);
+                remap[i] = id;
+                if (sv.mesh != meshNo)
+                    sv = {meshNo, t, n, id};
+            }
+            TriMesh part = emit(join.unique(), std::move(faces), remap);
+            const int offset = int(out.vertices.size());
+            out.vertices.insert(out.vertices.end(), part.vertices.begin(), part.vertices.end());
+            for (Face f : part.faces) {
+                for (int& i : f)
+                    i += offset;
+                out.faces.push_back(f);
+            }
         }
-        JVertex jv;
-        jv.p = v[std::size_t(c.v)];
-        if (n >= 0)
-            jv.n = vn[std::size_t(n)];
-        if (t >= 0)
-            jv.t = vt[std::size_t(t)];
-        const int id = join.add(jv);
-        remap[i] = id;
-        if (sv.id < 0)
-            sv = {t, n, id};
     }
-    return emit(join.unique(), std::move(faces), remap);
+    if (out.faces.empty())
+        decline("no faces");
+    return out;
 }
 
 // ---- STL -------------------------------------------------------------------------------------
@@ -803,11 +898,11 @@ enum class PlyType { I8, U8, I16, U16, I32, U32, F32, F64 };
 
 bool plyType(std::string_view n, PlyType& t) {
     static const std::pair<const char*, PlyType> names[] = {
-        {"char", PlyType::I8},     {"int8", PlyType::I8},     {"uchar", PlyType::U8},
-        {"uint8", PlyType::U8},    {"short", PlyType::I16},   {"int16", PlyType::I16},
-        {"ushort", PlyType::U16},  {"uint16", PlyType::U16},  {"int", PlyType::I32},
-        {"int32", PlyType::I32},   {"uint", PlyType::U32},    {"uint32", PlyType::U32},
-        {"float", PlyType::F32},   {"float32", PlyType::F32}, {"double", PlyType::F64},
+        {"char", PlyType::I8},    {"int8", PlyType::I8},     {"uchar", PlyType::U8},
+        {"uint8", PlyType::U8},   {"short", PlyType::I16},   {"int16", PlyType::I16},
+        {"ushort", PlyType::U16}, {"uint16", PlyType::U16},  {"int", PlyType::I32},
+        {"int32", PlyType::I32},  {"uint", PlyType::U32},    {"uint32", PlyType::U32},
+        {"float", PlyType::F32},  {"float32", PlyType::F32}, {"double", PlyType::F64},
         {"float64", PlyType::F64}};
     for (const auto& [name, type] : names)
         if (n == name) {
@@ -860,8 +955,9 @@ struct PlyValue {
 class PlyReader {
 public:
     PlyReader(const FileBytes& data, std::size_t offset, int format)
-        : b_(data.bytes), pos_(offset), format_(format),
-          text_{data.bytes.c_str() + offset, data.bytes.c_str() + data.bytes.size()} {}
+        : b_(data.bytes), pos_(offset),
+          format_(format), text_{data.bytes.c_str() + offset,
+                                 data.bytes.c_str() + data.bytes.size()} {}
 
     bool read(PlyType t, PlyValue& out) {
         if (format_ == 0)
@@ -871,7 +967,8 @@ public:
             return false;
         unsigned char raw[8];
         for (int k = 0; k < n; ++k)
-            raw[k] = static_cast<unsigned char>(b_[pos_ + std::size_t(format_ == 2 ? n - 1 - k : k)]);
+            raw[k] =
+                static_cast<unsigned char>(b_[pos_ + std::size_t(format_ == 2 ? n - 1 - k : k)]);
         pos_ += std::size_t(n);
         switch (t) {
         case PlyType::I8:
@@ -1050,10 +1147,13 @@ TriMesh parsePly(const std::filesystem::path& file, const FileBytes& data,
         if (p.list)
             decline("a list property on PLY vertices");
         const std::string& n = p.name;
-        int* slot = n == "x" ? &ix : n == "y" ? &iy : n == "z" ? &iz : n == "nx" ? &inx
-                               : n == "ny"  ? &iny
-                               : n == "nz"  ? &inz
-                                            : nullptr;
+        int* slot = n == "x"    ? &ix
+                    : n == "y"  ? &iy
+                    : n == "z"  ? &iz
+                    : n == "nx" ? &inx
+                    : n == "ny" ? &iny
+                    : n == "nz" ? &inz
+                                : nullptr;
         if (slot != nullptr) {
             if (*slot >= 0)
                 decline("a repeated PLY vertex property");
@@ -1061,11 +1161,28 @@ TriMesh parsePly(const std::filesystem::path& file, const FileBytes& data,
             continue;
         }
         // assimp reads colours and texture coordinates into the mesh (and so into the join).
-        static const char* const attrs[] = {"red",  "green", "blue",      "alpha",     "r",
-                                            "g",    "b",     "a",         "u",         "v",
-                                            "s",    "t",     "texture_u", "texture_v", "texture_s",
-                                            "texture_t", "tx", "ty", "diffuse_red",
-                                            "diffuse_green", "diffuse_blue", "diffuse_alpha"};
+        static const char* const attrs[] = {"red",
+                                            "green",
+                                            "blue",
+                                            "alpha",
+                                            "r",
+                                            "g",
+                                            "b",
+                                            "a",
+                                            "u",
+                                            "v",
+                                            "s",
+                                            "t",
+                                            "texture_u",
+                                            "texture_v",
+                                            "texture_s",
+                                            "texture_t",
+                                            "tx",
+                                            "ty",
+                                            "diffuse_red",
+                                            "diffuse_green",
+                                            "diffuse_blue",
+                                            "diffuse_alpha"};
         for (const char* a : attrs)
             if (n == a)
                 decline("PLY vertex colours or texture coordinates");
@@ -1156,8 +1273,8 @@ TriMesh parsePly(const std::filesystem::path& file, const FileBytes& data,
 
 std::optional<TriMesh> parseNative(const std::filesystem::path& file, const FileBytes& data,
                                    const TaskContext& task, std::string* declined) {
-    const std::string format =
-        nativeFormat(file, std::string_view(data.bytes).substr(0, std::min<std::size_t>(64, data.bytes.size())));
+    const std::string format = nativeFormat(
+        file, std::string_view(data.bytes).substr(0, std::min<std::size_t>(64, data.bytes.size())));
     try {
         if (format == "obj")
             return parseObj(data, task);

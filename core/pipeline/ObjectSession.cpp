@@ -60,11 +60,13 @@ std::shared_ptr<const PreparedObject> ObjectSession::prepared(const Config& cfg,
         raw = builtinMesh(source_.builtin);
         obj->sha256 = meshDigest(raw);
     } else {
-        obj->sha256 = sha256File(source_.file);
+        // Load first: loadMesh refuses what is not a regular file (a FIFO would block the hash)
+        // and runs assimp's formats in the isolated loader under the mesh.load_* limits.
         LoadOptions lo;
         lo.timeoutSeconds = cfg.mesh.load_timeout;
         lo.memoryBytes = cfg.mesh.load_memory * 1024.0 * 1024.0 * 1024.0;
         raw = loadMesh(source_.file, lo, task);
+        obj->sha256 = sha256File(source_.file);
     }
     obj->loadSeconds = secondsSince(t0);
     const auto t1 = std::chrono::steady_clock::now();
