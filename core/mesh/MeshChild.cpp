@@ -328,13 +328,9 @@ TriMesh loadInChild(const std::filesystem::path& file, const LoadOptions& opts,
                                         POSIX_SPAWN_SETPGROUP);
 
     const auto memory = static_cast<unsigned long long>(opts.memoryBytes);
-    std::vector<std::string> args = {exe.string(),
-                                     "--parent",
-                                     std::to_string(::getpid()),
-                                     "--memory",
-                                     std::to_string(memory),
-                                     "--stack",
-                                     std::to_string(kStackBytes)};
+    std::vector<std::string> args = {
+        exe.string(),           "--parent", std::to_string(::getpid()), "--memory",
+        std::to_string(memory), "--stack",  std::to_string(kStackBytes)};
     if (nativeInChild)
         args.push_back("--native");
     args.push_back("--");
@@ -425,13 +421,13 @@ TriMesh loadInChild(const std::filesystem::path& file, const LoadOptions& opts,
     if (status != -1 && WIFSIGNALED(status)) {
         const int sig = WTERMSIG(status);
         if (msg.complete && msg.kind == kOverflow)
-            throw MeshError(name + ": the mesh loader crashed (stack overflow, " +
-                            signalName(sig) + ") while parsing (nesting too deep?)");
+            throw MeshError(name + ": the mesh loader crashed (stack overflow, " + signalName(sig) +
+                            ") while parsing (nesting too deep?)");
         if (sig == SIGKILL)
             throw MeshError(name + ": the mesh loader was killed (SIGKILL) while parsing (by the "
                                    "system, out of memory?)");
-        throw MeshError(name + ": the mesh loader crashed (" + signalName(sig) +
-                        ") while parsing" + stderrHint(errTail));
+        throw MeshError(name + ": the mesh loader crashed (" + signalName(sig) + ") while parsing" +
+                        stderrHint(errTail));
     }
     if (msg.complete && msg.kind == kError)
         throw MeshError(msg.text);

@@ -233,8 +233,9 @@ private slots:
             expected << "./usr/share/graspforge/presets/" + p;
         for (const QString& e : expected) {
             QVERIFY2(entries.count(e), qPrintable(e + " is not in the package"));
-            QCOMPARE(entries[e], QString(e.contains("/bin/") || e.contains("/libexec/") ? "-rwxr-xr-x"
-                                                                                : "-rw-r--r--"));
+            QCOMPARE(entries[e],
+                     QString(e.contains("/bin/") || e.contains("/libexec/") ? "-rwxr-xr-x"
+                                                                            : "-rw-r--r--"));
         }
         // Nothing but files under /usr (and the folders leading to them).
         for (const auto& [path, perms] : entries) {

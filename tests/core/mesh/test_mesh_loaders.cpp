@@ -161,7 +161,9 @@ std::string stlBinary(const TriMesh& m) {
 std::string plyText(const TriMesh& m, int format, bool normals, bool quads = false) {
     std::ostringstream h;
     h << "ply\nformat "
-      << (format == 0 ? "ascii" : format == 1 ? "binary_little_endian" : "binary_big_endian")
+      << (format == 0   ? "ascii"
+          : format == 1 ? "binary_little_endian"
+                        : "binary_big_endian")
       << " 1.0\ncomment generated\nelement vertex " << m.vertices.size()
       << "\nproperty float x\nproperty float y\nproperty float z\n";
     if (normals)
@@ -183,7 +185,8 @@ std::string plyText(const TriMesh& m, int format, bool normals, bool quads = fal
         }
         faces.push_back(p);
     }
-    h << "element face " << faces.size() << "\nproperty list uchar int vertex_indices\nend_header\n";
+    h << "element face " << faces.size()
+      << "\nproperty list uchar int vertex_indices\nend_header\n";
     std::string s = h.str();
     if (format == 0) {
         std::ostringstream b;
@@ -256,9 +259,9 @@ std::string gltf(const std::string& nodes, const std::string& sceneNodes = "[0]"
 
 /// A Collada file with one triangle; `nodes` is put into library_nodes, `scene` into the
 /// visual scene, `p` is the index list.
-std::string collada(const std::string& p, const std::string& nodes = "",
-                    const std::string& scene =
-                        "<node id=\"n\"><instance_geometry url=\"#g\"/></node>") {
+std::string
+collada(const std::string& p, const std::string& nodes = "",
+        const std::string& scene = "<node id=\"n\"><instance_geometry url=\"#g\"/></node>") {
     // Plain literals: moc's tokenizer trips over multi-line raw strings.
     return "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
            "<COLLADA xmlns=\"http://www.collada.org/2005/11/COLLADASchema\" version=\"1.4.1\">\n"
@@ -270,8 +273,7 @@ std::string collada(const std::string& p, const std::string& nodes = "",
            "<param name=\"Z\" type=\"float\"/></accessor></technique_common></source>\n"
            "<vertices id=\"v\"><input semantic=\"POSITION\" source=\"#pos\"/></vertices>\n"
            "<triangles count=\"1\"><input semantic=\"VERTEX\" source=\"#v\" offset=\"0\"/><p>" +
-           p +
-           "</p></triangles>\n</mesh></geometry></library_geometries>\n<library_nodes>" +
+           p + "</p></triangles>\n</mesh></geometry></library_geometries>\n<library_nodes>" +
            nodes + "</library_nodes>\n<library_visual_scenes><visual_scene id=\"s\">" + scene +
            "</visual_scene></library_visual_scenes>\n"
            "<scene><instance_visual_scene url=\"#s\"/></scene>\n</COLLADA>\n";
@@ -403,8 +405,8 @@ private slots:
                                  ": parsed natively but assimp fails: " + e.what()));
             }
             std::string diff;
-            QVERIFY2(sameMesh(*native, ref, diff), qPrintable(QString::fromStdString(
-                                                       f.string() + ": " + diff)));
+            QVERIFY2(sameMesh(*native, ref, diff),
+                     qPrintable(QString::fromStdString(f.string() + ": " + diff)));
             ++parsed;
         }
         qInfo("%d files parsed natively and identical to assimp, %d left to assimp: %s", parsed,
@@ -423,8 +425,8 @@ private slots:
         chain += "{\"mesh\":0}]";
         std::string doubled = "[";
         for (int i = 0; i < 30; ++i)
-            doubled += "{\"children\":[" + std::to_string(i + 1) + "," +
-                       std::to_string(i + 1) + "]},";
+            doubled +=
+                "{\"children\":[" + std::to_string(i + 1) + "," + std::to_string(i + 1) + "]},";
         doubled += "{\"mesh\":0}]";
         const std::vector<Case> cases = {
             {"deep_chain.gltf", gltf(chain), "?"},
@@ -535,7 +537,7 @@ private slots:
         // A Collada and a glTF file come back through the loader process exactly as assimp
         // reads them in this process.
         for (const std::string& f : {kModels + "/Collada/duck.dae",
-                                    kModels + "/glTF2/BoxTextured-glTF-Binary/BoxTextured.glb"}) {
+                                     kModels + "/glTF2/BoxTextured-glTF-Binary/BoxTextured.glb"}) {
             const TriMesh viaChild = loadMesh(f, quickLimits());
             const TriMesh direct = detail::readWithAssimp(f);
             std::string diff;
@@ -544,8 +546,8 @@ private slots:
         // The native formats through the loader process too (the --native mode of the helper).
         const fs::path obj = kModels + "/OBJ/spider.obj";
         std::string diff;
-        QVERIFY(sameMesh(detail::loadInChild(obj, quickLimits(), noTask(), true),
-                         loadMesh(obj), diff));
+        QVERIFY(
+            sameMesh(detail::loadInChild(obj, quickLimits(), noTask(), true), loadMesh(obj), diff));
     }
 
     void missingLoaderIsNamed() {
@@ -575,8 +577,7 @@ private slots:
             loadMesh(f, lim);
             QFAIL("loaded");
         } catch (const MeshError& e) {
-            QVERIFY2(std::string(e.what()).find("mesh.load_memory") != std::string::npos,
-                     e.what());
+            QVERIFY2(std::string(e.what()).find("mesh.load_memory") != std::string::npos, e.what());
         }
     }
 
@@ -628,7 +629,7 @@ private slots:
                              msg.size() > path.string().size() + 10,
                          msg.c_str());
                 ++failed;
-                ++kinds[msg.find("crashed") != std::string::npos       ? "crashed"
+                ++kinds[msg.find("crashed") != std::string::npos        ? "crashed"
                         : msg.find("load_timeout") != std::string::npos ? "timeout"
                         : msg.find("load_memory") != std::string::npos  ? "memory"
                                                                         : "error"];
