@@ -10,3 +10,7 @@ add_executable(bench_physics bench_physics.cpp)
 target_link_libraries(bench_physics PRIVATE graspforge_core)
 add_executable(physics_study physics_study.cpp)
 target_link_libraries(physics_study PRIVATE graspforge_core)
+add_executable(bench_load bench_load.cpp)
+target_link_libraries(bench_load PRIVATE graspforge_core TBB::tbb)
+# Internal headers of the mesh module (bench measures the loader's parts separately).
+target_include_directories(bench_load PRIVATE ${PROJECT_SOURCE_DIR})
