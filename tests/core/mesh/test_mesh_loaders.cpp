@@ -106,6 +106,29 @@ std::string objText(const TriMesh& m, bool withNormalsAndUv, bool quads = false)
     return s.str();
 }
 
+/// An OBJ whose faces are spread over objects, groups and material switches (each becomes a
+/// mesh of its own in assimp, joined separately), with an object name that comes back.
+std::string objGroups(const TriMesh& m) {
+    std::ostringstream s;
+    s.precision(9);
+    s << "mtllib none.mtl\n";
+    for (const auto& v : m.vertices)
+        s << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+    const std::size_t n = m.faces.size();
+    const std::map<std::size_t, std::string> marks = {{0, "o body\ng top\nusemtl red\n"},
+                                                      {n / 5, "usemtl blue\n"},
+                                                      {2 * n / 5, "g bottom\n"},
+                                                      {3 * n / 5, "usemtl red\no lid\n"},
+                                                      {4 * n / 5, "o body\n"}};
+    for (std::size_t f = 0; f < n; ++f) {
+        if (marks.count(f))
+            s << marks.at(f);
+        s << "f " << m.faces[f][0] + 1 << " " << m.faces[f][1] + 1 << " " << m.faces[f][2] + 1
+          << "\n";
+    }
+    return s.str();
+}
+
 std::string stlAscii(const TriMesh& m) {
     std::ostringstream s;
     s.precision(9);
@@ -334,7 +357,9 @@ class TestMeshLoaders : public QObject {
                 "' data/meshes/elephant.off data/meshes/cube_quad.off data/meshes/fandisk.off "
                 "data/meshes/mushroom.off data/meshes/b9.ply data/meshes/colored_tetra.ply "
                 "data/meshes/cross_quad.off data/meshes/anchor.off data/meshes/bunny00.off "
-                "data/meshes/icosahedron.off data/meshes/negative.off 2>/dev/null";
+                "data/meshes/icosahedron.off data/meshes/negative.off "
+                "data/meshes/ChineseDragon-10kv.off "
+                "data/meshes/pinion.off data/meshes/rotor.off 2>/dev/null";
             if (std::system(cmd.c_str()) != 0)
                 qFatal("cannot extract the CGAL meshes");
         }
@@ -346,6 +371,7 @@ class TestMeshLoaders : public QObject {
             {"sphere.obj", objText(sphere, false)},
             {"sphere_vt_vn.obj", objText(sphere, true)},
             {"box_quads.obj", objText(box, false, true)},
+            {"sphere_groups.obj", objGroups(sphere)},
             {"box_quads_vt_vn.obj", objText(box, true, true)},
             {"sphere_ascii.stl", stlAscii(sphere)},
             {"sphere_binary.stl", stlBinary(sphere)},
