@@ -3,7 +3,10 @@
 // (binary and ascii), STL (binary and ascii) and OFF; the fixed cost of the isolated loader
 // process; and, for the record, what a fork() of a large multi-threaded parent would cost.
 //
-//     bench_load [--reps N] [--big] [mesh files...]
+//     bench_load [--reps N] [--big] [--no-assimp] [mesh files...]
+//
+// --no-assimp leaves out the in-process assimp column (minutes for the 2M-triangle files on a
+// loaded machine).
 #include "BenchUtil.h"
 
 #include "core/common/Error.h"
@@ -213,7 +216,7 @@ void benchFile(const fs::path& f, int reps, int assimpReps) {
 
 int main(int argc, char** argv) {
     int reps = 5;
-    bool big = false;
+    bool big = false, withAssimp = true;
     std::vector<fs::path> extra;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -221,6 +224,8 @@ int main(int argc, char** argv) {
             reps = std::max(1, std::atoi(argv[++i]));
         else if (a == "--big")
             big = true;
+        else if (a == "--no-assimp")
+            withAssimp = false;
         else
             extra.push_back(a);
     }
@@ -246,11 +251,14 @@ int main(int argc, char** argv) {
         };
         for (const auto& [name, text] : files) {
             write(dir / name, text);
-            benchFile(dir / name, tag == "2M" ? std::max(3, reps / 2) : reps, tag == "2M" ? 1 : 3);
+            benchFile(dir / name, tag == "2M" ? std::max(3, reps / 2) : reps,
+                      !withAssimp   ? 0
+                      : tag == "2M" ? 1
+                                    : 3);
         }
     }
     for (const fs::path& f : extra)
-        benchFile(f, reps, 3);
+        benchFile(f, reps, withAssimp ? 3 : 0);
 
     // Fixed cost of the loader process: spawn, exec, assimp's start-up, one tiny file back.
     write(dir / "tiny.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
