@@ -646,7 +646,7 @@ void TestMesh::brokenFilesThrow_data() {
     QTest::newRow("off-invalid") << "OFF/invalid.off"
                                  << "no valid triangles";
     QTest::newRow("off-oom") << "invalid/OutOfMemory.off"
-                             << "OFF header declares";
+                             << "header declares 353535235358 vertices";
     QTest::newRow("obj-empty") << "invalid/empty.obj"
                                << "empty";
     QTest::newRow("obj-malformed") << "invalid/malformed.obj"
@@ -678,7 +678,7 @@ void TestMesh::brokenFilesThrow_data() {
     QTest::newRow("garbage-stl") << "@garbage"
                                  << "assimp";
     QTest::newRow("off-truncated") << "@off-truncated"
-                                   << "malformed mesh data";
+                                   << "ends after 0 of its 1 faces";
     QTest::newRow("ply-bad-index") << "@ply-index"
                                    << "references vertex 9";
     QTest::newRow("directory") << "@dir"
