@@ -274,10 +274,13 @@ json changedValue(const OptionSpec& spec, const Config& c) {
 /// a convex object, the built-in shapes are oriented already, every antipodal pair on the sphere
 /// is about as wide as the sphere, its inward normals lie in every contact plane through its
 /// centre, the hold of a locked grip does not move it, and an L-shape decomposes into the same
-/// two boxes for any HACD setting.
+/// two boxes for any HACD setting. The mesh loader's limits decide whether a load succeeds, never
+/// what it produces (and the built-in shapes are not loaded at all).
 const std::set<std::string>& noVisibleEffect() {
     static const std::set<std::string> keys = {
         "mesh.orient",
+        "mesh.load_timeout",
+        "mesh.load_memory",
         "gripper.parallel_jaw.min_width",
         "gripper.parallel_jaw.jaw_depth",
         "gripper.parallel_jaw.finger_rays",
