@@ -78,11 +78,12 @@ void addPath(const fs::path& p, const std::string& origin, std::vector<Found>& o
         for (auto it = fs::recursive_directory_iterator(
                  p, fs::directory_options::skip_permission_denied, ec);
              !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-            std::error_code e3;
-            if (it->is_directory(e3) || !isMeshFile(it->path()))
+            // Everything named like a mesh is an object, whatever it is: a directory (searched
+            // as well), FIFO, device, socket or dangling link then fails with loadMesh's
+            // description of it instead of silently vanishing from the batch. No status query
+            // here: a dangling link's error would end the scan.
+            if (!isMeshFile(it->path()))
                 continue;
-            // Regular files, and anything else named like a mesh (a FIFO, a dangling link): the
-            // latter become that object's failure, said for what they are, instead of vanishing.
             out.push_back({it->path(), p, it->path().lexically_relative(p)});
         }
     } else if (isListFile(p) && depth == 0) {
@@ -111,6 +112,10 @@ std::string objectDigest(const ObjectSource& src, const Config& cfg) {
         ObjectSession s(src);
         return s.prepared(cfg)->sha256;
     }
+    // Only regular files are hashed here (reading a FIFO would block); the load names the rest.
+    std::error_code ec;
+    if (!fs::is_regular_file(src.file, ec))
+        return "";
     return sha256File(src.file);
 }
 

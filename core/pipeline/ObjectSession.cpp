@@ -5,7 +5,6 @@
 #include "core/common/Sha256.h"
 #include "core/dataset/Names.h"
 #include "core/grippers/Gripper.h"
-#include "core/mesh/MeshPreflight.h"
 #include "core/mesh/Primitives.h"
 #include "core/metrics/Metric.h"
 #include "core/options/Options.h"
@@ -66,9 +65,13 @@ std::shared_ptr<const PreparedObject> ObjectSession::prepared(const Config& cfg,
         raw = builtinMesh(source_.builtin);
         obj->sha256 = meshDigest(raw);
     } else {
+        // Load first: loadMesh refuses what is not a regular file (a FIFO would block the hash)
+        // and runs assimp's formats in the isolated loader under the mesh.load_* limits.
+        LoadOptions lo;
+        lo.timeoutSeconds = cfg.mesh.load_timeout;
+        lo.memoryBytes = cfg.mesh.load_memory * 1024.0 * 1024.0 * 1024.0;
+        raw = loadMesh(source_.file, lo, task);
         obj->sha256 = sha256File(source_.file);
-        preflightMeshFile(source_.file);
-        raw = loadMesh(source_.file);
     }
     obj->loadSeconds = secondsSince(t0);
     const auto t1 = std::chrono::steady_clock::now();
