@@ -91,7 +91,14 @@ void VtkView::onVtkEvent(vtkObject*, unsigned long eventId, void* clientData, vo
         break;
     }
     case vtkCommand::WindowFrameEvent:
+        // Render() fires this at the end of every frame it draws, including the frames paintGL
+        // asks for: scheduling another paint from there would redraw forever while idle. Only a
+        // frame VTK draws on its own (never, with ReadyForRendering off) asks for a paint.
+        if (!self->painting_)
+            self->update();
+        break;
     case vtkCommand::RenderEvent:
+        // The interactor asks for a render (camera moved by the mouse): paint once, later.
         self->update();
         break;
     default:
@@ -122,9 +129,11 @@ void VtkView::paintGL() {
     state->Push();
     // Qt leaves GL_LESS; VTK expects GL_LEQUAL.
     state->vtkglDepthFunc(GL_LEQUAL);
+    painting_ = true;
     window_->SetReadyForRendering(true);
     window_->Render();
     window_->SetReadyForRendering(false);
+    painting_ = false;
     const int* sz = window_->GetSize();
     state->vtkglBindFramebuffer(GL_DRAW_FRAMEBUFFER, defaultFramebufferObject());
     window_->BlitDisplayFramebuffer(0, 0, 0, sz[0], sz[1], 0, 0, sz[0], sz[1], GL_COLOR_BUFFER_BIT,

@@ -1,6 +1,7 @@
 // A VTK 3D view inside a Qt6 QOpenGLWidget, through vtkGenericOpenGLRenderWindow (Debian's VTK Qt
 // module is built against Qt5, so we embed VTK ourselves; the sequence follows VTK 9.1's own
-// QVTKOpenGLNativeWidget, see docs/STACK.md). All VTK calls happen on the GUI thread.
+// QVTKOpenGLNativeWidget, see docs/STACK.md, "VTK 9.1 + Qt6"). All VTK calls happen on
+// the GUI thread. It paints only when asked (a changed scene, the mouse): idle means no renders.
 #pragma once
 
 #include <QOpenGLWidget>
@@ -63,6 +64,7 @@ private:
     vtkSmartPointer<vtkCallbackCommand> callback_;
     QPoint pressPos_;
     bool pressed_ = false;
+    bool painting_ = false; ///< inside paintGL's Render()
     int frames_ = 0;
 };
 
