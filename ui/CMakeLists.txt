@@ -15,7 +15,7 @@ qt_add_resources(GF_UI_RESOURCES ${CMAKE_CURRENT_SOURCE_DIR}/resources.qrc)
 
 add_library(graspforge_ui STATIC ${GF_UI_SOURCES} ${GF_UI_RESOURCES})
 target_link_libraries(graspforge_ui PUBLIC graspforge_core Qt6::Widgets Qt6::OpenGL
-  Qt6::OpenGLWidgets Qt6::Concurrent ${VTK_LIBRARIES})
+  Qt6::OpenGLWidgets Qt6::Concurrent TBB::tbb ${VTK_LIBRARIES})
 # Users of the inspector library include "ui/X.h"; core stays behind its staged headers.
 file(GLOB GF_UI_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
 gf_stage_headers(${GF_STAGED_INCLUDES}/ui ui ${GF_UI_HEADERS})

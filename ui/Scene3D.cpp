@@ -1,40 +1,40 @@
 #include "ui/Scene3D.h"
 
-#include "core/common/Error.h"
-#include "core/grippers/ThreeFingerGripper.h"
 #include "core/metrics/Metric.h"
+#include "ui/GripperDrawing.h"
+#include "ui/TrialReplay.h"
+#include "ui/VtkGeometry.h"
 #include "ui/VtkView.h"
 
 #include <vtkActor.h>
-#include <vtkArrowSource.h>
+#include <vtkActor2D.h>
+#include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkCellPicker.h>
-#include <vtkCoordinate.h>
-#include <vtkCubeSource.h>
-#include <vtkCylinderSource.h>
+#include <vtkCommand.h>
 #include <vtkDoubleArray.h>
 #include <vtkGenericOpenGLRenderWindow.h>
-#include <vtkLegendBoxActor.h>
 #include <vtkLookupTable.h>
+#include <vtkMath.h>
 #include <vtkMatrix4x4.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
+#include <vtkPolyDataMapper2D.h>
 #include <vtkProperty.h>
-#include <vtkRegularPolygonSource.h>
+#include <vtkProperty2D.h>
 #include <vtkRenderer.h>
-#include <vtkScalarBarActor.h>
+#include <vtkTextActor.h>
 #include <vtkTextProperty.h>
-#include <vtkTubeFilter.h>
+#include <vtkTextRenderer.h>
 #include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
-#include <array>
-#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace gf::ui {
@@ -44,170 +44,65 @@ namespace {
 /// The mesh colour (tests look for it in the framebuffer).
 constexpr double kMeshColor[3] = {0.86, 0.62, 0.30};
 
-vtkSmartPointer<vtkActor> makeActor() {
-    auto a = vtkSmartPointer<vtkActor>::New();
-    auto m = vtkSmartPointer<vtkPolyDataMapper>::New();
-    m->SetInputData(vtkSmartPointer<vtkPolyData>::New());
-    a->SetMapper(m);
-    return a;
-}
-
-vtkPolyDataMapper* mapperOf(vtkActor* a) {
-    return vtkPolyDataMapper::SafeDownCast(a->GetMapper());
-}
-
-vtkSmartPointer<vtkMatrix4x4> toVtk(const Eigen::Matrix4d& m) {
-    auto v = vtkSmartPointer<vtkMatrix4x4>::New();
-    for (int r = 0; r < 4; ++r)
-        for (int c = 0; c < 4; ++c)
-            v->SetElement(r, c, m(r, c));
-    return v;
-}
-
-/// Points joined pairwise by line cells, one cell per pair.
-vtkSmartPointer<vtkPolyData> segments(const std::vector<std::pair<Vec3, Vec3>>& segs) {
-    auto pts = vtkSmartPointer<vtkPoints>::New();
-    pts->SetDataTypeToDouble();
-    pts->SetNumberOfPoints(vtkIdType(2 * segs.size()));
-    auto lines = vtkSmartPointer<vtkCellArray>::New();
-    for (std::size_t i = 0; i < segs.size(); ++i) {
-        pts->SetPoint(vtkIdType(2 * i), segs[i].first.data());
-        pts->SetPoint(vtkIdType(2 * i + 1), segs[i].second.data());
-        lines->InsertNextCell(2);
-        lines->InsertCellPoint(vtkIdType(2 * i));
-        lines->InsertCellPoint(vtkIdType(2 * i + 1));
-    }
-    auto pd = vtkSmartPointer<vtkPolyData>::New();
-    pd->SetPoints(pts);
-    pd->SetLines(lines);
-    return pd;
-}
-
-vtkSmartPointer<vtkPolyData> pointCloud(const std::vector<Vec3>& p) {
-    auto pts = vtkSmartPointer<vtkPoints>::New();
-    pts->SetDataTypeToDouble();
-    pts->SetNumberOfPoints(vtkIdType(p.size()));
-    auto verts = vtkSmartPointer<vtkCellArray>::New();
-    for (std::size_t i = 0; i < p.size(); ++i) {
-        pts->SetPoint(vtkIdType(i), p[i].data());
-        verts->InsertNextCell(1);
-        verts->InsertCellPoint(vtkIdType(i));
-    }
-    auto pd = vtkSmartPointer<vtkPolyData>::New();
-    pd->SetPoints(pts);
-    pd->SetVerts(verts);
-    return pd;
-}
-
-vtkSmartPointer<vtkDoubleArray> scalars(const std::vector<double>& v, const char* name) {
-    auto a = vtkSmartPointer<vtkDoubleArray>::New();
-    a->SetName(name);
-    a->SetNumberOfValues(vtkIdType(v.size()));
-    for (std::size_t i = 0; i < v.size(); ++i)
-        a->SetValue(vtkIdType(i), v[i]);
-    return a;
-}
-
-/// [min, max] of the finite values, widened when degenerate.
-std::pair<double, double> finiteRange(const std::vector<double>& v) {
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (double x : v)
-        if (std::isfinite(x)) {
-            lo = std::min(lo, x);
-            hi = std::max(hi, x);
-        }
-    if (!std::isfinite(lo))
-        return {0.0, 1.0};
-    if (hi - lo < 1e-12) {
-        const double pad = std::max(1e-6, 0.05 * std::abs(hi));
-        lo -= pad;
-        hi += pad;
-    }
-    return {lo, hi};
-}
-
-/// The grippers' colour (jaws, cup, fingers).
-constexpr double kGripperColor[3] = {0.40, 0.52, 0.78};
-
-/// A circle (polyline) or disk (polygon) of `sides` sides.
-vtkSmartPointer<vtkPolyData> regularPolygon(const Vec3& center, const Vec3& normal, double radius,
-                                            int sides, bool filled) {
-    auto src = vtkSmartPointer<vtkRegularPolygonSource>::New();
-    src->SetCenter(center.data());
-    src->SetNormal(normal.data());
-    src->SetRadius(radius);
-    src->SetNumberOfSides(sides);
-    src->SetGeneratePolygon(filled);
-    src->SetGeneratePolyline(!filled);
-    src->SetOutputPointsPrecision(vtkAlgorithm::DOUBLE_PRECISION);
-    src->Update();
-    return src->GetOutput();
-}
-
-/// A tube along the polyline `pts` whose radius varies linearly between `radii`, closed at its
-/// ends when `capped`.
-vtkSmartPointer<vtkPolyData> tube(const std::vector<Vec3>& pts, const std::vector<double>& radii,
-                                  int sides, bool capped) {
-    auto line = vtkSmartPointer<vtkPolyData>::New();
-    auto p = vtkSmartPointer<vtkPoints>::New();
-    p->SetDataTypeToDouble();
-    auto cells = vtkSmartPointer<vtkCellArray>::New();
-    cells->InsertNextCell(vtkIdType(pts.size()));
-    for (const Vec3& x : pts)
-        cells->InsertCellPoint(p->InsertNextPoint(x.data()));
-    line->SetPoints(p);
-    line->SetLines(cells);
-    line->GetPointData()->SetScalars(scalars(radii, "radius"));
-    auto f = vtkSmartPointer<vtkTubeFilter>::New();
-    f->SetInputData(line);
-    f->SetVaryRadiusToVaryRadiusByAbsoluteScalar();
-    f->SetNumberOfSides(sides);
-    f->SetCapping(capped);
-    f->Update();
-    vtkSmartPointer<vtkPolyData> out = f->GetOutput();
-    out->GetPointData()->SetScalars(nullptr); // the radii are no colours
-    return out;
-}
-
-/// A triangular prism: the triangle `c` and its copy shifted by `d`, closed by three quads.
-vtkSmartPointer<vtkPolyData> prism(const std::array<Vec3, 3>& c, const Vec3& d) {
-    auto p = vtkSmartPointer<vtkPoints>::New();
-    p->SetDataTypeToDouble();
-    for (const Vec3& x : c)
-        p->InsertNextPoint(x.data());
-    for (const Vec3& x : c)
-        p->InsertNextPoint(Vec3(x + d).data());
-    auto polys = vtkSmartPointer<vtkCellArray>::New();
-    const vtkIdType front[3] = {0, 1, 2}, back[3] = {5, 4, 3};
-    polys->InsertNextCell(3, front);
-    polys->InsertNextCell(3, back);
-    for (vtkIdType k = 0; k < 3; ++k) {
-        const vtkIdType q[4] = {k, k + 3, (k + 1) % 3 + 3, (k + 1) % 3};
-        polys->InsertNextCell(4, q);
-    }
-    auto pd = vtkSmartPointer<vtkPolyData>::New();
-    pd->SetPoints(p);
-    pd->SetPolys(polys);
-    return pd;
-}
-
-/// RGB per ring ray: green for a hit, red for a miss.
-vtkSmartPointer<vtkUnsignedCharArray> hitColors(const std::vector<bool>& ok) {
-    auto a = vtkSmartPointer<vtkUnsignedCharArray>::New();
-    a->SetName("hit");
-    a->SetNumberOfComponents(3);
-    a->SetNumberOfTuples(vtkIdType(ok.size()));
-    for (std::size_t i = 0; i < ok.size(); ++i) {
-        const unsigned char hit[3] = {40, 220, 70}, miss[3] = {240, 40, 30};
-        a->SetTypedTuple(vtkIdType(i), ok[i] ? hit : miss);
-    }
-    return a;
-}
-
 /// Distinct colours for the funnel's filters (rejected pairs).
 const double kFilterColors[][3] = {{0.89, 0.10, 0.11}, {0.22, 0.49, 0.72}, {0.30, 0.69, 0.29},
                                    {0.60, 0.31, 0.64}, {1.00, 0.50, 0.00}, {0.65, 0.34, 0.16},
                                    {0.97, 0.51, 0.75}, {0.60, 0.60, 0.60}};
+
+/// Overlay text: white on the dark legend box / the view's dark background, 13 px (the size of
+/// the application's own widget text), the colour bar's title bold.
+constexpr int kFontPx = 13;
+constexpr int kBarLabels = 5;
+constexpr int kBarSegments = 32;
+
+void styleText(vtkTextProperty* p, int px, bool bold) {
+    p->SetFontFamilyToArial();
+    p->SetFontSize(px);
+    p->SetBold(bold);
+    p->SetColor(1.0, 1.0, 1.0);
+    p->SetShadow(false);
+    p->SetJustificationToLeft();
+    p->SetVerticalJustificationToCentered();
+}
+
+/// Pixel width and height of `text` in `p` (0 when it cannot be measured).
+std::pair<int, int> textSize(vtkTextProperty* p, const std::string& text, int dpi) {
+    int bb[4] = {0, 0, 0, 0};
+    if (text.empty() || !vtkTextRenderer::GetInstance() ||
+        !vtkTextRenderer::GetInstance()->GetBoundingBox(p, text, bb, dpi))
+        return {0, 0};
+    return {bb[1] - bb[0] + 1, bb[3] - bb[2] + 1};
+}
+
+/// An axis-aligned rectangle (x0, y0)-(x1, y1) as one quad of a 2D polydata.
+void addQuad(vtkPoints* pts, vtkCellArray* polys, double x0, double y0, double x1, double y1) {
+    const vtkIdType b = pts->GetNumberOfPoints();
+    pts->InsertNextPoint(x0, y0, 0);
+    pts->InsertNextPoint(x1, y0, 0);
+    pts->InsertNextPoint(x1, y1, 0);
+    pts->InsertNextPoint(x0, y1, 0);
+    const vtkIdType q[4] = {b, b + 1, b + 2, b + 3};
+    polys->InsertNextCell(4, q);
+}
+
+vtkSmartPointer<vtkActor2D> makeActor2D() {
+    auto a = vtkSmartPointer<vtkActor2D>::New();
+    auto m = vtkSmartPointer<vtkPolyDataMapper2D>::New();
+    m->SetInputData(vtkSmartPointer<vtkPolyData>::New());
+    a->SetMapper(m);
+    a->PickableOff();
+    return a;
+}
+
+vtkPolyDataMapper2D* mapper2DOf(vtkActor2D* a) {
+    return vtkPolyDataMapper2D::SafeDownCast(a->GetMapper());
+}
+
+std::string barLabel(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", v);
+    return buf;
+}
 
 } // namespace
 
@@ -218,14 +113,17 @@ double candidateValue(const GraspCandidate& c, const std::string& metric) {
     return it == c.metrics.end() ? std::numeric_limits<double>::quiet_NaN() : it->second;
 }
 
-Scene3D::Scene3D(VtkView* view, QObject* parent) : QObject(parent), view_(view) {
-    vtkRenderer* ren = view_->renderer();
-    mesh_ = makeActor();
-    mesh_->GetProperty()->SetColor(kMeshColor[0], kMeshColor[1], kMeshColor[2]);
-    mesh_->GetProperty()->SetSpecular(0.2);
-    mesh_->GetProperty()->SetSpecularPower(20);
-    mesh_->GetProperty()->SetAmbient(0.15);
-    mesh_->PickableOff();
+Scene3D::Scene3D(VtkView* view, QObject* parent)
+    : QObject(parent), view_(view), renderer_(view->renderer()) {
+    meshProperty_ = vtkSmartPointer<vtkProperty>::New();
+    meshProperty_->SetColor(kMeshColor[0], kMeshColor[1], kMeshColor[2]);
+    meshProperty_->SetSpecular(0.2);
+    meshProperty_->SetSpecularPower(20);
+    meshProperty_->SetAmbient(0.15);
+    placeholder_ = makeActor(); // the mesh actor while no object is shown
+    placeholder_->SetProperty(meshProperty_);
+    placeholder_->PickableOff();
+    mesh_ = placeholder_;
     samplesActor_ = makeActor();
     samplesActor_->GetProperty()->SetColor(0.15, 0.35, 0.85);
     samplesActor_->GetProperty()->SetPointSize(4);
@@ -255,6 +153,14 @@ Scene3D::Scene3D(VtkView* view, QObject* parent) : QObject(parent), view_(view) 
     cloud_->GetProperty()->SetPointSize(2);
     cloud_->PickableOff();
     cloud_->VisibilityOff();
+    frustums_ = makeActor();
+    frustums_->GetProperty()->SetColor(0.55, 0.8, 1.0);
+    frustums_->GetProperty()->SetLineWidth(1);
+    frustums_->PickableOff();
+    activeFrustum_ = makeActor();
+    activeFrustum_->GetProperty()->SetColor(1.0, 0.85, 0.1);
+    activeFrustum_->GetProperty()->SetLineWidth(3);
+    activeFrustum_->PickableOff();
 
     metricLut_ = vtkSmartPointer<vtkLookupTable>::New();
     metricLut_->SetHueRange(0.0, 0.33); // red (low) to green (high)
@@ -277,77 +183,117 @@ Scene3D::Scene3D(VtkView* view, QObject* parent) : QObject(parent), view_(view) 
     mapperOf(rejected_)->UseLookupTableScalarRangeOn();
     mapperOf(rejected_)->SetScalarModeToUseCellData();
 
-    scalarBar_ = vtkSmartPointer<vtkScalarBarActor>::New();
-    scalarBar_->SetLookupTable(metricLut_);
-    scalarBar_->SetNumberOfLabels(5);
-    scalarBar_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-    scalarBar_->SetPosition(0.90, 0.08);
-    scalarBar_->SetWidth(0.08);
-    scalarBar_->SetHeight(0.55);
-    scalarBar_->SetLabelFormat("%.3g");
-    scalarBar_->GetTitleTextProperty()->SetFontSize(12);
-    scalarBar_->GetLabelTextProperty()->SetFontSize(11);
-    scalarBar_->UnconstrainedFontSizeOn();
-    scalarBar_->VisibilityOff();
-
-    legend_ = vtkSmartPointer<vtkLegendBoxActor>::New();
-    legend_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-    legend_->SetPosition(0.01, 0.70);
-    legend_->SetWidth(0.28);
-    legend_->SetHeight(0.28);
-    legend_->UseBackgroundOn();
-    legend_->SetBackgroundColor(0.1, 0.1, 0.1);
-    legend_->SetBackgroundOpacity(0.6);
-    legend_->VisibilityOff();
-
     picker_ = vtkSmartPointer<vtkCellPicker>::New();
     picker_->SetTolerance(0.006);
     picker_->PickFromListOn();
     picker_->AddPickList(lines_);
 
-    for (vtkProp* p : std::initializer_list<vtkProp*>{mesh_, samplesActor_, rejected_, lines_,
-                                                      contacts_, highlight_, cloud_})
-        ren->AddActor(p);
-    ren->AddActor2D(scalarBar_);
-    ren->AddActor2D(legend_);
+    for (vtkProp* p :
+         std::initializer_list<vtkProp*>{mesh_, samplesActor_, rejected_, lines_, contacts_,
+                                         highlight_, cloud_, frustums_, activeFrustum_})
+        renderer_->AddActor(p);
+    gripper_ = std::make_unique<GripperDrawing>(renderer_);
+    replay_ = std::make_unique<TrialReplay>(renderer_);
+
+    // The colour bar's strip: a renderer of its own at the right edge, with the view's
+    // background, that the mouse does not rotate.
+    barStrip_ = vtkSmartPointer<vtkRenderer>::New();
+    double c1[3], c2[3];
+    renderer_->GetBackground(c1);
+    renderer_->GetBackground2(c2);
+    barStrip_->SetBackground(c1);
+    barStrip_->SetBackground2(c2);
+    barStrip_->SetGradientBackground(renderer_->GetGradientBackground());
+    barStrip_->InteractiveOff();
+    barStrip_->DrawOff();
+    view_->renderWindow()->AddRenderer(barStrip_);
+    bar_ = makeActor2D();
+    mapper2DOf(bar_)->SetLookupTable(metricLut_);
+    mapper2DOf(bar_)->UseLookupTableScalarRangeOn();
+    mapper2DOf(bar_)->SetScalarModeToUsePointData();
+    barTicks_ = makeActor2D();
+    barTicks_->GetProperty()->SetColor(1, 1, 1);
+    barStrip_->AddActor2D(bar_);
+    barStrip_->AddActor2D(barTicks_);
+    for (int i = 0; i < kBarLabels; ++i) {
+        auto t = vtkSmartPointer<vtkTextActor>::New();
+        styleText(t->GetTextProperty(), kFontPx, false);
+        t->PickableOff();
+        barStrip_->AddActor2D(t);
+        barLabels_.push_back(t);
+    }
+    barTitle_ = vtkSmartPointer<vtkTextActor>::New();
+    styleText(barTitle_->GetTextProperty(), kFontPx, true);
+    barTitle_->GetTextProperty()->SetVerticalJustificationToTop();
+    barTitle_->PickableOff();
+    barStrip_->AddActor2D(barTitle_);
+
+    legendBox_ = makeActor2D();
+    legendBox_->GetProperty()->SetColor(0.06, 0.06, 0.08);
+    legendBox_->GetProperty()->SetOpacity(0.85);
+    legendSwatches_ = makeActor2D();
+    mapper2DOf(legendSwatches_)->SetColorModeToDirectScalars();
+    mapper2DOf(legendSwatches_)->SetScalarModeToUseCellData();
+    renderer_->AddActor2D(legendBox_);
+    renderer_->AddActor2D(legendSwatches_);
+
+    layoutCallback_ = vtkSmartPointer<vtkCallbackCommand>::New();
+    layoutCallback_->SetClientData(this);
+    layoutCallback_->SetCallback(&Scene3D::onStartRender);
+    view_->renderWindow()->AddObserver(vtkCommand::StartEvent, layoutCallback_);
+    applyVisibility();
 }
 
-Scene3D::~Scene3D() = default;
+Scene3D::~Scene3D() {
+    if (view_->renderWindow())
+        view_->renderWindow()->RemoveObserver(layoutCallback_);
+}
 
 void Scene3D::render() {
     view_->update();
+}
+
+bool Scene3D::shown(int id) const {
+    return !shownIds_ || std::binary_search(shownIds_->begin(), shownIds_->end(), id);
 }
 
 void Scene3D::setObject(std::shared_ptr<const PreparedObject> prepared,
                         std::shared_ptr<const SampleSet> samples,
                         std::shared_ptr<const SelectionResult> selection, const Config& cfg) {
     cfg_ = cfg;
-    const bool newMesh = prepared.get() != lastMesh_;
+    const bool newMesh = prepared != prepared_;
     prepared_ = std::move(prepared);
     samples_ = std::move(samples);
     if (selection != selection_)
         selected_ = -1;
     selection_ = std::move(selection);
     if (newMesh) {
-        lastMesh_ = prepared_.get();
-        auto pd = vtkSmartPointer<vtkPolyData>::New();
-        if (prepared_) {
-            const TriMesh& m = prepared_->mesh.mesh;
-            auto pts = vtkSmartPointer<vtkPoints>::New();
-            pts->SetDataTypeToDouble();
-            pts->SetNumberOfPoints(vtkIdType(m.vertices.size()));
-            for (std::size_t i = 0; i < m.vertices.size(); ++i)
-                pts->SetPoint(vtkIdType(i), m.vertices[i].data());
-            auto polys = vtkSmartPointer<vtkCellArray>::New();
-            polys->AllocateEstimate(vtkIdType(m.faces.size()), 3);
-            for (const Face& f : m.faces) {
-                const vtkIdType ids[3] = {f[0], f[1], f[2]};
-                polys->InsertNextCell(3, ids);
+        // Drop the actors of objects that are gone; keep the others (and their GPU buffers).
+        for (auto it = meshes_.begin(); it != meshes_.end();) {
+            if (it->second.owner.expired()) {
+                renderer_->RemoveActor(it->second.actor);
+                it = meshes_.erase(it);
+            } else {
+                it->second.actor->VisibilityOff();
+                ++it;
             }
-            pd->SetPoints(pts);
-            pd->SetPolys(polys);
         }
-        mapperOf(mesh_)->SetInputData(pd);
+        mesh_ = placeholder_;
+        if (prepared_) {
+            MeshEntry& e = meshes_[prepared_.get()];
+            if (!e.actor || e.owner.expired()) {
+                if (e.actor)
+                    renderer_->RemoveActor(e.actor);
+                e.owner = prepared_;
+                e.actor = makeActor();
+                e.actor->SetProperty(meshProperty_);
+                e.actor->PickableOff();
+                mapperOf(e.actor)->SetInputData(meshPolyData(prepared_->mesh.mesh));
+                renderer_->AddActor(e.actor);
+            }
+            mesh_ = e.actor;
+        }
+        mesh_->SetUserMatrix(nullptr);
     }
     rebuildSamples();
     rebuildCandidates();
@@ -358,141 +304,120 @@ void Scene3D::setObject(std::shared_ptr<const PreparedObject> prepared,
     render();
 }
 
+void Scene3D::applyVisibility() {
+    const bool replay = replay_ && replay_->active();
+    mesh_->SetVisibility(prepared_ != nullptr);
+    samplesActor_->SetVisibility(!replay && showSamples_ && samples_ && !samples_->samples.empty());
+    lines_->SetVisibility(!replay && !cellCandidate_.empty());
+    contacts_->SetVisibility(!replay && !cellCandidate_.empty());
+    rejected_->SetVisibility(!replay && shownRejected_ > 0);
+    highlight_->SetVisibility(!replay && mapperOf(highlight_)->GetInput()->GetNumberOfPoints() > 0);
+    gripper_->setVisible(!replay);
+    frustums_->SetVisibility(!replay && showCameras_ && frustumCount_ > 0);
+    activeFrustum_->SetVisibility(!replay && showCameras_ && activeCamera_ >= 0 &&
+                                  activeCamera_ < frustumCount_);
+    if (replay)
+        cloud_->VisibilityOff();
+    const bool bar = !replay && barVisible_;
+    barStrip_->SetDraw(bar);
+    const bool legend = !replay && legendVisible_;
+    legendBox_->SetVisibility(legend);
+    legendSwatches_->SetVisibility(legend);
+    for (auto& t : legendText_)
+        t->SetVisibility(legend);
+}
+
 void Scene3D::showTrialFrame(const TrialFrame& frame, const std::string& gripper, double fingerSize,
                              double cupRadius, const Vec3& gravity) {
-    vtkRenderer* ren = view_->renderer();
-    if (!replaying_) {
-        replaying_ = true;
-        hiddenForReplay_.clear();
-        for (vtkActor* a : std::initializer_list<vtkActor*>{samplesActor_, rejected_, lines_,
-                                                            contacts_, highlight_, cloud_}) {
-            hiddenForReplay_.push_back({a, a->GetVisibility() != 0});
-            a->VisibilityOff();
-        }
-        for (auto& [role, a] : gripper_)
-            a->VisibilityOff();
-        for (auto& f : frustums_)
-            f->VisibilityOff();
-    }
-    if (trialFingers_.size() != frame.fingers.size()) {
-        for (auto& a : trialFingers_)
-            ren->RemoveActor(a);
-        trialFingers_.clear();
-        for (std::size_t i = 0; i < frame.fingers.size(); ++i) {
-            auto m = vtkSmartPointer<vtkPolyDataMapper>::New();
-            if (gripper == "vacuum") {
-                // The cup: a disk of the lip's radius behind the contact, along the frame's x.
-                auto cyl = vtkSmartPointer<vtkCylinderSource>::New();
-                cyl->SetRadius(cupRadius);
-                cyl->SetHeight(0.3 * cupRadius);
-                cyl->SetResolution(32);
-                cyl->Update();
-                // vtkCylinderSource runs along y; turn it onto x and put it behind the contact.
-                auto pd = vtkSmartPointer<vtkPolyData>::New();
-                pd->DeepCopy(cyl->GetOutput());
-                vtkPoints* pts = pd->GetPoints();
-                for (vtkIdType k = 0; k < pts->GetNumberOfPoints(); ++k) {
-                    double q[3];
-                    pts->GetPoint(k, q);
-                    pts->SetPoint(k, q[1] - 0.15 * cupRadius, q[0], q[2]);
-                }
-                m->SetInputData(pd);
-            } else {
-                auto cube = vtkSmartPointer<vtkCubeSource>::New();
-                cube->SetXLength(fingerSize);
-                cube->SetYLength(fingerSize);
-                cube->SetZLength(fingerSize);
-                cube->Update();
-                m->SetInputData(cube->GetOutput());
-            }
-            auto a = vtkSmartPointer<vtkActor>::New();
-            a->SetMapper(m);
-            a->PickableOff();
-            a->GetProperty()->SetColor(kGripperColor[0], kGripperColor[1], kGripperColor[2]);
-            ren->AddActor(a);
-            trialFingers_.push_back(a);
-        }
-    }
-    for (std::size_t i = 0; i < frame.fingers.size(); ++i)
-        trialFingers_[i]->SetUserMatrix(toVtk(frame.fingers[i].matrix()));
-    mesh_->SetUserMatrix(toVtk(frame.object.matrix()));
-
-    if (!gravityArrow_) {
-        auto arrow = vtkSmartPointer<vtkArrowSource>::New();
-        arrow->SetTipResolution(24);
-        arrow->SetShaftResolution(24);
-        arrow->Update();
-        auto m = vtkSmartPointer<vtkPolyDataMapper>::New();
-        m->SetInputData(arrow->GetOutput());
-        gravityArrow_ = vtkSmartPointer<vtkActor>::New();
-        gravityArrow_->SetMapper(m);
-        gravityArrow_->PickableOff();
-        gravityArrow_->GetProperty()->SetColor(0.85, 0.15, 0.1);
-        ren->AddActor(gravityArrow_);
-    }
-    gravityArrow_->SetVisibility(frame.gravityOn && gravity.norm() > 0);
-    if (prepared_ && gravity.norm() > 0) {
-        // vtkArrowSource points along +x from the origin, length 1: scale to half the object.
-        const Vec3 lo = prepared_->mesh.mesh.bboxMin(), hi = prepared_->mesh.mesh.bboxMax();
-        const double len = 0.5 * (hi - lo).maxCoeff();
-        const Vec3 x = gravity.normalized();
-        const Vec3 y = anyPerpendicular(x), z = x.cross(y);
-        Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
-        t.block<3, 1>(0, 0) = x * len;
-        t.block<3, 1>(0, 1) = y * len;
-        t.block<3, 1>(0, 2) = z * len;
-        t.block<3, 1>(0, 3) = frame.object * prepared_->mesh.mass.com;
-        gravityArrow_->SetUserMatrix(toVtk(t));
-    }
+    replay_->show(frame, gripper, fingerSize, cupRadius, gravity, mesh_, prepared_.get());
+    applyVisibility();
     render();
 }
 
 void Scene3D::endTrialReplay() {
-    if (!replaying_)
+    if (!replay_->active())
         return;
-    replaying_ = false;
-    vtkRenderer* ren = view_->renderer();
-    for (auto& a : trialFingers_)
-        ren->RemoveActor(a);
-    trialFingers_.clear();
-    if (gravityArrow_)
-        gravityArrow_->VisibilityOff();
-    mesh_->SetUserMatrix(nullptr);
-    for (auto& [a, visible] : hiddenForReplay_)
-        a->SetVisibility(visible);
-    hiddenForReplay_.clear();
+    replay_->end(mesh_);
     rebuildSamples();
     rebuildCandidates();
     rebuildRejected();
     rebuildGripper();
-    for (auto& f : frustums_)
-        f->SetVisibility(showCameras_);
     render();
+}
+
+bool Scene3D::replaying() const {
+    return replay_->active();
 }
 
 vtkActor* Scene3D::meshActor() const {
     return mesh_;
 }
 
+const std::vector<vtkSmartPointer<vtkActor>>& Scene3D::trialFingers() const {
+    return replay_->fingers();
+}
+
 bool Scene3D::gravityArrowVisible() const {
-    return gravityArrow_ && gravityArrow_->GetVisibility();
+    return replay_->gravityArrowVisible();
 }
 
 void Scene3D::resetCamera() {
-    vtkRenderer* ren = view_->renderer();
     if (prepared_) {
         const Vec3 lo = prepared_->mesh.mesh.bboxMin(), hi = prepared_->mesh.mesh.bboxMax();
         double b[6] = {lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z()};
-        vtkCamera* cam = ren->GetActiveCamera();
+        vtkCamera* cam = renderer_->GetActiveCamera();
         const Vec3 c = 0.5 * (lo + hi);
         cam->SetFocalPoint(c.x(), c.y(), c.z());
         cam->SetPosition(c.x() + 1.0, c.y() - 1.6, c.z() + 1.1);
         cam->SetViewUp(0, 0, 1);
-        ren->ResetCamera(b);
+        renderer_->ResetCamera(b);
     } else {
-        ren->ResetCamera();
+        renderer_->ResetCamera();
     }
-    ren->ResetCameraClippingRange();
+    renderer_->ResetCameraClippingRange();
+    render();
+}
+
+void Scene3D::frameSelected() {
+    // The selected candidate's contacts and its gripper's points (not the parts' bounds: those
+    // of a tilted jaw are much larger than the jaw).
+    std::vector<Vec3> pts = gripper_->worldPoints();
+    if (selection_ && selected_ >= 0)
+        for (const auto& c : selection_->candidates)
+            if (c.id == selected_)
+                pts.insert(pts.end(), c.contacts.begin(), c.contacts.end());
+    if (pts.empty()) {
+        resetCamera();
+        return;
+    }
+    double b[6] = {pts[0].x(), pts[0].x(), pts[0].y(), pts[0].y(), pts[0].z(), pts[0].z()};
+    for (const Vec3& p : pts)
+        for (int k = 0; k < 3; ++k) {
+            b[2 * k] = std::min(b[2 * k], p[k]);
+            b[2 * k + 1] = std::max(b[2 * k + 1], p[k]);
+        }
+    // ResetCamera(bounds) keeps the direction of view and fits the bounding sphere into the
+    // scene renderer (its viewport excludes the colour bar strip); the frame is laid out first
+    // so that the aspect is the one the next frame draws with.
+    layoutOverlays();
+    renderer_->ResetCamera(b);
+    // The sphere leaves a long, thin hand small: move in until the points span 80 % of the
+    // scene (twice, for the perspective).
+    vtkCamera* cam = renderer_->GetActiveCamera();
+    for (int pass = 0; pass < 2; ++pass) {
+        double extent = 0; // largest |coordinate| of a point in normalized view coordinates
+        for (const Vec3& p : pts) {
+            renderer_->SetWorldPoint(p.x(), p.y(), p.z(), 1.0);
+            renderer_->WorldToView();
+            double v[3];
+            renderer_->GetViewPoint(v);
+            extent = std::max({extent, std::abs(v[0]), std::abs(v[1])});
+        }
+        if (!(extent > 1e-6))
+            break;
+        cam->Dolly(std::clamp(0.8 / extent, 0.25, 3.0));
+        renderer_->ResetCameraClippingRange();
+    }
     render();
 }
 
@@ -519,7 +444,7 @@ void Scene3D::rebuildSamples() {
         mapperOf(samplesActor_)->ScalarVisibilityOff();
     }
     mapperOf(samplesActor_)->SetInputData(pd);
-    samplesActor_->SetVisibility(showSamples_ && !p.empty());
+    applyVisibility();
 }
 
 void Scene3D::rebuildCandidates() {
@@ -533,7 +458,7 @@ void Scene3D::rebuildCandidates() {
     if (selection_)
         for (const auto& c : selection_->candidates) {
             const std::size_t n = c.contacts.size();
-            if (n < 1 || n > 3 || (n == 1 && c.normals.empty()))
+            if (n < 1 || n > 3 || (n == 1 && c.normals.empty()) || !shown(c.id))
                 continue;
             const double v = candidateValue(c, metric_);
             values.push_back(v);
@@ -574,10 +499,24 @@ void Scene3D::rebuildCandidates() {
     metricLut_->SetHueRange(higherIsBetter ? 0.0 : 0.33, higherIsBetter ? 0.33 : 0.0);
     metricLut_->SetTableRange(lo, hi);
     metricLut_->ForceBuild();
-    scalarBar_->SetTitle(title.c_str());
-    scalarBar_->SetVisibility(!segs.empty());
-    lines_->SetVisibility(!segs.empty());
-    contacts_->SetVisibility(!segs.empty());
+    barLo_ = lo;
+    barHi_ = hi;
+    barTitle_->SetInput(title.c_str());
+    for (int i = 0; i < kBarLabels; ++i)
+        barLabels_[std::size_t(i)]->SetInput(
+            barLabel(lo + (hi - lo) * double(i) / double(kBarLabels - 1)).c_str());
+    barVisible_ = !segs.empty();
+    applyVisibility();
+}
+
+void Scene3D::setShownCandidates(std::optional<std::vector<int>> ids) {
+    if (ids)
+        std::sort(ids->begin(), ids->end());
+    if (ids == shownIds_)
+        return;
+    shownIds_ = std::move(ids);
+    rebuildCandidates();
+    render();
 }
 
 void Scene3D::rebuildRejected() {
@@ -629,272 +568,131 @@ void Scene3D::rebuildRejected() {
         filterLut_->SetTableValue(i, c[0], c[1], c[2], 1.0);
     }
     filterLut_->SetTableRange(-0.5, n - 0.5);
-    rejected_->SetVisibility(shownRejected_ > 0);
 
-    legend_->SetNumberOfEntries(nf);
-    auto square = pointCloud({Vec3(0, 0, 0)});
-    for (int i = 0; i < nf; ++i) {
-        double c[3] = {kFilterColors[i % 8][0], kFilterColors[i % 8][1], kFilterColors[i % 8][2]};
-        legend_->SetEntry(i, square,
-                          ("rejected by " + selection_->funnel[std::size_t(i)].name).c_str(), c);
+    // The legend: one white line per filter beside a swatch of its colour.
+    const std::size_t entries = std::size_t(showRejected_ ? nf : 0);
+    while (legendText_.size() > entries) {
+        renderer_->RemoveActor2D(legendText_.back());
+        legendText_.pop_back();
     }
-    legend_->SetVisibility(showRejected_ && nf > 0);
+    while (legendText_.size() < entries) {
+        auto t = vtkSmartPointer<vtkTextActor>::New();
+        styleText(t->GetTextProperty(), kFontPx, false);
+        t->PickableOff();
+        renderer_->AddActor2D(t);
+        legendText_.push_back(t);
+    }
+    for (std::size_t i = 0; i < entries; ++i)
+        legendText_[i]->SetInput(("rejected by " + selection_->funnel[i].name).c_str());
+    legendVisible_ = entries > 0;
+    applyVisibility();
+}
+
+std::vector<std::string> Scene3D::legendEntries() const {
+    std::vector<std::string> out;
+    for (const auto& t : legendText_)
+        out.push_back(t->GetInput() ? t->GetInput() : "");
+    return out;
+}
+
+int Scene3D::gripperParts() const {
+    return gripper_->parts();
 }
 
 std::vector<std::string> Scene3D::gripperRoles() const {
-    std::vector<std::string> r;
-    for (const auto& [role, a] : gripper_)
-        r.push_back(role);
-    return r;
+    return gripper_->roles();
 }
 
 vtkActor* Scene3D::gripperActor(const std::string& role) const {
-    for (const auto& [name, a] : gripper_)
-        if (name == role)
-            return a;
-    return nullptr;
+    return gripper_->actor(role);
 }
 
-vtkActor* Scene3D::addBox(const std::string& role, const Vec3& x, const Vec3& y, const Vec3& z,
-                          const Vec3& center, const Vec3& size) {
-    auto cube = vtkSmartPointer<vtkCubeSource>::New();
-    cube->SetXLength(size.x());
-    cube->SetYLength(size.y());
-    cube->SetZLength(size.z());
-    cube->Update();
-    vtkActor* a = addGripperActor(role, cube->GetOutput());
-    Eigen::Matrix4d f = Eigen::Matrix4d::Identity();
-    f.block<3, 1>(0, 0) = x;
-    f.block<3, 1>(0, 1) = y;
-    f.block<3, 1>(0, 2) = z;
-    f.block<3, 1>(0, 3) = center;
-    a->SetUserMatrix(toVtk(f));
-    a->GetProperty()->SetColor(kGripperColor[0], kGripperColor[1], kGripperColor[2]);
-    a->GetProperty()->SetOpacity(0.6);
-    return a;
+bool Scene3D::gripperBounds(double b[6]) const {
+    return gripper_->bounds(b);
 }
 
-vtkActor* Scene3D::addGripperActor(const std::string& role, vtkPolyData* pd) {
-    auto a = vtkSmartPointer<vtkActor>::New();
-    auto m = vtkSmartPointer<vtkPolyDataMapper>::New();
-    m->SetInputData(pd);
-    a->SetMapper(m);
-    a->PickableOff();
-    view_->renderer()->AddActor(a);
-    gripper_.emplace_back(role, a);
-    return a;
+const CupPose* Scene3D::selectedCup() const {
+    return gripper_->cup();
+}
+
+double Scene3D::lastCupMs() const {
+    return gripper_->lastCupMs();
 }
 
 void Scene3D::rebuildGripper() {
-    vtkRenderer* ren = view_->renderer();
-    for (auto& [role, a] : gripper_)
-        ren->RemoveActor(a);
-    gripper_.clear();
-    cup_.reset();
+    gripper_->clear();
     const GraspCandidate* c = nullptr;
     if (selection_ && selected_ >= 0)
         for (const auto& k : selection_->candidates)
             if (k.id == selected_)
                 c = &k;
     const std::size_t n = c ? c->contacts.size() : 0;
-    if (n < 1 || n > 3 || (n == 1 && c->normals.empty())) {
-        highlight_->VisibilityOff();
-        return;
+    auto hl = vtkSmartPointer<vtkPolyData>::New();
+    if (n >= 1 && n <= 3 && !(n == 1 && c->normals.empty())) {
+        // The selected candidate in the highlight colour, drawn like the others but thicker.
+        std::vector<std::pair<Vec3, Vec3>> segs;
+        if (n == 1)
+            segs.emplace_back(c->contacts[0], c->contacts[0] + cfg_.gripper.vacuum.cup_radius *
+                                                                   c->normals[0].normalized());
+        else if (n == 2)
+            segs.emplace_back(c->contacts[0], c->contacts[1]);
+        else
+            for (std::size_t k = 0; k < 3; ++k)
+                segs.emplace_back(c->contacts[k], c->contacts[(k + 1) % 3]);
+        hl = segments(segs);
+        hl->SetVerts(pointCloud(c->contacts)->GetVerts());
+        if (prepared_)
+            gripper_->draw(selection_->gripper, *c, *prepared_, cfg_);
     }
-    // The selected candidate in the highlight colour, drawn like the others but thicker.
-    std::vector<std::pair<Vec3, Vec3>> segs;
-    if (n == 1)
-        segs.emplace_back(c->contacts[0], c->contacts[0] + cfg_.gripper.vacuum.cup_radius *
-                                                               c->normals[0].normalized());
-    else if (n == 2)
-        segs.emplace_back(c->contacts[0], c->contacts[1]);
-    else
-        for (std::size_t k = 0; k < 3; ++k)
-            segs.emplace_back(c->contacts[k], c->contacts[(k + 1) % 3]);
-    auto hl = segments(segs);
-    hl->SetVerts(pointCloud(c->contacts)->GetVerts());
     mapperOf(highlight_)->SetInputData(hl);
-    highlight_->VisibilityOn();
-    if (n == 1)
-        drawCup(*c);
-    else if (n == 2)
-        drawParallelJaw(*c);
-    else
-        drawThreeFinger(*c);
-}
-
-void Scene3D::drawParallelJaw(const GraspCandidate& c) {
-    // The parallel-jaw gripper at the candidate's approach: two fingers of length jaw_depth on
-    // the contacts (outside for squeeze, inside the hole for expand) and the palm behind them.
-    // Frame: x = grasp axis (p1 -> p2), z = approach, y = z x x.
-    const auto& pj = cfg_.gripper.parallel_jaw;
-    const Vec3 x = c.axis.normalized();
-    Vec3 z = (c.approach - c.approach.dot(x) * x);
-    z = z.norm() > 1e-9 ? z.normalized() : x.unitOrthogonal();
-    const Vec3 y = z.cross(x);
-    const double depth = pj.jaw_depth;
-    const double t = std::clamp(0.12 * depth, 0.002, 0.01); // finger thickness (drawing only)
-    const double breadth = std::clamp(0.3 * depth, 0.006, 0.025);
-    const double tip = 0.1 * depth; // fingertips slightly past the contacts
-    const double side = c.mode == "expand" ? -1.0 : 1.0;
-    const Vec3 alongDepth = z * ((2 * tip - depth) / 2);
-    const double palmWidth = c.width + 2 * t;
-    addBox("finger0", x, y, z, c.contacts[0] - side * x * (t / 2) + alongDepth,
-           {t, breadth, depth});
-    addBox("finger1", x, y, z, c.contacts[1] + side * x * (t / 2) + alongDepth,
-           {t, breadth, depth});
-    addBox("palm", x, y, z, c.center + z * (tip - depth - t / 2), {palmWidth, breadth, t});
-    addBox("wrist", x, y, z, c.center + z * (tip - depth - t - 0.02), {t * 1.5, t * 1.5, 0.04});
-}
-
-void Scene3D::drawCup(const GraspCandidate& c) {
-    if (!prepared_ || !prepared_->scene)
-        return;
-    // The cup as the filters saw it: the same ring rays, hits and plane fit (core), measured
-    // here on selection (2 x ring_samples + 2 rays).
-    const auto t0 = std::chrono::steady_clock::now();
-    try {
-        cup_ = VacuumGripper::cupPose(c, *prepared_->scene, cfg_);
-    } catch (const Error&) {
-        return; // bad parameters: the selection failed with the same message
-    }
-    cupMs_ =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    const CupPose& cup = *cup_;
-    const CupAnalysis& A = cup.analysis;
-    const double r = cup.lipRadius;
-
-    // Bellows and shaft: a tube around the axis, lip radius at the seated lip narrowing to the
-    // shaft over 0.8 r, then the shaft up to approach_length (the cylinder tested free).
-    const double neck = 0.8 * r, shaftR = 0.3 * r;
-    std::vector<Vec3> axisPts = {cup.lipCenter, cup.lipCenter + cup.axis * neck};
-    std::vector<double> radii = {r, shaftR};
-    if (cup.shaftLength > neck) {
-        axisPts.push_back(cup.lipCenter + cup.axis * cup.shaftLength);
-        radii.push_back(shaftR);
-    }
-    // Open at the lip (a cap there would lie in the face and flicker with it).
-    vtkActor* body = addGripperActor("cup_body", tube(axisPts, radii, 48, false));
-    body->GetProperty()->SetColor(kGripperColor[0], kGripperColor[1], kGripperColor[2]);
-    body->GetProperty()->SetOpacity(0.35);
-
-    vtkActor* lip =
-        addGripperActor("cup_lip", regularPolygon(cup.lipCenter, cup.axis, r, 96, false));
-    lip->GetProperty()->SetColor(1.0, 1.0, 1.0);
-    lip->GetProperty()->SetLineWidth(4);
-    lip->GetProperty()->RenderLinesAsTubesOn();
-
-    // Ring rays (from the lifted lip points down to the hit or the ray's end) and ring hits,
-    // green when the ray hit the surface within 2 x compliance, red when it missed.
-    std::vector<std::pair<Vec3, Vec3>> rays;
-    std::vector<bool> ok;
-    for (std::size_t k = 0; k < A.ringHits.size(); ++k) {
-        rays.emplace_back(A.ringStart[k], A.ringHits[k]);
-        ok.push_back(A.ringHit[k] != 0);
-    }
-    auto rayData = segments(rays);
-    rayData->GetCellData()->SetScalars(hitColors(ok));
-    vtkActor* rayActor = addGripperActor("ring_rays", rayData);
-    rayActor->GetProperty()->SetLineWidth(2);
-    mapperOf(rayActor)->SetColorModeToDirectScalars();
-    mapperOf(rayActor)->SetScalarModeToUseCellData();
-    auto hitData = pointCloud(A.ringHits);
-    hitData->GetPointData()->SetScalars(hitColors(ok));
-    vtkActor* hits = addGripperActor("ring_hits", hitData);
-    hits->GetProperty()->SetPointSize(8);
-    hits->GetProperty()->RenderPointsAsSpheresOn();
-    mapperOf(hits)->SetColorModeToDirectScalars();
-    mapperOf(hits)->SetScalarModeToUsePointData();
-
-    // The least-squares plane of the ring hits, a translucent disk a little wider than the lip.
-    if (A.fitted) {
-        vtkActor* plane = addGripperActor(
-            "seal_plane", regularPolygon(A.planePoint, A.planeNormal, 1.4 * r, 96, true));
-        plane->GetProperty()->SetColor(0.70, 0.45, 1.0);
-        plane->GetProperty()->SetOpacity(0.45);
-        plane->GetProperty()->LightingOff();
-        // The disk lies in the face it was fitted to; the actor is shifted 0.5 % of the lip
-        // radius along the plane normal so it does not flicker with that face (VTK resolves no
-        // coincident topology by default). Its points stay in the fitted plane.
-        const Vec3 lift = 0.005 * r * A.planeNormal;
-        plane->SetPosition(lift.x(), lift.y(), lift.z());
-    }
-}
-
-void Scene3D::drawThreeFinger(const GraspCandidate& c) {
-    const ThreeFingerHand h = threeFingerHand(c, cfg_);
-    if (!h.valid)
-        return;
-    // Finger k: a box from its contact back along -approach for finger_length (its tip a little
-    // past the contact), on the outer side of the contact; frame x = outward (the finger closed
-    // along -x), z = approach, y = z x x.
-    const double L = h.fingerLength;
-    const double t = std::clamp(0.12 * L, 0.002, 0.01); // finger thickness (drawing only)
-    const double breadth = std::clamp(0.3 * L, 0.006, 0.025);
-    const double tip = 0.1 * L;
-    const Vec3& z = h.approach;
-    for (std::size_t k = 0; k < 3; ++k) {
-        Vec3 x = h.outward[k] - h.outward[k].dot(z) * z;
-        x = x.norm() > 1e-9 ? x.normalized() : z.unitOrthogonal();
-        const Vec3 y = z.cross(x);
-        addBox("finger" + std::to_string(k), x, y, z, h.tip[k] + x * (t / 2) + z * ((tip - L) / 2),
-               {t, breadth, L + tip});
-    }
-    // The palm: a triangular plate behind the finger bases (its corners just outside them), and
-    // the wrist behind its centre.
-    std::array<Vec3, 3> corners;
-    for (std::size_t k = 0; k < 3; ++k)
-        corners[k] = h.base[k] + h.outward[k] * t;
-    vtkActor* palm = addGripperActor("palm", prism(corners, -z * t));
-    palm->GetProperty()->SetColor(kGripperColor[0], kGripperColor[1], kGripperColor[2]);
-    palm->GetProperty()->SetOpacity(0.6);
-    const double wristR = std::clamp(0.1 * L, 0.003, 0.015);
-    vtkActor* wrist = addGripperActor(
-        "wrist", tube({h.palm - z * t, h.palm - z * (t + 0.04)}, {wristR, wristR}, 32, true));
-    wrist->GetProperty()->SetColor(kGripperColor[0], kGripperColor[1], kGripperColor[2]);
-    wrist->GetProperty()->SetOpacity(0.6);
+    applyVisibility();
 }
 
 void Scene3D::setCameras(const std::vector<CameraPose>& poses, const Config& cfg) {
-    vtkRenderer* ren = view_->renderer();
-    for (auto& a : frustums_)
-        ren->RemoveActor(a);
-    frustums_.clear();
-    const CameraIntrinsics K = CameraIntrinsics::fromConfig(cfg.camera);
+    bool same = poses.size() == poses_.size() && cfg.camera == camera_;
+    for (std::size_t i = 0; same && i < poses.size(); ++i)
+        same = poses[i].T_world_camera.matrix() == poses_[i].T_world_camera.matrix();
+    if (same)
+        return; // the object's cameras are drawn already (results arrive several times)
+    poses_ = poses;
+    camera_ = cfg.camera;
+    rebuildFrustums();
+    render();
+}
+
+void Scene3D::rebuildFrustums() {
+    const CameraIntrinsics K = CameraIntrinsics::fromConfig(camera_);
     const double s = 0.06; // frustum depth drawn (m)
     const Vec3 corners[4] = {K.backproject(0, 0) * s, K.backproject(K.width, 0) * s,
                              K.backproject(K.width, K.height) * s, K.backproject(0, K.height) * s};
-    std::vector<std::pair<Vec3, Vec3>> segs;
+    std::vector<std::pair<Vec3, Vec3>> local;
     for (int i = 0; i < 4; ++i) {
-        segs.emplace_back(Vec3::Zero(), corners[i]);
-        segs.emplace_back(corners[i], corners[(i + 1) % 4]);
+        local.emplace_back(Vec3::Zero(), corners[i]);
+        local.emplace_back(corners[i], corners[(i + 1) % 4]);
     }
     // "Up" marker: image row 0 is up in the picture (y down in the camera frame).
-    segs.emplace_back(corners[0], Vec3(0, corners[0].y() * 1.3, s));
-    segs.emplace_back(Vec3(0, corners[0].y() * 1.3, s), corners[1]);
-    auto pd = segments(segs);
-    const std::size_t shown = std::min<std::size_t>(poses.size(), 200);
-    for (std::size_t i = 0; i < shown; ++i) {
-        auto a = vtkSmartPointer<vtkActor>::New();
-        auto m = vtkSmartPointer<vtkPolyDataMapper>::New();
-        m->SetInputData(pd);
-        a->SetMapper(m);
-        a->SetUserMatrix(toVtk(poses[i].T_world_camera.matrix()));
-        a->PickableOff();
-        a->SetVisibility(showCameras_);
-        ren->AddActor(a);
-        frustums_.push_back(a);
+    local.emplace_back(corners[0], Vec3(0, corners[0].y() * 1.3, s));
+    local.emplace_back(Vec3(0, corners[0].y() * 1.3, s), corners[1]);
+    // Every frustum in one polydata (world coordinates), the chosen one in its own actor.
+    const std::size_t count = std::min<std::size_t>(poses_.size(), 200);
+    std::vector<std::pair<Vec3, Vec3>> all, active;
+    for (std::size_t i = 0; i < count; ++i) {
+        const Isometry& T = poses_[i].T_world_camera;
+        auto& out = int(i) == activeCamera_ ? active : all;
+        for (const auto& [a, b] : local)
+            out.emplace_back(T * a, T * b);
     }
-    setActiveCamera(activeCamera_);
+    frustumCount_ = int(count);
+    mapperOf(frustums_)->SetInputData(segments(all));
+    mapperOf(activeFrustum_)->SetInputData(segments(active));
+    applyVisibility();
 }
 
 void Scene3D::setActiveCamera(int index) {
+    if (index == activeCamera_)
+        return;
     activeCamera_ = index;
-    for (std::size_t i = 0; i < frustums_.size(); ++i) {
-        const bool on = int(i) == index;
-        frustums_[i]->GetProperty()->SetColor(on ? 1.0 : 0.55, on ? 0.85 : 0.8, on ? 0.1 : 1.0);
-        frustums_[i]->GetProperty()->SetLineWidth(on ? 3 : 1);
-    }
+    rebuildFrustums();
     render();
 }
 
@@ -916,7 +714,7 @@ void Scene3D::setPointCloud(std::shared_ptr<const ViewResult> view, const Config
     mapperOf(cloud_)->SetInputData(pointCloud(p));
     mapperOf(cloud_)->ScalarVisibilityOff();
     cloud_->SetUserMatrix(toVtk(view->pose.T_world_camera.matrix()));
-    cloud_->VisibilityOn();
+    cloud_->SetVisibility(!replay_->active());
     render();
 }
 
@@ -927,16 +725,160 @@ int Scene3D::cloudPoints() const {
 }
 
 bool Scene3D::legendVisible() const {
-    return legend_->GetVisibility() != 0;
+    return legendBox_->GetVisibility() != 0;
+}
+
+bool Scene3D::colorBarVisible() const {
+    return barStrip_->GetDraw() != 0;
+}
+
+QRect Scene3D::sceneRect() const {
+    return sceneRect_;
+}
+QRect Scene3D::colorBarRect() const {
+    return colorBarVisible() ? barRect_ : QRect();
+}
+QRect Scene3D::legendRect() const {
+    return legendVisible() ? legendRect_ : QRect();
+}
+int Scene3D::overlayFontSize() const {
+    return kFontPx;
+}
+
+void Scene3D::onStartRender(vtkObject*, unsigned long, void* clientData, void*) {
+    static_cast<Scene3D*>(clientData)->layoutOverlays();
+}
+
+void Scene3D::layoutOverlays() {
+    const int* size = view_->renderWindow()->GetSize();
+    const int W = size[0], H = size[1];
+    if (W <= 0 || H <= 0)
+        return;
+    const double dpr = std::max(1.0, double(view_->devicePixelRatioF()));
+    const int dpi = view_->renderWindow()->GetDPI();
+    const int font = int(std::lround(kFontPx * dpr));
+    const int pad = int(std::lround(10 * dpr)), barW = int(std::lround(16 * dpr)),
+              gap = int(std::lround(6 * dpr));
+    auto toWidget = [&](int x0, int y0, int x1, int y1) { // device px, bottom-left origin
+        return QRect(QPoint(int(std::floor(x0 / dpr)), int(std::floor((H - y1) / dpr))),
+                     QPoint(int(std::ceil(x1 / dpr)) - 1, int(std::ceil((H - y0) / dpr)) - 1));
+    };
+
+    // Colour bar strip: wide enough for the title and for the bar with its widest label.
+    int stripW = 0;
+    const bool bar = barStrip_->GetDraw() != 0;
+    if (bar) {
+        for (auto& l : barLabels_)
+            l->GetTextProperty()->SetFontSize(font);
+        barTitle_->GetTextProperty()->SetFontSize(font);
+        int labelW = 0, labelH = font;
+        for (auto& l : barLabels_) {
+            const auto [w, h] = textSize(l->GetTextProperty(), l->GetInput(), dpi);
+            labelW = std::max(labelW, w);
+            labelH = std::max(labelH, h);
+        }
+        const auto [titleW, titleH] = textSize(
+            barTitle_->GetTextProperty(), barTitle_->GetInput() ? barTitle_->GetInput() : "", dpi);
+        stripW = std::max(titleW, barW + gap + labelW) + 2 * pad;
+        stripW = std::min(stripW, W / 2); // a tiny view keeps half of itself for the scene
+        const double f = 1.0 - double(stripW) / double(W);
+        barStrip_->SetViewport(f, 0, 1, 1);
+        // Title at the top; the bar below it, at most 320 px tall, with room for the half
+        // heights of its end labels.
+        const int top = H - pad - std::max(titleH, font) - gap - labelH / 2;
+        const int bottom = std::max(pad + labelH / 2, top - int(std::lround(320 * dpr)));
+        barTitle_->SetPosition(pad, H - pad);
+        auto pts = vtkSmartPointer<vtkPoints>::New();
+        auto strips = vtkSmartPointer<vtkCellArray>::New();
+        std::vector<double> values;
+        for (int k = 0; k < kBarSegments; ++k) {
+            const double t0 = double(k) / kBarSegments, t1 = double(k + 1) / kBarSegments;
+            addQuad(pts, strips, pad, bottom + t0 * (top - bottom), pad + barW,
+                    bottom + t1 * (top - bottom));
+            for (double t : {t0, t0, t1, t1})
+                values.push_back(barLo_ + t * (barHi_ - barLo_));
+        }
+        auto pd = vtkSmartPointer<vtkPolyData>::New();
+        pd->SetPoints(pts);
+        pd->SetPolys(strips);
+        pd->GetPointData()->SetScalars(scalars(values, "value"));
+        mapper2DOf(bar_)->SetInputData(pd);
+        // A frame around the bar and a tick at each label.
+        auto tp = vtkSmartPointer<vtkPoints>::New();
+        auto tl = vtkSmartPointer<vtkCellArray>::New();
+        auto line = [&](double x0, double y0, double x1, double y1) {
+            const vtkIdType a = tp->InsertNextPoint(x0, y0, 0), b = tp->InsertNextPoint(x1, y1, 0);
+            const vtkIdType ids[2] = {a, b};
+            tl->InsertNextCell(2, ids);
+        };
+        line(pad, bottom, pad + barW, bottom);
+        line(pad + barW, bottom, pad + barW, top);
+        line(pad + barW, top, pad, top);
+        line(pad, top, pad, bottom);
+        for (int i = 0; i < kBarLabels; ++i) {
+            const double y = bottom + (top - bottom) * double(i) / double(kBarLabels - 1);
+            line(pad + barW, y, pad + barW + gap / 2, y);
+            barLabels_[std::size_t(i)]->SetPosition(pad + barW + gap, y);
+        }
+        auto td = vtkSmartPointer<vtkPolyData>::New();
+        td->SetPoints(tp);
+        td->SetLines(tl);
+        mapper2DOf(barTicks_)->SetInputData(td);
+        barRect_ = toWidget(W - stripW, 0, W, H);
+    } else {
+        barRect_ = QRect();
+    }
+    renderer_->SetViewport(0, 0, 1.0 - double(stripW) / double(W), 1);
+    sceneRect_ = toWidget(0, 0, W - stripW, H);
+
+    // Legend at the top left of the scene: swatch + text per line on a dark box.
+    if (!legendText_.empty()) {
+        const int lineH = int(std::lround(font * 1.5)), swatch = int(std::lround(font * 0.8));
+        int textW = 0;
+        for (auto& t : legendText_) {
+            t->GetTextProperty()->SetFontSize(font);
+            textW = std::max(textW, textSize(t->GetTextProperty(), t->GetInput(), dpi).first);
+        }
+        const int inner = int(std::lround(8 * dpr));
+        const int x0 = pad, y1 = H - pad;
+        const int boxW = inner + swatch + gap + textW + inner;
+        const int boxH = inner + int(legendText_.size()) * lineH + inner;
+        const int y0 = y1 - boxH;
+        auto bp = vtkSmartPointer<vtkPoints>::New();
+        auto bc = vtkSmartPointer<vtkCellArray>::New();
+        addQuad(bp, bc, x0, y0, x0 + boxW, y1);
+        auto bd = vtkSmartPointer<vtkPolyData>::New();
+        bd->SetPoints(bp);
+        bd->SetPolys(bc);
+        mapper2DOf(legendBox_)->SetInputData(bd);
+        auto sp = vtkSmartPointer<vtkPoints>::New();
+        auto sc = vtkSmartPointer<vtkCellArray>::New();
+        auto colors = vtkSmartPointer<vtkUnsignedCharArray>::New();
+        colors->SetNumberOfComponents(3);
+        for (std::size_t i = 0; i < legendText_.size(); ++i) {
+            const double cy = y1 - inner - (double(i) + 0.5) * lineH;
+            addQuad(sp, sc, x0 + inner, cy - swatch / 2.0, x0 + inner + swatch, cy + swatch / 2.0);
+            const double* c = kFilterColors[i % 8];
+            colors->InsertNextTuple3(255 * c[0], 255 * c[1], 255 * c[2]);
+            legendText_[i]->SetPosition(x0 + inner + swatch + gap, cy);
+        }
+        auto sd = vtkSmartPointer<vtkPolyData>::New();
+        sd->SetPoints(sp);
+        sd->SetPolys(sc);
+        sd->GetCellData()->SetScalars(colors);
+        mapper2DOf(legendSwatches_)->SetInputData(sd);
+        legendRect_ = toWidget(x0, y0, x0 + boxW, y1);
+    } else {
+        legendRect_ = QRect();
+    }
 }
 
 void Scene3D::setMeshStyle(MeshStyle s) {
-    vtkProperty* p = mesh_->GetProperty();
-    p->SetOpacity(s == MeshStyle::Transparent ? 0.45 : 1.0);
+    meshProperty_->SetOpacity(s == MeshStyle::Transparent ? 0.45 : 1.0);
     if (s == MeshStyle::Wireframe)
-        p->SetRepresentationToWireframe();
+        meshProperty_->SetRepresentationToWireframe();
     else
-        p->SetRepresentationToSurface();
+        meshProperty_->SetRepresentationToSurface();
     render();
 }
 
@@ -960,12 +902,13 @@ void Scene3D::setShowRejected(bool on) {
 
 void Scene3D::setShowCameras(bool on) {
     showCameras_ = on;
-    for (auto& a : frustums_)
-        a->SetVisibility(on);
+    applyVisibility();
     render();
 }
 
 void Scene3D::setColorMetric(const std::string& metric) {
+    if (metric == metric_)
+        return;
     metric_ = metric;
     rebuildCandidates();
     render();
@@ -983,7 +926,7 @@ int Scene3D::pick(QPoint pos) const {
     const qreal dpr = view_->devicePixelRatioF();
     const int* sz = view_->renderWindow()->GetSize();
     const double x = pos.x() * dpr, y = sz[1] - 1 - pos.y() * dpr;
-    if (!picker_->Pick(x, y, 0, view_->renderer()))
+    if (!picker_->Pick(x, y, 0, renderer_))
         return -1;
     const vtkIdType cell = picker_->GetCellId();
     if (cell < 0)
@@ -992,11 +935,10 @@ int Scene3D::pick(QPoint pos) const {
 }
 
 QPoint Scene3D::project(const Vec3& world) const {
-    vtkRenderer* ren = view_->renderer();
-    ren->SetWorldPoint(world.x(), world.y(), world.z(), 1.0);
-    ren->WorldToDisplay();
+    renderer_->SetWorldPoint(world.x(), world.y(), world.z(), 1.0);
+    renderer_->WorldToDisplay();
     double d[3];
-    ren->GetDisplayPoint(d);
+    renderer_->GetDisplayPoint(d);
     const qreal dpr = view_->devicePixelRatioF();
     const int* sz = view_->renderWindow()->GetSize();
     return QPoint(int(std::lround(d[0] / dpr)), int(std::lround((sz[1] - 1 - d[1]) / dpr)));

@@ -1,11 +1,17 @@
-// The 3D scene of the inspector: VTK actors built from the core's results (mesh, samples,
-// candidates, rejected pairs or samples, the selected candidate's gripper, camera frustums, a
-// view's point cloud). It only converts core data into VTK data; every position comes from core.
-// Candidates are drawn by their number of contacts: a vacuum cup (1) as a tick along its axis, a
-// parallel-jaw pair (2) as the segment p1 p2, a three-finger triple (3) as its triangle. The
-// selected one is drawn as its gripper: the jaws; the cup with its lip, its ring rays and hits
-// and its fitted plane (VacuumGripper::cupPose, the filters' own code); or three fingers and a
-// palm (threeFingerHand).
+// The 3D scene of the inspector: the scene state (object, samples, selection, filter, selected
+// candidate) and its generic VTK actors: the mesh, samples, candidates, rejected pairs or
+// samples, camera frustums, a view's point cloud, the colour bar and the rejection legend. It
+// only converts core data into VTK data; every position comes from the core. Candidates are
+// drawn by their contacts: a vacuum cup (1) as a tick along its axis, a pair (2) as the segment
+// p1 p2, a triple (3) as its triangle. The selected candidate's gripper is drawn by
+// GripperDrawing and a physics trial replay by TrialReplay.
+//
+// Layout of the view: the colour bar has its own strip at the right edge (a second renderer),
+// sized to its labels and title, so it never covers the object or a gripper and its labels are
+// never cut off; the legend of rejections sits at the top left in white text on a dark box.
+//
+// Switching objects is incremental: each object's mesh actor is kept (with its GPU buffers)
+// while the object is open, so coming back to an object uploads nothing.
 #pragma once
 
 #include "core/grippers/VacuumGripper.h"
@@ -14,10 +20,12 @@
 
 #include <QObject>
 #include <QPoint>
+#include <QRect>
 #include <QString>
 
 #include <vtkSmartPointer.h>
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -25,15 +33,20 @@
 
 class vtkActor;
 class vtkActor2D;
-class vtkScalarBarActor;
-class vtkLegendBoxActor;
-class vtkLookupTable;
+class vtkCallbackCommand;
 class vtkCellPicker;
+class vtkLookupTable;
+class vtkObject;
 class vtkPolyData;
+class vtkProperty;
+class vtkRenderer;
+class vtkTextActor;
 
 namespace gf::ui {
 
 class VtkView;
+class GripperDrawing;
+class TrialReplay;
 
 /// The value a candidate is coloured and histogrammed by: a metric, or "width" / "".
 double candidateValue(const GraspCandidate& c, const std::string& metric);
@@ -63,6 +76,9 @@ public:
     void setShowCameras(bool on);
     /// Metric colouring the candidates ("" = width).
     void setColorMetric(const std::string& metric);
+    /// Draw only the candidates whose ids are listed (sorted; the candidate table's filter);
+    /// nullopt draws all.
+    void setShownCandidates(std::optional<std::vector<int>> ids);
     /// Highlight candidate `id` and draw its gripper (jaws, cup or three fingers); -1 clears.
     void setSelected(int id);
     int selected() const { return selected_; }
@@ -75,83 +91,116 @@ public:
     int shownCandidates() const { return shownCandidates_; }
     int shownRejected() const { return shownRejected_; }
     /// Actors of the drawn gripper (0 when nothing is selected).
-    int gripperParts() const { return int(gripper_.size()); }
+    int gripperParts() const;
     /// Roles of the drawn gripper's actors: parallel jaw "finger0", "finger1", "palm", "wrist";
     /// vacuum "cup_body", "cup_lip", "ring_rays", "ring_hits" and "seal_plane" (when a plane was
     /// fitted); three-finger "finger0".."finger2", "palm", "wrist".
     std::vector<std::string> gripperRoles() const;
     /// The actor of a role, or null when it is not drawn.
     vtkActor* gripperActor(const std::string& role) const;
+    /// World bounds of the drawn gripper; false when none is drawn.
+    bool gripperBounds(double b[6]) const;
     /// The selected vacuum candidate's cup as drawn (null unless a cup is drawn).
-    const CupPose* selectedCup() const { return cup_ ? &*cup_ : nullptr; }
+    const CupPose* selectedCup() const;
     /// Milliseconds the last cup analysis took on the GUI thread (-1 before the first).
-    double lastCupMs() const { return cupMs_; }
-    int frustums() const { return int(frustums_.size()); }
+    double lastCupMs() const;
+    /// Number of camera frustums drawn.
+    int frustums() const { return frustumCount_; }
     /// Points of the shown point cloud (0 when hidden).
     int cloudPoints() const;
     bool legendVisible() const;
+    bool colorBarVisible() const;
+    /// Widget rectangles (device-independent pixels, top-left origin) of the 3D area, of the
+    /// colour bar strip (empty when hidden) and of the legend box (empty when hidden), as laid
+    /// out by the last frame.
+    QRect sceneRect() const;
+    QRect colorBarRect() const;
+    QRect legendRect() const;
+    /// Legend entry texts, top to bottom.
+    std::vector<std::string> legendEntries() const;
+    /// Font size (device-independent pixels) of the legend and colour bar text.
+    int overlayFontSize() const;
     /// Max rejected lines drawn (deterministic stride subsample above it).
     static constexpr int kMaxRejected = 20000;
 
-    /// Physics trial replay (issue 4): draw the object moved to `frame.object` with the
-    /// fingertips (cubes of `fingerSize`; for vacuum a cup of `cupRadius`) at their recorded
-    /// poses and, while gravity acts, an arrow along `gravity` from the centre of mass.
-    /// Candidates, samples, rejections, the gripper and the point cloud are hidden meanwhile.
+    /// Physics trial replay: draw the object moved to `frame.object` with the fingertips at
+    /// their recorded poses (TrialReplay). Candidates, samples, rejections, the gripper, the
+    /// frustums and the point cloud are hidden meanwhile.
     void showTrialFrame(const TrialFrame& frame, const std::string& gripper, double fingerSize,
                         double cupRadius, const Vec3& gravity);
     /// Leave the replay: the object back at rest, everything else shown again.
     void endTrialReplay();
-    bool replaying() const { return replaying_; }
-    /// The object's actor (its user matrix is the replayed pose).
+    bool replaying() const;
+    /// The current object's actor (its user matrix is the replayed pose).
     vtkActor* meshActor() const;
     /// Fingertip actors of the replay (empty outside it).
-    const std::vector<vtkSmartPointer<vtkActor>>& trialFingers() const { return trialFingers_; }
+    const std::vector<vtkSmartPointer<vtkActor>>& trialFingers() const;
     bool gravityArrowVisible() const;
 
     void render();
     /// Frame the object (not the camera frustums).
     void resetCamera();
+    /// Frame the selected candidate and its gripper, keeping the viewing direction; the object
+    /// when nothing is selected.
+    void frameSelected();
 
 private:
     void rebuildCandidates();
     void rebuildSamples();
     void rebuildRejected();
     void rebuildGripper();
-    void drawParallelJaw(const GraspCandidate& c);
-    void drawCup(const GraspCandidate& c);
-    void drawThreeFinger(const GraspCandidate& c);
-    vtkActor* addGripperActor(const std::string& role, vtkPolyData* pd);
-    /// A box of `size` (along x, y, z) centred at `center` in the frame (x, y, z).
-    vtkActor* addBox(const std::string& role, const Vec3& x, const Vec3& y, const Vec3& z,
-                     const Vec3& center, const Vec3& size);
+    void rebuildFrustums();
+    void applyVisibility();
+    /// Place the colour bar strip, its labels and the legend for the current window size
+    /// (before every frame).
+    void layoutOverlays();
+    static void onStartRender(vtkObject*, unsigned long, void* clientData, void*);
+    bool shown(int id) const;
 
     VtkView* view_;
+    vtkRenderer* renderer_;                 ///< the 3D scene
+    vtkSmartPointer<vtkRenderer> barStrip_; ///< the colour bar's strip
     std::shared_ptr<const PreparedObject> prepared_;
     std::shared_ptr<const SampleSet> samples_;
     std::shared_ptr<const SelectionResult> selection_;
     Config cfg_;
     std::string metric_;
+    std::optional<std::vector<int>> shownIds_;
     int selected_ = -1;
     int activeCamera_ = -1;
     bool showRejected_ = false, showSamples_ = true, curvatureColors_ = false, showCameras_ = true;
-    int shownCandidates_ = 0, shownRejected_ = 0;
-    const void* lastMesh_ = nullptr;
+    int shownCandidates_ = 0, shownRejected_ = 0, frustumCount_ = 0;
+    std::vector<CameraPose> poses_;
+    Config::camera_t camera_{};
 
-    vtkSmartPointer<vtkActor> mesh_, samplesActor_, lines_, contacts_, rejected_, highlight_;
-    std::vector<std::pair<std::string, vtkSmartPointer<vtkActor>>> gripper_;
-    std::vector<vtkSmartPointer<vtkActor>> frustums_;
+    struct MeshEntry {
+        std::weak_ptr<const PreparedObject> owner;
+        vtkSmartPointer<vtkActor> actor;
+    };
+    std::map<const PreparedObject*, MeshEntry> meshes_; ///< one actor per open object
+    vtkSmartPointer<vtkActor> mesh_;                    ///< the current object's
+    vtkSmartPointer<vtkActor> placeholder_;             ///< empty, while no object is shown
+    vtkSmartPointer<vtkProperty> meshProperty_;         ///< shared by every mesh actor
+    vtkSmartPointer<vtkActor> samplesActor_, lines_, contacts_, rejected_, highlight_, cloud_,
+        frustums_, activeFrustum_;
     std::vector<int> cellCandidate_; ///< candidate id of each cell of lines_ (picking)
-    std::optional<CupPose> cup_;
-    double cupMs_ = -1;
-    vtkSmartPointer<vtkActor> cloud_;
-    bool replaying_ = false;
-    std::vector<std::pair<vtkActor*, bool>> hiddenForReplay_; ///< actor, visibility before
-    std::vector<vtkSmartPointer<vtkActor>> trialFingers_;
-    vtkSmartPointer<vtkActor> gravityArrow_;
-    vtkSmartPointer<vtkScalarBarActor> scalarBar_;
-    vtkSmartPointer<vtkLegendBoxActor> legend_;
+    std::unique_ptr<GripperDrawing> gripper_;
+    std::unique_ptr<TrialReplay> replay_;
     vtkSmartPointer<vtkLookupTable> metricLut_, curvatureLut_, filterLut_;
     vtkSmartPointer<vtkCellPicker> picker_;
+
+    // Colour bar (in barStrip_): a quad strip coloured through metricLut_, tick labels, title.
+    vtkSmartPointer<vtkActor2D> bar_, barTicks_;
+    std::vector<vtkSmartPointer<vtkTextActor>> barLabels_;
+    vtkSmartPointer<vtkTextActor> barTitle_;
+    bool barVisible_ = false;
+    double barLo_ = 0, barHi_ = 1;
+    // Legend of rejections (in renderer_): a dark box, a colour swatch and a white line each.
+    vtkSmartPointer<vtkActor2D> legendBox_, legendSwatches_;
+    std::vector<vtkSmartPointer<vtkTextActor>> legendText_;
+    bool legendVisible_ = false;
+    vtkSmartPointer<vtkCallbackCommand> layoutCallback_;
+    QRect sceneRect_, barRect_, legendRect_;
 };
 
 } // namespace gf::ui

@@ -1,0 +1,283 @@
+#include "ui/GripperDrawing.h"
+
+#include "core/common/Error.h"
+#include "core/grippers/ThreeFingerGripper.h"
+#include "ui/VtkGeometry.h"
+
+#include <vtkActor.h>
+#include <vtkCellData.h>
+#include <vtkMath.h>
+#include <vtkMatrix4x4.h>
+#include <vtkPointData.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderer.h>
+
+#include <algorithm>
+#include <chrono>
+#include <functional>
+#include <map>
+
+namespace gf::ui {
+
+namespace {
+
+using DrawFn = std::function<void(GripperDrawing&, const GraspCandidate&, const PreparedObject&,
+                                  const Config&)>;
+
+void setGripperColor(vtkActor* a, double opacity) {
+    a->GetProperty()->SetColor(GripperDrawing::kColor[0], GripperDrawing::kColor[1],
+                               GripperDrawing::kColor[2]);
+    a->GetProperty()->SetOpacity(opacity);
+}
+
+void drawParallelJaw(GripperDrawing& d, const GraspCandidate& c, const PreparedObject&,
+                     const Config& cfg) {
+    if (c.contacts.size() != 2)
+        return;
+    // Two fingers of length jaw_depth on the contacts (outside for squeeze, inside the hole for
+    // expand) and the palm behind them. Frame: x = grasp axis (p1 -> p2), z = approach,
+    // y = z x x.
+    const auto& pj = cfg.gripper.parallel_jaw;
+    const Vec3 x = c.axis.normalized();
+    Vec3 z = (c.approach - c.approach.dot(x) * x);
+    z = z.norm() > 1e-9 ? z.normalized() : x.unitOrthogonal();
+    const Vec3 y = z.cross(x);
+    const double depth = pj.jaw_depth;
+    const double t = std::clamp(0.12 * depth, 0.002, 0.01); // finger thickness (drawing only)
+    const double breadth = std::clamp(0.3 * depth, 0.006, 0.025);
+    const double tip = 0.1 * depth; // fingertips slightly past the contacts
+    const double side = c.mode == "expand" ? -1.0 : 1.0;
+    const Vec3 alongDepth = z * ((2 * tip - depth) / 2);
+    const double palmWidth = c.width + 2 * t;
+    d.addBox("finger0", x, y, z, c.contacts[0] - side * x * (t / 2) + alongDepth,
+             {t, breadth, depth});
+    d.addBox("finger1", x, y, z, c.contacts[1] + side * x * (t / 2) + alongDepth,
+             {t, breadth, depth});
+    d.addBox("palm", x, y, z, c.center + z * (tip - depth - t / 2), {palmWidth, breadth, t});
+    d.addBox("wrist", x, y, z, c.center + z * (tip - depth - t - 0.02), {t * 1.5, t * 1.5, 0.04});
+}
+
+void drawCup(GripperDrawing& d, const GraspCandidate& c, const PreparedObject& object,
+             const Config& cfg) {
+    if (c.contacts.size() != 1 || c.normals.empty() || !object.scene)
+        return;
+    // The cup as the filters saw it: the same ring rays, hits and plane fit (core), measured
+    // here on selection (2 x ring_samples + 2 rays).
+    const auto t0 = std::chrono::steady_clock::now();
+    CupPose cup;
+    try {
+        cup = VacuumGripper::cupPose(c, *object.scene, cfg);
+    } catch (const Error&) {
+        return; // bad parameters: the selection failed with the same message
+    }
+    d.setCup(
+        cup,
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    const CupAnalysis& A = cup.analysis;
+    const double r = cup.lipRadius;
+
+    // Bellows and shaft: a tube around the axis, lip radius at the seated lip narrowing to the
+    // shaft over 0.8 r, then the shaft up to approach_length (the cylinder tested free).
+    const double neck = 0.8 * r, shaftR = 0.3 * r;
+    std::vector<Vec3> axisPts = {cup.lipCenter, cup.lipCenter + cup.axis * neck};
+    std::vector<double> radii = {r, shaftR};
+    if (cup.shaftLength > neck) {
+        axisPts.push_back(cup.lipCenter + cup.axis * cup.shaftLength);
+        radii.push_back(shaftR);
+    }
+    // Open at the lip (a cap there would lie in the face and flicker with it).
+    setGripperColor(d.add("cup_body", tube(axisPts, radii, 48, false)), 0.35);
+
+    vtkActor* lip = d.add("cup_lip", regularPolygon(cup.lipCenter, cup.axis, r, 96, false));
+    lip->GetProperty()->SetColor(1.0, 1.0, 1.0);
+    lip->GetProperty()->SetLineWidth(4);
+    lip->GetProperty()->RenderLinesAsTubesOn();
+
+    // Ring rays (from the lifted lip points down to the hit or the ray's end) and ring hits,
+    // green when the ray hit the surface within 2 x compliance, red when it missed.
+    std::vector<std::pair<Vec3, Vec3>> rays;
+    std::vector<bool> ok;
+    for (std::size_t k = 0; k < A.ringHits.size(); ++k) {
+        rays.emplace_back(A.ringStart[k], A.ringHits[k]);
+        ok.push_back(A.ringHit[k] != 0);
+    }
+    auto rayData = segments(rays);
+    rayData->GetCellData()->SetScalars(hitColors(ok));
+    vtkActor* rayActor = d.add("ring_rays", rayData);
+    rayActor->GetProperty()->SetLineWidth(2);
+    mapperOf(rayActor)->SetColorModeToDirectScalars();
+    mapperOf(rayActor)->SetScalarModeToUseCellData();
+    auto hitData = pointCloud(A.ringHits);
+    hitData->GetPointData()->SetScalars(hitColors(ok));
+    vtkActor* hits = d.add("ring_hits", hitData);
+    hits->GetProperty()->SetPointSize(8);
+    hits->GetProperty()->RenderPointsAsSpheresOn();
+    mapperOf(hits)->SetColorModeToDirectScalars();
+    mapperOf(hits)->SetScalarModeToUsePointData();
+
+    // The least-squares plane of the ring hits, a translucent disk a little wider than the lip.
+    if (A.fitted) {
+        vtkActor* plane =
+            d.add("seal_plane", regularPolygon(A.planePoint, A.planeNormal, 1.4 * r, 96, true));
+        plane->GetProperty()->SetColor(0.70, 0.45, 1.0);
+        plane->GetProperty()->SetOpacity(0.45);
+        plane->GetProperty()->LightingOff();
+        // The disk lies in the face it was fitted to; the actor is shifted 0.5 % of the lip
+        // radius along the plane normal so it does not flicker with that face (VTK resolves no
+        // coincident topology by default). Its points stay in the fitted plane.
+        const Vec3 lift = 0.005 * r * A.planeNormal;
+        plane->SetPosition(lift.x(), lift.y(), lift.z());
+    }
+}
+
+void drawThreeFinger(GripperDrawing& d, const GraspCandidate& c, const PreparedObject&,
+                     const Config& cfg) {
+    const ThreeFingerHand h = threeFingerHand(c, cfg);
+    if (!h.valid)
+        return;
+    // Finger k: a box from its contact back along -approach for finger_length (its tip a little
+    // past the contact), on the outer side of the contact; frame x = outward (the finger closed
+    // along -x), z = approach, y = z x x.
+    const double L = h.fingerLength;
+    const double t = std::clamp(0.12 * L, 0.002, 0.01); // finger thickness (drawing only)
+    const double breadth = std::clamp(0.3 * L, 0.006, 0.025);
+    const double tip = 0.1 * L;
+    const Vec3& z = h.approach;
+    for (std::size_t k = 0; k < 3; ++k) {
+        Vec3 x = h.outward[k] - h.outward[k].dot(z) * z;
+        x = x.norm() > 1e-9 ? x.normalized() : z.unitOrthogonal();
+        const Vec3 y = z.cross(x);
+        d.addBox("finger" + std::to_string(k), x, y, z,
+                 h.tip[k] + x * (t / 2) + z * ((tip - L) / 2), {t, breadth, L + tip});
+    }
+    // The palm: a triangular plate behind the finger bases (its corners just outside them), and
+    // the wrist behind its centre.
+    std::array<Vec3, 3> corners;
+    for (std::size_t k = 0; k < 3; ++k)
+        corners[k] = h.base[k] + h.outward[k] * t;
+    setGripperColor(d.add("palm", prism(corners, -z * t)), 0.6);
+    const double wristR = std::clamp(0.1 * L, 0.003, 0.015);
+    setGripperColor(
+        d.add("wrist", tube({h.palm - z * t, h.palm - z * (t + 0.04)}, {wristR, wristR}, 32, true)),
+        0.6);
+}
+
+/// Gripper name -> its drawing.
+const std::map<std::string, DrawFn>& drawings() {
+    static const std::map<std::string, DrawFn> d = {
+        {"parallel_jaw", drawParallelJaw}, {"vacuum", drawCup}, {"three_finger", drawThreeFinger}};
+    return d;
+}
+
+} // namespace
+
+GripperDrawing::GripperDrawing(vtkRenderer* renderer) : renderer_(renderer) {}
+
+GripperDrawing::~GripperDrawing() {
+    clear();
+}
+
+void GripperDrawing::clear() {
+    for (auto& [role, a] : parts_)
+        renderer_->RemoveActor(a);
+    parts_.clear();
+    cup_.reset();
+}
+
+bool GripperDrawing::draw(const std::string& gripper, const GraspCandidate& c,
+                          const PreparedObject& object, const Config& cfg) {
+    clear();
+    auto it = drawings().find(gripper);
+    if (it == drawings().end())
+        return false;
+    it->second(*this, c, object, cfg);
+    return true;
+}
+
+std::vector<std::string> GripperDrawing::drawnGrippers() {
+    std::vector<std::string> out;
+    for (const auto& [name, fn] : drawings())
+        out.push_back(name);
+    return out;
+}
+
+void GripperDrawing::setVisible(bool on) {
+    visible_ = on;
+    for (auto& [role, a] : parts_)
+        a->SetVisibility(on);
+}
+
+std::vector<std::string> GripperDrawing::roles() const {
+    std::vector<std::string> r;
+    for (const auto& [role, a] : parts_)
+        r.push_back(role);
+    return r;
+}
+
+vtkActor* GripperDrawing::actor(const std::string& role) const {
+    for (const auto& [name, a] : parts_)
+        if (name == role)
+            return a;
+    return nullptr;
+}
+
+bool GripperDrawing::bounds(double b[6]) const {
+    vtkMath::UninitializeBounds(b);
+    bool any = false;
+    for (const auto& [role, a] : parts_) {
+        const double* ab = a->GetBounds();
+        if (!ab || !vtkMath::AreBoundsInitialized(ab))
+            continue;
+        for (int k = 0; k < 3; ++k) {
+            b[2 * k] = any ? std::min(b[2 * k], ab[2 * k]) : ab[2 * k];
+            b[2 * k + 1] = any ? std::max(b[2 * k + 1], ab[2 * k + 1]) : ab[2 * k + 1];
+        }
+        any = true;
+    }
+    return any;
+}
+
+std::vector<Vec3> GripperDrawing::worldPoints() const {
+    std::vector<Vec3> out;
+    for (const auto& [role, a] : parts_) {
+        vtkPolyData* pd = mapperOf(a)->GetInput();
+        if (!pd || !pd->GetPoints())
+            continue;
+        auto m = vtkSmartPointer<vtkMatrix4x4>::New();
+        a->GetMatrix(m); // user matrix and position
+        for (vtkIdType i = 0; i < pd->GetNumberOfPoints(); ++i) {
+            double p[4] = {0, 0, 0, 1}, q[4];
+            pd->GetPoint(i, p);
+            m->MultiplyPoint(p, q);
+            out.emplace_back(q[0], q[1], q[2]);
+        }
+    }
+    return out;
+}
+
+vtkActor* GripperDrawing::add(const std::string& role, vtkPolyData* pd) {
+    auto a = makeActor();
+    mapperOf(a)->SetInputData(pd);
+    a->PickableOff();
+    a->SetVisibility(visible_);
+    renderer_->AddActor(a);
+    parts_.emplace_back(role, a);
+    return a;
+}
+
+vtkActor* GripperDrawing::addBox(const std::string& role, const Vec3& x, const Vec3& y,
+                                 const Vec3& z, const Vec3& center, const Vec3& size) {
+    vtkActor* a = add(role, box(size));
+    Eigen::Matrix4d f = Eigen::Matrix4d::Identity();
+    f.block<3, 1>(0, 0) = x;
+    f.block<3, 1>(0, 1) = y;
+    f.block<3, 1>(0, 2) = z;
+    f.block<3, 1>(0, 3) = center;
+    a->SetUserMatrix(toVtk(f));
+    setGripperColor(a, 0.6);
+    return a;
+}
+
+} // namespace gf::ui
