@@ -2,6 +2,7 @@
 
 #include "core/metrics/Metric.h"
 #include "ui/Scene3D.h"
+#include "ui/WheelGuard.h"
 
 #include <QCheckBox>
 #include <QComboBox>
@@ -151,28 +152,35 @@ bool RangeFilterProxy::filterAcceptsRow(int row, const QModelIndex&) const {
 CandidateTable::CandidateTable(QWidget* parent) : QWidget(parent) {
     auto* l = new QVBoxLayout(this);
     l->setContentsMargins(4, 4, 4, 4);
+    // The filter on two rows (column, then range), so that the panel fits a narrow dock.
     auto* f = new QHBoxLayout;
     enabled_ = new QCheckBox(tr("Filter"));
     enabled_->setObjectName("filterEnabled");
     column_ = new QComboBox;
     column_->setObjectName("filterColumn");
+    column_->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
+    column_->setMinimumContentsLength(12);
     lo_ = new QDoubleSpinBox;
     hi_ = new QDoubleSpinBox;
     for (auto* s : {lo_, hi_}) {
         s->setDecimals(4);
-        s->setRange(-1e9, 1e9);
+        s->setRange(-1e6, 1e6);
         s->setSingleStep(0.05);
     }
     lo_->setObjectName("filterMin");
     hi_->setObjectName("filterMax");
     hi_->setValue(1.0);
+    for (QWidget* w : std::initializer_list<QWidget*>{column_, lo_, hi_})
+        guardWheel(w);
     f->addWidget(enabled_);
     f->addWidget(column_, 1);
-    f->addWidget(new QLabel(tr("from")));
-    f->addWidget(lo_);
-    f->addWidget(new QLabel(tr("to")));
-    f->addWidget(hi_);
     l->addLayout(f);
+    auto* range = new QHBoxLayout;
+    range->addWidget(new QLabel(tr("from")));
+    range->addWidget(lo_, 1);
+    range->addWidget(new QLabel(tr("to")));
+    range->addWidget(hi_, 1);
+    l->addLayout(range);
     count_ = new QLabel;
     count_->setObjectName("candidateCount");
     l->addWidget(count_);
@@ -191,6 +199,10 @@ CandidateTable::CandidateTable(QWidget* parent) : QWidget(parent) {
     view_->verticalHeader()->hide();
     view_->verticalHeader()->setDefaultSectionSize(20);
     view_->horizontalHeader()->setStretchLastSection(true);
+    // Column widths from the first rows only: sizing by all 1000 rows took up to 140 ms of the
+    // GUI thread on every new result.
+    view_->horizontalHeader()->setResizeContentsPrecision(40);
+    view_->verticalHeader()->setResizeContentsPrecision(40);
     view_->sortByColumn(0, Qt::AscendingOrder);
     l->addWidget(view_, 1);
 
@@ -202,37 +214,72 @@ CandidateTable::CandidateTable(QWidget* parent) : QWidget(parent) {
             });
     auto apply = [this] { applyFilter(); };
     connect(enabled_, &QCheckBox::toggled, this, apply);
-    connect(column_, &QComboBox::currentIndexChanged, this, apply);
+    connect(column_, &QComboBox::currentIndexChanged, this, [this] {
+        filterName_ = column_->currentData().toString();
+        applyFilter();
+    });
     connect(lo_, &QDoubleSpinBox::valueChanged, this, apply);
     connect(hi_, &QDoubleSpinBox::valueChanged, this, apply);
     updateFilterColumns();
 }
 
 void CandidateTable::updateFilterColumns() {
-    const QString keep = column_->currentText();
+    // The user's column stays chosen even when this result does not have it (yet): it is listed
+    // as waiting, and the filter applies again when a result brings the column back.
     const QSignalBlocker b(column_);
     column_->clear();
+    bool present = false;
     for (const auto& c : model_->columns())
-        if (c != "id" && c != "mode")
-            column_->addItem(QString::fromStdString(c));
-    const int i = column_->findText(keep);
-    column_->setCurrentIndex(i >= 0 ? i : 0);
+        if (c != "id" && c != "mode") {
+            const QString name = QString::fromStdString(c);
+            column_->addItem(name, name);
+            present = present || name == filterName_;
+        }
+    if (!filterName_.isEmpty() && !present)
+        column_->addItem(tr("%1 (not computed yet)").arg(filterName_), filterName_);
+    if (filterName_.isEmpty() && column_->count() > 0)
+        filterName_ = column_->itemData(0).toString();
+    column_->setCurrentIndex(std::max(0, column_->findData(filterName_)));
 }
 
 void CandidateTable::applyFilter() {
     int col = -1;
-    const std::string name = column_->currentText().toStdString();
+    const std::string name = filterName_.toStdString();
     for (std::size_t i = 0; i < model_->columns().size(); ++i)
         if (model_->columns()[i] == name)
             col = int(i);
     proxy_->setRange(col, lo_->value(), hi_->value(), enabled_->isChecked());
-    count_->setText(
-        tr("%1 of %2 candidates shown").arg(proxy_->rowCount()).arg(model_->rowCount()));
+    if (filterPending())
+        count_->setText(tr("%1 of %2 candidates shown (the filter on %3 applies once it is "
+                           "computed)")
+                            .arg(proxy_->rowCount())
+                            .arg(model_->rowCount())
+                            .arg(filterName_));
+    else
+        count_->setText(
+            tr("%1 of %2 candidates shown").arg(proxy_->rowCount()).arg(model_->rowCount()));
+    emit shownChanged();
+}
+
+bool CandidateTable::filterPending() const {
+    return enabled_->isChecked() && !filterName_.isEmpty() && !proxy_->filtering() &&
+           model_->rowCount() > 0;
+}
+
+std::optional<std::vector<int>> CandidateTable::shownIds() const {
+    if (!proxy_->filtering())
+        return std::nullopt;
+    std::vector<int> ids;
+    ids.reserve(std::size_t(proxy_->rowCount()));
+    for (int r = 0; r < proxy_->rowCount(); ++r)
+        ids.push_back(model_->idOfRow(proxy_->mapToSource(proxy_->index(r, 0)).row()));
+    return ids;
 }
 
 void CandidateTable::setFilter(const QString& name, double lo, double hi, bool enabled) {
     const QSignalBlocker b1(column_), b2(lo_), b3(hi_), b4(enabled_);
-    column_->setCurrentText(name);
+    filterName_ = name;
+    updateFilterColumns();
     lo_->setValue(lo);
     hi_->setValue(hi);
     enabled_->setChecked(enabled);

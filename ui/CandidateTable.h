@@ -1,5 +1,9 @@
 // The candidate table: id, width and mode (parallel jaw only), each metric, visible-in-N-views;
-// sortable by any column (QSortFilterProxyModel) and filtered by a metric range.
+// sortable by any column (QSortFilterProxyModel) and filtered by a metric range. The filter is
+// the user's choice of column and range: it keeps its column across recomputes, also while a
+// result arrives without that column (the filtered candidates come before their metrics); it
+// then waits and shows every row until the values are there. The shown candidates are offered
+// to the 3D view and the depth view (shownIds, shownChanged).
 #pragma once
 
 #include "core/grasp/Candidate.h"
@@ -9,6 +13,7 @@
 #include <QWidget>
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,6 +52,7 @@ class RangeFilterProxy : public QSortFilterProxyModel {
 public:
     using QSortFilterProxyModel::QSortFilterProxyModel;
     void setRange(int column, double lo, double hi, bool enabled);
+    bool filtering() const { return enabled_ && column_ >= 0; }
 
 protected:
     bool filterAcceptsRow(int row, const QModelIndex& parent) const override;
@@ -72,9 +78,17 @@ public:
     /// Filter rows to metric column `name` in [lo, hi].
     void setFilter(const QString& name, double lo, double hi, bool enabled);
     int shownRows() const;
+    /// The column the filter is on (also while the current result lacks it).
+    QString filterColumn() const { return filterName_; }
+    /// True while the filter is on and its column is not in the current result.
+    bool filterPending() const;
+    /// Ids of the rows the filter lets through; nullopt when every row is shown.
+    std::optional<std::vector<int>> shownIds() const;
 
 signals:
     void candidateSelected(int id);
+    /// The set of shown candidates changed (filter edited, or new data).
+    void shownChanged();
 
 private:
     void updateFilterColumns();
@@ -87,6 +101,7 @@ private:
     QDoubleSpinBox *lo_, *hi_;
     QCheckBox* enabled_;
     QLabel* count_;
+    QString filterName_; ///< the user's filter column
     bool syncing_ = false;
 };
 

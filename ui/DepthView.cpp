@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace gf::ui {
 
@@ -39,9 +40,29 @@ void DepthView::setSelected(int candidate) {
     update();
 }
 
+void DepthView::setShownCandidates(std::optional<std::vector<int>> ids) {
+    if (ids)
+        std::sort(ids->begin(), ids->end());
+    if (ids == shownIds_)
+        return;
+    shownIds_ = std::move(ids);
+    update();
+}
+
+bool DepthView::shown(int candidate) const {
+    return !shownIds_ || std::binary_search(shownIds_->begin(), shownIds_->end(), candidate);
+}
+
 void DepthView::rebuild() {
     image_ = QImage();
     if (view_) {
+        // The ramp sampled once (QColor per pixel cost ~15 ms on a 640 x 480 image).
+        static const std::vector<QRgb> ramp = [] {
+            std::vector<QRgb> r(1024);
+            for (std::size_t i = 0; i < r.size(); ++i)
+                r[i] = depthColor(double(i) / double(r.size() - 1)).rgb();
+            return r;
+        }();
         const DepthImage& d = noisy_ ? view_->noisy : view_->clean;
         zmin_ = 1e9f;
         zmax_ = 0;
@@ -67,7 +88,8 @@ void DepthView::rebuild() {
                     v1 = std::max(v1, v);
                 }
                 // Near is warm: invert so the closest surface is red.
-                row[u] = z > 0 ? depthColor(1.0 - (z - zmin_) / (zmax_ - zmin_)).rgb()
+                const double t = 1.0 - (z - zmin_) / (zmax_ - zmin_);
+                row[u] = z > 0 ? ramp[std::size_t(std::clamp(t, 0.0, 1.0) * 1023.0 + 0.5)]
                                : qRgb(24, 24, 28);
             }
         }
@@ -101,6 +123,7 @@ QPointF DepthView::toWidget(double u, double v) const {
 
 void DepthView::paintEvent(QPaintEvent*) {
     QPainter p(this);
+    drawn_ = 0;
     p.fillRect(rect(), QColor(40, 42, 48));
     if (!view_) {
         p.setPen(Qt::lightGray);
@@ -112,6 +135,9 @@ void DepthView::paintEvent(QPaintEvent*) {
     p.setRenderHint(QPainter::Antialiasing);
     // Grasps visible in this view, at their contact pixels.
     for (const ViewGrasp& g : view_->grasps) {
+        if (!shown(g.candidate))
+            continue;
+        ++drawn_;
         const bool sel = g.candidate == selected_;
         QPointF pts[2];
         const std::size_t n = std::min<std::size_t>(2, g.pixels.size());
@@ -144,10 +170,13 @@ void DepthView::paintEvent(QPaintEvent*) {
     p.drawText(QPointF(bar.right() + 3, bar.top() + 8), QString::number(zmin_, 'f', 3));
     p.drawText(QPointF(bar.right() + 3, bar.bottom()), QString::number(zmax_, 'f', 3));
     p.drawText(QPointF(bar.left() - 2, bar.top() - 3), QStringLiteral("depth m"));
-    p.drawText(QPointF(r.left() + 6, r.top() + 16), tr("view %1 · %2 · %3 visible grasps")
+    const QString grasps =
+        shownIds_ ? tr("%1 of %2 visible grasps (filtered)").arg(drawn_).arg(view_->grasps.size())
+                  : tr("%1 visible grasps").arg(view_->grasps.size());
+    p.drawText(QPointF(r.left() + 6, r.top() + 16), tr("view %1 · %2 · %3")
                                                         .arg(view_->pose.index)
                                                         .arg(noisy_ ? tr("noisy") : tr("clean"))
-                                                        .arg(view_->grasps.size()));
+                                                        .arg(grasps));
 }
 
 void DepthView::mousePressEvent(QMouseEvent* e) {
@@ -157,6 +186,8 @@ void DepthView::mousePressEvent(QMouseEvent* e) {
     double bestD = 10.0; // pixels on screen
     for (const ViewGrasp& g : view_->grasps)
         for (const Vec2& px : g.pixels) {
+            if (!shown(g.candidate))
+                break;
             const QPointF q = toWidget(px.x(), px.y());
             const double d = std::hypot(q.x() - e->position().x(), q.y() - e->position().y());
             if (d < bestD) {

@@ -1,6 +1,7 @@
 // One camera's depth image, colour-mapped (near = warm, far = cool) with a depth colour bar, the
 // visible grasps' contacts drawn at their pixels (filled = visible contact, ring = hidden) and the
-// selected candidate highlighted. Noisy / clean toggle.
+// selected candidate highlighted. Noisy / clean toggle. Grasps of candidates the candidate
+// table's filter hides are not drawn.
 #pragma once
 
 #include "core/pipeline/ObjectSession.h"
@@ -9,6 +10,8 @@
 #include <QWidget>
 
 #include <memory>
+#include <optional>
+#include <vector>
 
 namespace gf::ui {
 
@@ -19,6 +22,10 @@ public:
     void setView(std::shared_ptr<const ViewResult> view);
     void setNoisy(bool noisy);
     void setSelected(int candidate);
+    /// Draw only the grasps of these candidate ids (sorted); nullopt draws all.
+    void setShownCandidates(std::optional<std::vector<int>> ids);
+    /// Grasps drawn by the last paint.
+    int drawnGrasps() const { return drawn_; }
     const QImage& image() const { return image_; }
     std::shared_ptr<const ViewResult> view() const { return view_; }
     QSize sizeHint() const override { return {480, 300}; }
@@ -35,7 +42,11 @@ private:
     QRectF imageRect() const;
     QPointF toWidget(double u, double v) const;
 
+    bool shown(int candidate) const;
+
     std::shared_ptr<const ViewResult> view_;
+    std::optional<std::vector<int>> shownIds_;
+    int drawn_ = 0;
     bool noisy_ = true;
     int selected_ = -1;
     QImage image_;

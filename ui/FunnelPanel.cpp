@@ -81,6 +81,8 @@ FunnelPanel::FunnelPanel(QWidget* parent) : QWidget(parent) {
     table_->setObjectName("funnelTable");
     table_->setHorizontalHeaderLabels({tr("Filter"), tr("In"), tr("Out"), tr("Time (ms)")});
     table_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::Stretch);
+    for (int c = 1; c < 4; ++c) // the numbers as wide as they are: the filter names get the rest
+        table_->horizontalHeader()->setSectionResizeMode(c, QHeaderView::ResizeToContents);
     table_->verticalHeader()->hide();
     table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
     table_->setSelectionMode(QAbstractItemView::NoSelection);

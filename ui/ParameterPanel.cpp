@@ -2,6 +2,7 @@
 
 #include "core/common/Error.h"
 #include "core/options/Options.h"
+#include "ui/WheelGuard.h"
 
 #include <QCheckBox>
 #include <QComboBox>
@@ -24,7 +25,9 @@
 // The presets are compiled into the static graspforge_ui library; a static library's resource
 // initializer is dropped by the linker unless referenced, so register it explicitly (global
 // namespace, as Q_INIT_RESOURCE requires).
-static void initPresetResources() { Q_INIT_RESOURCE(resources); }
+static void initPresetResources() {
+    Q_INIT_RESOURCE(resources);
+}
 
 namespace gf::ui {
 
@@ -76,6 +79,9 @@ ParameterPanel::ParameterPanel(const Config& cfg, QWidget* parent) : QWidget(par
     top->addWidget(new QLabel(tr("Preset:")));
     presets_ = new QComboBox;
     presets_->setObjectName("presets");
+    // Long preset names must not widen the panel (and the window): the list shows them whole.
+    presets_->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
+    presets_->setMinimumContentsLength(12);
     presets_->setToolTip(
         tr("Gripper presets (resources/presets/*.json) applied over the current config"));
     presets_->addItem(tr("(choose a gripper preset)"));
@@ -135,10 +141,16 @@ ParameterPanel::ParameterPanel(const Config& cfg, QWidget* parent) : QWidget(par
         for (const auto& s : optionTable()) {
             if (topGroup(s.key) != t)
                 continue;
+            // "gripper.<name>" sections belong to one gripper each.
+            const std::string gripper = s.group.rfind("gripper.", 0) == 0
+                                            ? s.group.substr(8, s.group.find('.', 8) - 8)
+                                            : std::string();
             if (s.group != lastGroup && s.group != t) {
                 auto* h = new QLabel("<b>" + groupTitle(s.group) + "</b>");
                 h->setContentsMargins(0, 8, 0, 2);
                 form->addRow(h);
+                if (!gripper.empty())
+                    gripperRows_[gripper].emplace_back(form, h);
             }
             lastGroup = s.group;
             QWidget* ed = makeEditor(s);
@@ -146,6 +158,8 @@ ParameterPanel::ParameterPanel(const Config& cfg, QWidget* parent) : QWidget(par
             auto* label = new QLabel(QString::fromStdString(leaf));
             label->setToolTip(tooltipOf(s));
             form->addRow(label, ed);
+            if (!gripper.empty())
+                gripperRows_[gripper].emplace_back(form, ed);
         }
         auto* reset = new QPushButton(tr("Reset %1 to defaults").arg(groupTitle(t).toLower()));
         reset->setObjectName(QString::fromStdString("reset:" + t));
@@ -237,6 +251,7 @@ QWidget* ParameterPanel::makeEditor(const OptionSpec& spec) {
     }
     w->setObjectName(name);
     w->setToolTip(tip);
+    guardWheel(w);
     editors_[spec.key] = w;
     return w;
 }
@@ -276,6 +291,14 @@ void ParameterPanel::refresh() {
         }
     }
     refreshing_ = false;
+    showGripperSection();
+}
+
+void ParameterPanel::showGripperSection() {
+    shownGripper_ = cfg_.gripper.type;
+    for (const auto& [gripper, rows] : gripperRows_)
+        for (const auto& [form, w] : rows)
+            form->setRowVisible(w, gripper == shownGripper_);
 }
 
 void ParameterPanel::setConfig(const Config& cfg) {
@@ -294,6 +317,8 @@ void ParameterPanel::edited(const OptionSpec& spec, const nlohmann::json& value)
         checkConsistency(next, "parameter panel");
         cfg_ = next;
         status_->hide();
+        if (cfg_.gripper.type != shownGripper_)
+            showGripperSection();
         emit configEdited(cfg_);
     } catch (const Error& e) {
         // Keep the previous valid config; say why the value was not applied.

@@ -2,7 +2,9 @@
 // top-level group, nested groups as headed sections, one editor per option (spin box with range,
 // unit suffix and the description as tooltip; check box; combo box for enums; checkable list for
 // lists), each named "opt:<dotted key>". Gripper presets and reset to default. Every edit is
-// validated by the core and emitted as a whole new Config.
+// validated by the core and emitted as a whole new Config. A gripper's own section
+// ("gripper.<name>.*") is shown only while gripper.type is that gripper. The mouse wheel changes
+// a field only when it has focus; otherwise it scrolls the panel.
 #pragma once
 
 #include "core/options/Config.h"
@@ -13,8 +15,11 @@
 
 #include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 class QComboBox;
+class QFormLayout;
 class QToolBox;
 class QLabel;
 
@@ -36,6 +41,8 @@ public:
     QStringList presetNames() const;
     /// Apply a preset over the current config; false when unknown.
     bool applyPreset(const QString& name);
+    /// The gripper whose section is shown (gripper.type).
+    QString shownGripperSection() const { return QString::fromStdString(shownGripper_); }
 
 signals:
     void configEdited(const gf::Config& cfg);
@@ -44,6 +51,8 @@ signals:
 private:
     QWidget* makeEditor(const OptionSpec& spec);
     void refresh();
+    /// Show the section of gripper.type, hide the other grippers' sections.
+    void showGripperSection();
     void edited(const OptionSpec& spec, const nlohmann::json& value);
     void resetGroup(const std::string& prefix);
 
@@ -52,6 +61,9 @@ private:
     QComboBox* presets_ = nullptr;
     QLabel* status_ = nullptr;
     std::map<std::string, QWidget*> editors_;
+    /// Rows of each gripper's section (by gripper name): the form and a widget of each row.
+    std::map<std::string, std::vector<std::pair<QFormLayout*, QWidget*>>> gripperRows_;
+    std::string shownGripper_;
     std::map<QString, nlohmann::json> presetConfigs_;
     QStringList presetOrder_;
     bool refreshing_ = false;
