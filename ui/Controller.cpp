@@ -2,6 +2,7 @@
 
 #include "core/common/Error.h"
 #include "core/options/Options.h"
+#include "ui/BackgroundWork.h"
 
 #include <QtConcurrent/QtConcurrent>
 
@@ -150,14 +151,18 @@ void Controller::launch() {
 }
 
 void Controller::runJob(const Job& job) {
+    runAsBackground();
     TaskContext task;
     task.cancelFlag = job.cancel.get();
     auto lastNs = lastProgressNs_;
     QElapsedTimer* clock = &clock_;
     task.onProgress = [this, lastNs, clock](double f) {
         const qint64 now = clock->nsecsElapsed();
-        if (now - lastNs->load() < 50'000'000)
-            return; // at most 20 updates per second
+        // At most 4 updates per second: with the 3D view in the window, every repaint of the
+        // progress bar composites the whole window through OpenGL (on a software rasterizer
+        // that cost the GUI thread ~20 ms each, 20 times per second).
+        if (now - lastNs->load() < 250'000'000)
+            return;
         lastNs->store(now);
         post([this, f] { emit progress(f); });
     };
@@ -176,6 +181,37 @@ void Controller::runJob(const Job& job) {
         });
     };
     bool cancelled = false;
+    // The current object's evaluated selection, when it was computed (its views follow).
+    std::shared_ptr<const SelectionResult> currentSelection;
+    // An error of one object is shown once per object and logged; the others go on.
+    auto reportError = [&](const std::shared_ptr<ObjectSession>& s, const QString& msg,
+                           bool objectFailed) {
+        const std::string hash = configHash(job.cfg, Stage::Prepare);
+        withObject(s, [this, msg, hash, objectFailed](int i, ObjectState& o) {
+            if (objectFailed) {
+                o.error = msg;
+                o.failedHash = hash;
+                o.prepared.reset();
+                o.samples.reset();
+                o.selection.reset();
+                o.poses.clear();
+                emit objectUpdated(i);
+            }
+            // A box once per failed object, and once per new message otherwise (the same
+            // failure comes back with every recompute).
+            bool show = false;
+            if (objectFailed) {
+                show = !o.errorShown;
+                o.errorShown = true;
+            } else {
+                show = o.viewError != msg;
+                o.viewError = msg;
+            }
+            if (show)
+                emit errorRaised(i, msg);
+            emit logMessage(QStringLiteral("error: ") + msg);
+        });
+    };
     try {
         for (const auto& [index, s] : job.order) {
             task.checkCancel();
@@ -205,38 +241,21 @@ void Controller::runJob(const Job& job) {
                 // follow when the (slower) metrics are done.
                 if (index == job.current)
                     publish(s->filtered(job.cfg, task));
-                publish(s->selection(job.cfg, task));
+                auto sel = s->selection(job.cfg, task);
+                publish(sel);
+                if (index == job.current)
+                    currentSelection = sel;
             } catch (const Error& e) {
-                const QString msg = QString::fromStdString(e.what());
-                const std::string hash = configHash(job.cfg, Stage::Prepare);
-                withObject(s, [this, msg, hash](int i, ObjectState& o) {
-                    o.error = msg;
-                    o.failedHash = hash;
-                    o.prepared.reset();
-                    o.samples.reset();
-                    o.selection.reset();
-                    o.poses.clear();
-                    emit objectUpdated(i);
-                    if (!o.errorShown) {
-                        o.errorShown = true;
-                        emit errorRaised(i, msg);
-                    }
-                    emit logMessage(QStringLiteral("error: ") + msg);
-                });
+                reportError(s, QString::fromStdString(e.what()), true);
             }
         }
         // The depth views of the current object (for the depth panel and the table's
         // visible-in-N-views column).
-        if (!job.order.empty() && job.order.front().first == job.current) {
+        if (currentSelection) {
             const auto& s = job.order.front().second;
             const int n = std::min(job.cfg.render.views, kMaxGuiViews);
-            std::shared_ptr<const SelectionResult> sel;
             try {
-                sel = s->selection(job.cfg, task);
-            } catch (const Error&) {
-            }
-            if (sel) {
-                std::vector<int> counts(sel->candidates.size(), 0);
+                std::vector<int> counts(currentSelection->candidates.size(), 0);
                 for (int v = 0; v < n; ++v) {
                     auto vr = s->view(job.cfg, v, task);
                     for (const auto& g : vr->grasps)
@@ -251,13 +270,25 @@ void Controller::runJob(const Job& job) {
                     o.visibleViews = counts;
                     emit viewsUpdated(i);
                 });
+            } catch (const Error& e) {
+                // The candidates stand; the depth views could not be made.
+                reportError(s,
+                            QStringLiteral("%1: depth views: %2")
+                                .arg(QString::fromStdString(s->source().name),
+                                     QString::fromStdString(e.what())),
+                            false);
             }
         }
     } catch (const Cancelled&) {
         cancelled = true;
     } catch (const std::exception& e) {
-        const QString msg = QString::fromStdString(e.what());
-        post([this, msg] { emit logMessage(QStringLiteral("error: ") + msg); });
+        // Not an input error (those are gf::Error, per object, above): a bug or out of memory.
+        // Say it; the results shown so far stay.
+        const QString msg = QStringLiteral("computation failed: %1").arg(e.what());
+        post([this, msg] {
+            emit errorRaised(-1, msg);
+            emit logMessage(QStringLiteral("error: ") + msg);
+        });
     }
     post([this, cancelled] {
         if (cancelled) {

@@ -41,6 +41,7 @@ struct ObjectState {
     QString error;          ///< last error (bad mesh), empty when fine
     std::string failedHash; ///< prepare-options hash under which it failed (skip until changed)
     bool errorShown = false;
+    QString viewError; ///< last depth-view error shown (shown again only when it changes)
 };
 
 class Controller : public QObject {
@@ -87,6 +88,8 @@ signals:
     void viewsUpdated(int index);
     void objectsChanged();
     void currentChanged(int index);
+    /// An error to show the user: object `index` failed (its mesh), its depth views failed, or
+    /// (index -1) the computation failed as a whole. Also logged.
     void errorRaised(int index, QString message);
     void logMessage(QString message);
     void progress(double fraction);

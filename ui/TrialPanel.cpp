@@ -2,6 +2,7 @@
 
 #include "core/common/Error.h"
 #include "core/options/Options.h"
+#include "ui/BackgroundWork.h"
 #include "ui/Scene3D.h"
 
 #include <QComboBox>
@@ -15,6 +16,7 @@
 #include <QVBoxLayout>
 #include <QtConcurrent>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -65,6 +67,10 @@ TrialPanel::TrialPanel(Scene3D* scene, QWidget* parent) : QWidget(parent), scene
     buttons->addWidget(cancelButton_);
     buttons->addWidget(bar_, 1);
     v->addLayout(buttons);
+    phaseLabel_ = new QLabel;
+    phaseLabel_->setObjectName("trialPhase");
+    phaseLabel_->setWordWrap(true);
+    v->addWidget(phaseLabel_);
 
     list_ = new QListWidget;
     list_->setObjectName("trialDirections");
@@ -108,10 +114,7 @@ TrialPanel::TrialPanel(Scene3D* scene, QWidget* parent) : QWidget(parent), scene
     timer_.setInterval(kTickMs);
     connect(&timer_, &QTimer::timeout, this, &TrialPanel::tick);
     progressTimer_.setInterval(100);
-    connect(&progressTimer_, &QTimer::timeout, this, [this] {
-        if (progress_)
-            bar_->setValue(progress_->load());
-    });
+    connect(&progressTimer_, &QTimer::timeout, this, &TrialPanel::showProgress);
     updateButtons();
 }
 
@@ -147,6 +150,8 @@ void TrialPanel::setCandidate(std::shared_ptr<const PreparedObject> object, cons
     slider_->setRange(0, 0);
     list_->clear();
     time_->clear();
+    if (!running_)
+        phaseLabel_->clear();
     if (!candidate_) {
         title_->setText(tr("Select a candidate, then run its physics trials."));
     } else {
@@ -183,14 +188,20 @@ void TrialPanel::runTrials() {
         return;
     setPlaying(false);
     cancel_ = std::make_shared<std::atomic<bool>>(false);
-    progress_ = std::make_shared<std::atomic<int>>(0);
+    progress_ = std::make_shared<std::atomic<int>>(-1);
+    phase_ = std::make_shared<std::atomic<int>>(0);
+    directions_ = int(gravityDirections(cfg_).size());
     running_ = true;
-    bar_->setValue(0);
-    progressTimer_.start();
-    updateButtons();
     const std::string hash = configHash(cfg_, Stage::Collision);
     std::shared_ptr<const CollisionModel> cached =
         (model_ && modelObject_ == object_.get() && modelHash_ == hash) ? model_ : nullptr;
+    if (cached) {
+        phase_->store(1);
+        progress_->store(0);
+    }
+    showProgress();
+    progressTimer_.start();
+    updateButtons();
     modelObject_ = object_.get();
     modelHash_ = hash;
     const Config cfg = cfg_;
@@ -198,12 +209,18 @@ void TrialPanel::runTrials() {
     auto object = object_;
     auto cancel = cancel_;
     auto progress = progress_;
+    auto phase = phase_;
     const int every = std::max(1, (int)std::lround(1.0 / (kRecordHz * cfg.physics.time_step)));
     frameDt_ = every * cfg.physics.time_step;
     watcher_.setFuture(QtConcurrent::run(&pool_, [=]() -> Result {
+        runAsBackground();
         Result r;
         TaskContext task;
         task.cancelFlag = cancel.get();
+        // Both phases report into the same per-mille counter; the GUI polls it with the phase.
+        task.onProgress = [progress](double f) {
+            progress->store(int(1000 * std::clamp(f, 0.0, 1.0)));
+        };
         try {
             r.model = cached;
             if (!r.model) {
@@ -212,7 +229,8 @@ void TrialPanel::runTrials() {
                 r.modelSeconds =
                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             }
-            task.onProgress = [progress](double f) { progress->store(int(1000 * f)); };
+            progress->store(0);
+            phase->store(1);
             r.runs = gf::runTrials(c, *r.model, cfg, cfg.gripper.type, every, task);
         } catch (const Cancelled&) {
             r.cancelled = true;
@@ -226,13 +244,62 @@ void TrialPanel::runTrials() {
 void TrialPanel::cancel() {
     if (cancel_)
         cancel_->store(true);
+    if (running_) {
+        showProgress();
+        updateButtons();
+    }
+}
+
+void TrialPanel::showProgress() {
+    if (!running_ || !progress_ || !phase_) {
+        return;
+    }
+    const int p = progress_->load();
+    if (cancel_ && cancel_->load()) {
+        bar_->setRange(0, 0); // busy until the worker stops at its next poll
+        phaseLabel_->setText(tr("Cancelling…"));
+        return;
+    }
+    if (phase_->load() == 0) {
+        // The decomposition of a scan can take a while; without a fraction from the core the
+        // bar shows activity.
+        const std::string& mode = cfg_.physics.collision;
+        const QString what = mode == "hull"   ? tr("convex hull")
+                             : mode == "hacd" ? tr("HACD convex decomposition")
+                                              : tr("convex hull or HACD decomposition");
+        if (p < 0) {
+            bar_->setRange(0, 0);
+            phaseLabel_->setText(tr("Building the collision model (%1)…").arg(what));
+        } else {
+            bar_->setRange(0, 1000);
+            bar_->setValue(p);
+            phaseLabel_->setText(
+                tr("Building the collision model (%1)… %2 %").arg(what).arg(p / 10));
+        }
+        return;
+    }
+    bar_->setRange(0, 1000);
+    bar_->setValue(std::max(0, p));
+    const int done = int(std::lround(std::max(0, p) / 1000.0 * directions_));
+    phaseLabel_->setText(tr("Trials: %1 of %2 directions done…").arg(done).arg(directions_));
+}
+
+QString TrialPanel::phaseText() const {
+    return phaseLabel_->text();
 }
 
 void TrialPanel::finished() {
     running_ = false;
     progressTimer_.stop();
     Result r = watcher_.result();
+    bar_->setRange(0, 1000);
     bar_->setValue(r.cancelled || !r.error.isEmpty() ? 0 : 1000);
+    phaseLabel_->setText(
+        r.cancelled          ? tr("Cancelled.")
+        : !r.error.isEmpty() ? tr("Failed.")
+        : r.modelSeconds > 0
+            ? tr("Done (collision model built in %1 s).").arg(r.modelSeconds, 0, 'f', 1)
+            : tr("Done."));
     if (r.model) {
         model_ = r.model;
         modelSeconds_ = r.modelSeconds;
@@ -340,7 +407,7 @@ void TrialPanel::tick() {
 
 void TrialPanel::updateButtons() {
     run_->setEnabled(candidate_.has_value() && object_ && !running_);
-    cancelButton_->setEnabled(running_);
+    cancelButton_->setEnabled(running_ && !(cancel_ && cancel_->load()));
     play_->setEnabled(!timeline_.empty() && !running_);
     slider_->setEnabled(!timeline_.empty() && !running_);
 }

@@ -2,7 +2,9 @@
 // simulates every gravity direction with recording (core/physics, on a worker thread, with
 // progress and cancel), the list shows each direction's outcome, and play / pause / a time
 // slider replay the recorded frames through Scene3D::showTrialFrame, one direction after
-// another. Nothing is simulated on the GUI thread.
+// another. Nothing is simulated on the GUI thread. Progress shows each phase (building the
+// collision model, then the trials direction by direction); Cancel raises the flag the core
+// polls in both phases, and the panel's destructor cancels and joins its worker.
 #pragma once
 
 #include "core/options/Config.h"
@@ -54,6 +56,9 @@ public:
     void showFrame(int index);
 
     bool running() const { return running_; }
+    /// The phase line under the buttons ("Building the collision model…", "Trials: 2 of 6
+    /// directions…", "Cancelling…").
+    QString phaseText() const;
     int frameCount() const { return int(timeline_.size()); }
     int currentFrame() const;
     /// Direction of the shown frame, or -1.
@@ -93,7 +98,10 @@ private:
     double modelSeconds_ = 0;
     bool running_ = false;
     std::shared_ptr<std::atomic<bool>> cancel_;
-    std::shared_ptr<std::atomic<int>> progress_;
+    std::shared_ptr<std::atomic<int>> progress_; ///< per mille of the phase; -1 unknown
+    std::shared_ptr<std::atomic<int>> phase_;    ///< 0 collision model, 1 trials
+    int directions_ = 0;
+    void showProgress();
     QThreadPool pool_;
     QFutureWatcher<Result> watcher_;
     QTimer timer_, progressTimer_;
@@ -103,6 +111,7 @@ private:
     QPushButton* run_;
     QPushButton* cancelButton_;
     QProgressBar* bar_;
+    QLabel* phaseLabel_;
     QListWidget* list_;
     QToolButton* play_;
     QSlider* slider_;
