@@ -35,7 +35,18 @@ int main(int argc, char** argv) {
         return 2;
     }
 #ifdef GRASPFORGE_HAVE_GUI_APP
-    return gf::ui::runGui(argc, argv, a.positional);
+    // The inspector honours --config, --seed and the paths (positional or --input); the export
+    // options only apply to --headless (the GUI's File > Export asks for its folder).
+    if (!a.output.empty() || a.jobs > 0 || a.resume || a.quiet)
+        std::cerr << "graspforge: --output, --jobs, --resume and --quiet apply to --headless "
+                     "only; ignored\n";
+    gf::ui::GuiArguments gui;
+    gui.config = a.config;
+    gui.paths = a.positional;
+    gui.paths.insert(gui.paths.end(), a.inputs.begin(), a.inputs.end());
+    if (a.haveSeed)
+        gui.seed = a.seed;
+    return gf::ui::runGui(argc, argv, gui);
 #else
     std::cerr << "graspforge: this build has no desktop inspector; use --headless (see --help)\n";
     return 2;

@@ -1,13 +1,16 @@
 #include "ui/GuiMain.h"
 
 #include "core/common/Error.h"
+#include "core/options/Options.h"
 #include "core/pipeline/BatchExporter.h"
+#include "ui/InputPaths.h"
 #include "ui/MainWindow.h"
 
 #include <QApplication>
-#include <QMessageBox>
 #include <QSurfaceFormat>
 #include <QTimer>
+
+#include <iostream>
 
 namespace gf::ui {
 
@@ -28,7 +31,28 @@ void setDefaultSurfaceFormat() {
     QSurfaceFormat::setDefaultFormat(fmt);
 }
 
-int runGui(int argc, char** argv, const std::vector<std::string>& files) {
+GuiStartup prepareStartup(const GuiArguments& args) {
+    GuiStartup s;
+    if (!args.config.empty()) {
+        try {
+            s.cfg = loadConfigFile(args.config);
+        } catch (const Error& e) {
+            s.errors << QStringLiteral("%1 (starting with the default config)").arg(e.what());
+        }
+    }
+    if (args.seed)
+        s.cfg.sampling.seed = *args.seed;
+    if (args.paths.empty()) {
+        s.objects = demoObjects();
+    } else {
+        OpenedPaths opened = collectOpenable(args.paths);
+        s.objects = std::move(opened.objects);
+        s.errors << opened.errors;
+    }
+    return s;
+}
+
+int runGui(int argc, char** argv, const GuiArguments& args) {
     // Debian's GLEW (inside VTK) is GLX-only: use X11 (or XWayland) unless told otherwise.
     if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM"))
         qputenv("QT_QPA_PLATFORM", "xcb");
@@ -36,18 +60,13 @@ int runGui(int argc, char** argv, const std::vector<std::string>& files) {
     QApplication app(argc, argv);
     QApplication::setApplicationName("GraspForge");
     QApplication::setOrganizationName("GraspForge");
-    std::vector<ObjectSource> objects;
-    QString error;
-    try {
-        objects = files.empty() ? demoObjects() : collectInputs(files);
-    } catch (const Error& e) {
-        error = QString::fromStdString(e.what());
-    }
-    MainWindow w(Config(), objects);
+    const GuiStartup start = prepareStartup(args);
+    for (const QString& e : start.errors)
+        std::cerr << "graspforge: " << e.toStdString() << "\n";
+    MainWindow w(start.cfg, start.objects);
     w.show();
-    if (!error.isEmpty())
-        QTimer::singleShot(
-            0, &w, [&w, error] { QMessageBox::critical(&w, QObject::tr("Cannot open"), error); });
+    if (!start.errors.isEmpty())
+        QTimer::singleShot(0, &w, [&w, start] { w.reportStartupErrors(start.errors); });
     return app.exec();
 }
 

@@ -6,7 +6,10 @@
 #include "ui/CandidateTable.h"
 #include "ui/Controller.h"
 #include "ui/DepthView.h"
+#include "ui/ExportRunner.h"
 #include "ui/FunnelPanel.h"
+#include "ui/InputPaths.h"
+#include "ui/MainActions.h"
 #include "ui/ParameterPanel.h"
 #include "ui/Scene3D.h"
 #include "ui/TrialPanel.h"
@@ -23,70 +26,72 @@
 #include <QDropEvent>
 #include <QFileDialog>
 #include <QFileInfo>
-#include <QFutureWatcher>
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QListWidget>
-#include <QMenuBar>
+#include <QMenu>
 #include <QMessageBox>
 #include <QMimeData>
 #include <QPlainTextEdit>
 #include <QProgressBar>
-#include <QProgressDialog>
+#include <QScreen>
 #include <QSettings>
 #include <QStatusBar>
-#include <QToolBar>
 #include <QVBoxLayout>
-#include <QtConcurrent/QtConcurrent>
 
 #include <algorithm>
 #include <fstream>
 
 namespace gf::ui {
 
+namespace {
+/// Bumped when the docks change, so that an old saved layout is not applied to new docks.
+constexpr int kLayoutVersion = 2;
+} // namespace
+
 MainWindow::MainWindow(const Config& cfg, const std::vector<ObjectSource>& objects, QWidget* parent)
     : QMainWindow(parent), cfg_(cfg) {
     setObjectName("mainWindow");
     setWindowTitle(tr("GraspForge inspector"));
     setAcceptDrops(true);
-    resize(1500, 950);
     setDockNestingEnabled(true);
 
     controller_ = new Controller(cfg_, this);
+    export_ = new ExportRunner(this);
 
-    auto* center = new QWidget;
-    auto* cl = new QVBoxLayout(center);
-    cl->setContentsMargins(0, 0, 0, 0);
-    cl->setSpacing(0);
     view3d_ = new VtkView;
     view3d_->setObjectName("view3d");
     scene_ = new Scene3D(view3d_, this);
-    buildToolbar();
-    cl->addWidget(view3d_, 1);
-    setCentralWidget(center);
+    setCentralWidget(view3d_);
 
+    actions_ = new MainActions(this);
     buildDocks();
-    buildMenus();
+    actions_->buildMenus(docks_, params_->presetNames());
+    updateRecentMenu();
 
     busy_ = new QProgressBar;
     busy_->setObjectName("busy");
     busy_->setMaximumWidth(180);
-    busy_->setRange(0, 0);
+    busy_->setRange(0, 100);
     busy_->setTextVisible(false);
     busy_->hide();
     status_ = new QLabel(tr("Ready"));
+    status_->setObjectName("statusText");
+    // Long candidate descriptions must not widen the window: the label takes what is left.
+    status_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
     statusBar()->addWidget(status_, 1);
     statusBar()->addPermanentWidget(busy_);
 
+    connectActions();
     connect(controller_, &Controller::busyChanged, this, [this](bool b) {
         busy_->setVisible(b);
-        busy_->setRange(0, 0);
+        busy_->setValue(0);
         if (!b)
             status_->setText(tr("Up to date"));
     });
     connect(controller_, &Controller::progress, this, [this](double f) {
-        busy_->setRange(0, 100);
-        busy_->setValue(int(f * 100));
+        if (int(f * 100) != busy_->value()) // QProgressBar repaints at once
+            busy_->setValue(int(f * 100));
     });
     connect(controller_, &Controller::objectsChanged, this, &MainWindow::refreshObjectList);
     connect(controller_, &Controller::currentChanged, this, [this](int i) {
@@ -104,12 +109,13 @@ MainWindow::MainWindow(const Config& cfg, const std::vector<ObjectSource>& objec
         if (i == controller_->current())
             showViews();
     });
-    connect(controller_, &Controller::errorRaised, this, [this](int, const QString& msg) {
-        auto* box = new QMessageBox(QMessageBox::Critical, tr("Cannot load object"), msg,
-                                    QMessageBox::Ok, this);
-        box->setObjectName("errorBox");
-        box->setAttribute(Qt::WA_DeleteOnClose);
-        box->open();
+    connect(controller_, &Controller::errorRaised, this, [this](int i, const QString& msg) {
+        const QString title =
+            i >= 0 && i < controller_->objectCount()
+                ? tr("Problem with %1")
+                      .arg(QString::fromStdString(controller_->object(i).source.name))
+                : tr("Computation failed");
+        showError(title, msg);
     });
     connect(controller_, &Controller::logMessage, this, &MainWindow::log);
     connect(view3d_, &VtkView::clicked, this, [this](QPoint p) {
@@ -133,60 +139,90 @@ MainWindow::MainWindow(const Config& cfg, const std::vector<ObjectSource>& objec
                 .arg(guiMs_, 0, 'f', 1));
         emit currentShown();
     });
+    connect(export_, &ExportRunner::logLine, this, &MainWindow::log);
+    connect(export_, &ExportRunner::finished, this, [this](bool ok, const QString& msg) {
+        status_->setText(msg);
+        emit exportFinished(ok, msg);
+    });
 
+    restoreLayout();
     controller_->addObjects(objects);
     log(tr("GraspForge inspector: %1 objects").arg(objects.size()));
 }
 
 MainWindow::~MainWindow() {
-    if (exportCancel_)
-        exportCancel_->store(true);
-    QThreadPool::globalInstance()->waitForDone();
+    // Stop every worker before the views they report to go away: the export (its records stay
+    // valid), the trials (TrialPanel joins its worker), the pipeline (Controller joins).
+    export_->cancel();
+    trials_->cancel();
     controller_->cancel();
 }
 
-void MainWindow::buildToolbar() {
-    auto* tb = addToolBar(tr("View"));
-    tb->setObjectName("viewToolbar");
-    tb->addWidget(new QLabel(tr(" Mesh ")));
-    meshStyle_ = new QComboBox;
-    meshStyle_->setObjectName("meshStyle");
-    meshStyle_->addItems({tr("Solid"), tr("Transparent"), tr("Wireframe")});
-    connect(meshStyle_, &QComboBox::currentIndexChanged, this,
+void MainWindow::connectActions() {
+    MainActions* a = actions_;
+    connect(a->open, &QAction::triggered, this, [this] {
+        const QStringList f = QFileDialog::getOpenFileNames(
+            this, tr("Open meshes"), {},
+            tr("Meshes (*.obj *.stl *.ply *.off *.gltf *.glb *.dae *.fbx *.3ds);;All files (*)"));
+        if (!f.isEmpty())
+            openPaths(f);
+    });
+    connect(a->openFolder, &QAction::triggered, this, [this] {
+        const QString d = QFileDialog::getExistingDirectory(this, tr("Open a folder of meshes"));
+        if (!d.isEmpty())
+            openPaths({d});
+    });
+    connect(a->closeObject, &QAction::triggered, this,
+            [this] { controller_->removeObject(controller_->current()); });
+    connect(a->loadConfig, &QAction::triggered, this, [this] {
+        const QString f = QFileDialog::getOpenFileName(this, tr("Load config"), {},
+                                                       tr("Config (*.json);;All files (*)"));
+        if (!f.isEmpty())
+            loadConfig(f);
+    });
+    connect(a->saveConfig, &QAction::triggered, this, [this] {
+        const QString f = QFileDialog::getSaveFileName(this, tr("Save config"), "graspforge.json",
+                                                       tr("Config (*.json)"));
+        if (!f.isEmpty())
+            saveConfig(f);
+    });
+    connect(a->exportDataset, &QAction::triggered, this, [this] {
+        const QString d = QFileDialog::getExistingDirectory(this, tr("Export into folder"));
+        if (!d.isEmpty())
+            startExport(d);
+    });
+    connect(a->screenshot3d, &QAction::triggered, this, [this] {
+        const QString f = QFileDialog::getSaveFileName(this, tr("Save screenshot"),
+                                                       "graspforge-3d.png", tr("PNG (*.png)"));
+        if (!f.isEmpty())
+            saveScreenshot(f, false);
+    });
+    connect(a->screenshotDepth, &QAction::triggered, this, [this] {
+        const QString f = QFileDialog::getSaveFileName(this, tr("Save screenshot"),
+                                                       "graspforge-depth.png", tr("PNG (*.png)"));
+        if (!f.isEmpty())
+            saveScreenshot(f, true);
+    });
+    connect(a->quit, &QAction::triggered, this, &QWidget::close);
+    connect(a->recompute, &QAction::triggered, this, [this] { controller_->recomputeNow(); });
+    connect(a->cancel, &QAction::triggered, this, [this] { controller_->cancel(); });
+    const QStringList presets = params_->presetNames();
+    for (std::size_t i = 0; i < a->presetActions().size(); ++i) {
+        const QString p = presets[int(i)];
+        connect(a->presetActions()[i], &QAction::triggered, this,
+                [this, p] { params_->applyPreset(p); });
+    }
+
+    connect(a->meshStyle, &QComboBox::currentIndexChanged, this,
             [this](int i) { scene_->setMeshStyle(Scene3D::MeshStyle(i)); });
     // Transparent by default: the segments joining the contacts run through the object.
-    meshStyle_->setCurrentIndex(int(Scene3D::MeshStyle::Transparent));
-    tb->addWidget(meshStyle_);
-    tb->addSeparator();
-    showSamples_ = tb->addAction(tr("Samples"));
-    showSamples_->setCheckable(true);
-    showSamples_->setChecked(true);
-    showSamples_->setToolTip(tr("Show the sampled surface points"));
-    connect(showSamples_, &QAction::toggled, scene_, &Scene3D::setShowSamples);
-    curvature_ = tb->addAction(tr("Curvature"));
-    curvature_->setCheckable(true);
-    curvature_->setToolTip(tr("Colour the samples by curvature"));
-    connect(curvature_, &QAction::toggled, scene_, &Scene3D::setColorSamplesByCurvature);
-    rejected_ = tb->addAction(tr("Rejected"));
-    rejected_->setCheckable(true);
-    rejected_->setToolTip(tr("Show rejected pairs (parallel jaw) or samples (vacuum, three "
-                             "fingers) coloured by the filter that rejected them"));
-    connect(rejected_, &QAction::toggled, scene_, &Scene3D::setShowRejected);
-    cameras_ = tb->addAction(tr("Cameras"));
-    cameras_->setCheckable(true);
-    cameras_->setChecked(true);
-    cameras_->setToolTip(tr("Show the sampled camera poses as frustums"));
-    connect(cameras_, &QAction::toggled, scene_, &Scene3D::setShowCameras);
-    tb->addSeparator();
-    tb->addWidget(new QLabel(tr(" Colour by ")));
-    metric_ = new QComboBox;
-    metric_->setObjectName("colorMetric");
-    metric_->addItem("width");
-    for (const auto& m : metricRegistry())
-        metric_->addItem(QString::fromStdString(m->info().name));
-    metric_->setCurrentText("epsilon");
-    metric_->setToolTip(tr("Metric colouring the candidates (colour bar) and the histogram"));
-    connect(metric_, &QComboBox::currentTextChanged, this, [this] {
+    a->meshStyle->setCurrentIndex(int(Scene3D::MeshStyle::Transparent));
+    connect(a->showSamples, &QAction::toggled, scene_, &Scene3D::setShowSamples);
+    connect(a->curvature, &QAction::toggled, scene_, &Scene3D::setColorSamplesByCurvature);
+    connect(a->rejected, &QAction::toggled, scene_, &Scene3D::setShowRejected);
+    connect(a->cameras, &QAction::toggled, scene_, &Scene3D::setShowCameras);
+    a->colorMetric->setCurrentText("epsilon");
+    connect(a->colorMetric, &QComboBox::currentTextChanged, this, [this] {
         if (!shownGripper_.empty())
             colorMetricOfGripper_[shownGripper_] = colorMetric();
         scene_->setColorMetric(colorMetric());
@@ -194,12 +230,15 @@ void MainWindow::buildToolbar() {
         showCurrent();
     });
     scene_->setColorMetric(colorMetric());
-    tb->addWidget(metric_);
-    tb->addSeparator();
-    auto* reset = tb->addAction(tr("Reset view"));
-    reset->setShortcut(QKeySequence("Ctrl+R"));
-    reset->setToolTip(tr("Frame the object (R in the view, Ctrl+R)"));
-    connect(reset, &QAction::triggered, scene_, &Scene3D::resetCamera);
+    connect(a->resetView, &QAction::triggered, scene_, &Scene3D::resetCamera);
+    connect(a->frameSelected, &QAction::triggered, scene_, &Scene3D::frameSelected);
+    connect(a->resetLayout, &QAction::triggered, this, &MainWindow::resetLayout);
+    connect(a->about, &QAction::triggered, this, [this] {
+        QMessageBox::about(
+            this, tr("About GraspForge"),
+            tr("GraspForge inspector: tune sampling, gripper and metric parameters "
+               "live, then export the same dataset as <tt>graspforge --headless</tt>."));
+    });
 }
 
 void MainWindow::buildDocks() {
@@ -209,6 +248,7 @@ void MainWindow::buildDocks() {
         d->setObjectName(name);
         d->setWidget(w);
         addDockWidget(a, d);
+        docks_.push_back(d);
         return d;
     };
     objects_ = new QListWidget;
@@ -234,14 +274,15 @@ void MainWindow::buildDocks() {
     funnel_->setObjectName("funnelPanel");
     auto* dFunnel = dock(tr("Selection funnel"), "funnelDock", funnel_, Qt::RightDockWidgetArea);
 
-    table_ = new CandidateTable;
-    table_->setObjectName("candidatePanel");
-    connect(table_, &CandidateTable::candidateSelected, this, &MainWindow::selectCandidate);
-    auto* dTable = dock(tr("Candidates"), "candidatesDock", table_, Qt::RightDockWidgetArea);
-
     trials_ = new TrialPanel(scene_);
     trials_->setObjectName("trialPanel");
     auto* dTrials = dock(tr("Physics trials"), "trialsDock", trials_, Qt::RightDockWidgetArea);
+
+    table_ = new CandidateTable;
+    table_->setObjectName("candidatePanel");
+    connect(table_, &CandidateTable::candidateSelected, this, &MainWindow::selectCandidate);
+    connect(table_, &CandidateTable::shownChanged, this, &MainWindow::applyTableFilter);
+    auto* dTable = dock(tr("Candidates"), "candidatesDock", table_, Qt::RightDockWidgetArea);
 
     auto* depthPanel = new QWidget;
     auto* dl = new QVBoxLayout(depthPanel);
@@ -250,6 +291,8 @@ void MainWindow::buildDocks() {
     row->addWidget(new QLabel(tr("Camera")));
     camera_ = new QComboBox;
     camera_->setObjectName("cameraChoice");
+    camera_->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
+    camera_->setMinimumContentsLength(12);
     connect(camera_, &QComboBox::currentIndexChanged, this, [this](int i) {
         if (i >= 0)
             setCamera(i);
@@ -265,8 +308,9 @@ void MainWindow::buildDocks() {
             scene_->setPointCloud(depth_->view(), cfg_, on);
     });
     row->addWidget(noisy_);
-    cloud_ = new QCheckBox(tr("Point cloud in 3D"));
+    cloud_ = new QCheckBox(tr("Cloud in 3D"));
     cloud_->setObjectName("depthCloud");
+    cloud_->setToolTip(tr("Show this view's point cloud in the 3D view"));
     connect(cloud_, &QCheckBox::toggled, this, [this](bool on) {
         scene_->setPointCloud(on ? depth_->view() : nullptr, cfg_, noisy_->isChecked());
     });
@@ -283,107 +327,48 @@ void MainWindow::buildDocks() {
     log_->setMaximumBlockCount(5000);
     auto* dLog = dock(tr("Log"), "logDock", log_, Qt::BottomDockWidgetArea);
 
+    // Laid out for a 1280 x 800 screen: objects over the parameters on the left, the funnel (and
+    // the trials behind it) over the candidates on the right, the depth view (and the log
+    // behind it) under the 3D view.
     setCorner(Qt::BottomLeftCorner, Qt::LeftDockWidgetArea);
     setCorner(Qt::BottomRightCorner, Qt::RightDockWidgetArea);
-    resizeDocks({dObjects, dParams}, {150, 650}, Qt::Vertical);
-    resizeDocks({dObjects, dFunnel}, {340, 430}, Qt::Horizontal);
-    resizeDocks({dFunnel, dTable}, {380, 420}, Qt::Vertical);
-    resizeDocks({dDepth}, {290}, Qt::Vertical);
-    resizeDocks({dDepth, dLog}, {480, 250}, Qt::Horizontal);
     tabifyDockWidget(dFunnel, dTrials);
+    tabifyDockWidget(dDepth, dLog);
     dFunnel->raise();
-    docks_ = {dObjects, dParams, dFunnel, dTable, dTrials, dDepth, dLog};
+    dDepth->raise();
+    resizeDocks({dObjects, dParams}, {130, 600}, Qt::Vertical);
+    resizeDocks({dObjects, dFunnel}, {300, 380}, Qt::Horizontal);
+    resizeDocks({dFunnel, dTable}, {300, 400}, Qt::Vertical);
+    resizeDocks({dDepth}, {250}, Qt::Vertical);
 }
 
-void MainWindow::buildMenus() {
-    QMenu* file = menuBar()->addMenu(tr("&File"));
-    auto* open = file->addAction(tr("&Open meshes…"), this, [this] {
-        const QStringList f = QFileDialog::getOpenFileNames(
-            this, tr("Open meshes"), {},
-            tr("Meshes (*.obj *.stl *.ply *.off *.gltf *.glb *.dae *.fbx *.3ds);;All files (*)"));
-        if (!f.isEmpty())
-            openPaths(f);
-    });
-    open->setShortcut(QKeySequence::Open);
-    auto* folder = file->addAction(tr("Open &folder…"), this, [this] {
-        const QString d = QFileDialog::getExistingDirectory(this, tr("Open a folder of meshes"));
-        if (!d.isEmpty())
-            openPaths({d});
-    });
-    folder->setShortcut(QKeySequence("Ctrl+Shift+O"));
-    recentMenu_ = file->addMenu(tr("Open &recent"));
-    updateRecentMenu();
-    file->addAction(tr("Close object"), this,
-                    [this] { controller_->removeObject(controller_->current()); })
-        ->setShortcut(QKeySequence("Ctrl+W"));
-    file->addSeparator();
-    file->addAction(tr("&Load config…"), this,
-                    [this] {
-                        const QString f = QFileDialog::getOpenFileName(
-                            this, tr("Load config"), {}, tr("Config (*.json);;All files (*)"));
-                        if (!f.isEmpty())
-                            loadConfig(f);
-                    })
-        ->setShortcut(QKeySequence("Ctrl+L"));
-    file->addAction(tr("&Save config…"), this,
-                    [this] {
-                        const QString f = QFileDialog::getSaveFileName(
-                            this, tr("Save config"), "graspforge.json", tr("Config (*.json)"));
-                        if (!f.isEmpty())
-                            saveConfig(f);
-                    })
-        ->setShortcut(QKeySequence::Save);
-    file->addSeparator();
-    file->addAction(tr("&Export dataset…"), this,
-                    [this] {
-                        const QString d =
-                            QFileDialog::getExistingDirectory(this, tr("Export into folder"));
-                        if (!d.isEmpty())
-                            startExport(d);
-                    })
-        ->setShortcut(QKeySequence("Ctrl+E"));
-    file->addAction(tr("Screenshot of the 3D view…"), this,
-                    [this] {
-                        const QString f = QFileDialog::getSaveFileName(
-                            this, tr("Save screenshot"), "graspforge-3d.png", tr("PNG (*.png)"));
-                        if (!f.isEmpty())
-                            saveScreenshot(f, false);
-                    })
-        ->setShortcut(QKeySequence("Ctrl+Shift+S"));
-    file->addAction(tr("Screenshot of the depth view…"), this,
-                    [this] {
-                        const QString f = QFileDialog::getSaveFileName(
-                            this, tr("Save screenshot"), "graspforge-depth.png", tr("PNG (*.png)"));
-                        if (!f.isEmpty())
-                            saveScreenshot(f, true);
-                    })
-        ->setShortcut(QKeySequence("Ctrl+Shift+D"));
-    file->addSeparator();
-    file->addAction(tr("&Quit"), this, &QWidget::close)->setShortcut(QKeySequence::Quit);
+void MainWindow::saveLayout() {
+    QSettings s;
+    s.setValue("window/geometry", saveGeometry());
+    s.setValue("window/state", saveState(kLayoutVersion));
+}
 
-    QMenu* compute = menuBar()->addMenu(tr("&Compute"));
-    compute->addAction(tr("Recompute now"), this, [this] { controller_->recomputeNow(); })
-        ->setShortcut(QKeySequence("F5"));
-    compute->addAction(tr("Cancel computation"), this, [this] { controller_->cancel(); })
-        ->setShortcut(QKeySequence("Esc"));
-    QMenu* presets = compute->addMenu(tr("Gripper preset"));
-    for (const QString& p : params_->presetNames())
-        presets->addAction(p, this, [this, p] { params_->applyPreset(p); });
+void MainWindow::restoreLayout() {
+    // The default size: what fits the screen, up to 1500 x 950.
+    QSize size(1500, 950);
+    if (const QScreen* screen = QApplication::primaryScreen())
+        size = size.boundedTo(screen->availableGeometry().size());
+    resize(size);
+    defaultState_ = saveState(kLayoutVersion);
+    QSettings s;
+    const QByteArray geometry = s.value("window/geometry").toByteArray();
+    const QByteArray state = s.value("window/state").toByteArray();
+    if (!geometry.isEmpty())
+        restoreGeometry(geometry);
+    if (!state.isEmpty() && !restoreState(state, kLayoutVersion))
+        restoreState(defaultState_, kLayoutVersion);
+}
 
-    QMenu* view = menuBar()->addMenu(tr("&View"));
+void MainWindow::resetLayout() {
+    restoreState(defaultState_, kLayoutVersion);
     for (QDockWidget* d : docks_)
-        view->addAction(d->toggleViewAction());
-    view->addSeparator();
-    for (QAction* a : {showSamples_, curvature_, rejected_, cameras_})
-        view->addAction(a);
-
-    QMenu* help = menuBar()->addMenu(tr("&Help"));
-    help->addAction(tr("About GraspForge"), this, [this] {
-        QMessageBox::about(
-            this, tr("About GraspForge"),
-            tr("GraspForge inspector: tune sampling, gripper and metric parameters "
-               "live, then export the same dataset as <tt>graspforge --headless</tt>."));
-    });
+        if (d->isFloating())
+            d->setFloating(false);
 }
 
 void MainWindow::refreshObjectList() {
@@ -414,7 +399,7 @@ void MainWindow::refreshObjectList() {
 }
 
 std::string MainWindow::colorMetric() const {
-    return metric_->currentText().toStdString();
+    return actions_->colorMetric->currentText().toStdString();
 }
 
 void MainWindow::adaptColorMetric(const std::string& gripper) {
@@ -456,8 +441,8 @@ void MainWindow::adaptColorMetric(const std::string& gripper) {
     }
     colorMetricOfGripper_[gripper] = pick;
     {
-        const QSignalBlocker b(metric_);
-        metric_->setCurrentText(QString::fromStdString(pick));
+        const QSignalBlocker b(actions_->colorMetric);
+        actions_->colorMetric->setCurrentText(QString::fromStdString(pick));
     }
     scene_->setColorMetric(colorMetric());
 }
@@ -482,9 +467,10 @@ void MainWindow::showCurrent() {
         if (o.selection)
             adaptColorMetric(o.selection->gripper);
         trials_->setCandidate(nullptr, nullptr, controller_->config());
+        // The table first: its filter decides which candidates the 3D view draws (shownChanged).
+        table_->setData(o.selection, o.visibleViews);
         scene_->setObject(o.prepared, o.samples, o.selection, controller_->config());
         funnel_->setSelection(o.selection, colorMetric(), name);
-        table_->setData(o.selection, o.visibleViews);
         guiMs_ = t.nsecsElapsed() / 1e6;
         selected_ = -1;
         depth_->setSelected(-1);
@@ -504,17 +490,19 @@ void MainWindow::showCurrent() {
                     .arg(o.timing.evaluate * 1000, 0, 'f', 0));
         }
     }
-    const void* posesKey = o.poses.empty() ? nullptr : &o.poses;
-    (void)posesKey;
-    {
+    QStringList views;
+    for (const auto& p : o.poses)
+        views << tr("view %1 (%2 m)")
+                     .arg(p.index)
+                     .arg((p.T_world_camera.translation() - p.target).norm(), 0, 'f', 2);
+    QStringList listed;
+    for (int i = 0; i < camera_->count(); ++i)
+        listed << camera_->itemText(i);
+    if (views != listed) {
         const QSignalBlocker b(camera_);
         const int keep = camera_->currentIndex();
         camera_->clear();
-        for (const auto& p : o.poses)
-            camera_->addItem(
-                tr("view %1 (%2 m)")
-                    .arg(p.index)
-                    .arg((p.T_world_camera.translation() - p.target).norm(), 0, 'f', 2));
+        camera_->addItems(views);
         cameraIndex_ = std::clamp(keep < 0 ? 0 : keep, 0, std::max(0, camera_->count() - 1));
         camera_->setCurrentIndex(cameraIndex_);
     }
@@ -540,6 +528,12 @@ void MainWindow::showViews() {
     }
 }
 
+void MainWindow::applyTableFilter() {
+    const auto ids = table_->shownIds();
+    scene_->setShownCandidates(ids);
+    depth_->setShownCandidates(ids);
+}
+
 void MainWindow::setCamera(int index) {
     cameraIndex_ = index;
     if (camera_->currentIndex() != index) {
@@ -552,76 +546,67 @@ void MainWindow::setCamera(int index) {
 
 void MainWindow::selectCandidate(int id) {
     selected_ = id;
-    {
-        const int cur = controller_->current();
-        const GraspCandidate* chosen = nullptr;
-        if (cur >= 0 && controller_->object(cur).selection)
-            for (const auto& c : controller_->object(cur).selection->candidates)
-                if (c.id == id)
-                    chosen = &c;
-        if (cur >= 0 && chosen) {
-            const ObjectState& o = controller_->object(cur);
-            trials_->setCandidate(o.prepared, chosen, controller_->config(), o.collision,
-                                  o.collisionHash);
-        } else {
-            trials_->setCandidate(nullptr, nullptr, controller_->config());
-        }
-    }
+    const int cur = controller_->current();
+    const ObjectState* o = cur >= 0 ? &controller_->object(cur) : nullptr;
+    const GraspCandidate* chosen = nullptr;
+    if (o && o->selection)
+        for (const auto& c : o->selection->candidates)
+            if (c.id == id)
+                chosen = &c;
+    if (chosen)
+        trials_->setCandidate(o->prepared, chosen, controller_->config(), o->collision,
+                              o->collisionHash);
+    else
+        trials_->setCandidate(nullptr, nullptr, controller_->config());
     scene_->setSelected(id);
     table_->selectCandidate(id);
     depth_->setSelected(id);
-    const int cur = controller_->current();
-    if (cur >= 0 && controller_->object(cur).selection)
-        for (const auto& c : controller_->object(cur).selection->candidates)
-            if (c.id == id) {
-                QString m;
-                for (const auto& [k, v] : c.metrics)
-                    m += QStringLiteral(", %1 %2").arg(QString::fromStdString(k)).arg(v, 0, 'g', 3);
-                const Config& cfg = controller_->config();
-                if (const CupPose* cup = scene_->selectedCup()) {
-                    const CupAnalysis& a = cup->analysis;
-                    status_->setText(tr("Candidate %1: cup radius %2 m, %3 of %4 ring rays hit, "
-                                        "plane deviation %5 mm, tilt %6 deg%7")
-                                         .arg(id)
-                                         .arg(cup->lipRadius)
-                                         .arg(int(a.ringHit.size()) - a.ringMisses)
-                                         .arg(a.ringHit.size())
-                                         .arg(1000 * a.maxDeviation, 0, 'f', 3)
-                                         .arg(a.normalAngle, 0, 'f', 2)
-                                         .arg(m));
-                } else if (c.contacts.size() == 3) {
-                    status_->setText(
-                        tr("Candidate %1: three fingers (length %2 m, aperture %3 m), approach "
-                           "from the %4 side of the contact plane%5")
-                            .arg(id)
-                            .arg(cfg.gripper.three_finger.finger_length)
-                            .arg(cfg.gripper.three_finger.max_aperture)
-                            .arg(c.approach.dot(c.axis) >= 0 ? "+" : "-")
-                            .arg(m));
-                } else {
-                    status_->setText(tr("Candidate %1: width %2 m (jaw max %3 m, depth %4 m), %5%6")
-                                         .arg(id)
-                                         .arg(c.width, 0, 'f', 4)
-                                         .arg(cfg.gripper.parallel_jaw.max_width)
-                                         .arg(cfg.gripper.parallel_jaw.jaw_depth)
-                                         .arg(QString::fromStdString(c.mode), m));
-                }
-            }
+    if (!chosen)
+        return;
+    const GraspCandidate& c = *chosen;
+    QString m;
+    for (const auto& [k, v] : c.metrics)
+        m += QStringLiteral(", %1 %2").arg(QString::fromStdString(k)).arg(v, 0, 'g', 3);
+    const Config& cfg = controller_->config();
+    if (const CupPose* cup = scene_->selectedCup()) {
+        const CupAnalysis& a = cup->analysis;
+        status_->setText(tr("Candidate %1: cup radius %2 m, %3 of %4 ring rays hit, "
+                            "plane deviation %5 mm, tilt %6 deg%7")
+                             .arg(id)
+                             .arg(cup->lipRadius)
+                             .arg(int(a.ringHit.size()) - a.ringMisses)
+                             .arg(a.ringHit.size())
+                             .arg(1000 * a.maxDeviation, 0, 'f', 3)
+                             .arg(a.normalAngle, 0, 'f', 2)
+                             .arg(m));
+    } else if (o->selection->gripper == "three_finger") {
+        status_->setText(tr("Candidate %1: three fingers (length %2 m, aperture %3 m), approach "
+                            "from the %4 side of the contact plane%5")
+                             .arg(id)
+                             .arg(cfg.gripper.three_finger.finger_length)
+                             .arg(cfg.gripper.three_finger.max_aperture)
+                             .arg(c.approach.dot(c.axis) >= 0 ? "+" : "-")
+                             .arg(m));
+    } else if (o->selection->gripper == "parallel_jaw") {
+        status_->setText(tr("Candidate %1: width %2 m (jaw max %3 m, depth %4 m), %5%6")
+                             .arg(id)
+                             .arg(c.width, 0, 'f', 4)
+                             .arg(cfg.gripper.parallel_jaw.max_width)
+                             .arg(cfg.gripper.parallel_jaw.jaw_depth)
+                             .arg(QString::fromStdString(c.mode), m));
+    } else {
+        status_->setText(tr("Candidate %1%2").arg(id).arg(m));
+    }
 }
 
 void MainWindow::openPaths(const QStringList& paths) {
     std::vector<std::string> args;
     for (const QString& p : paths)
         args.push_back(p.toStdString());
-    try {
-        std::vector<ObjectSource> objs = collectInputs(args);
-        if (objs.empty()) {
-            QMessageBox::warning(this, tr("Open"),
-                                 tr("No mesh files found in %1").arg(paths.join(", ")));
-            return;
-        }
+    OpenedPaths opened = collectOpenable(args);
+    if (!opened.objects.empty()) {
         // Keep object names unique across what is already open.
-        for (auto& o : objs) {
+        for (auto& o : opened.objects) {
             std::string base = o.name, n = base;
             for (int k = 2;; ++k) {
                 bool clash = false;
@@ -634,18 +619,28 @@ void MainWindow::openPaths(const QStringList& paths) {
             o.name = n;
         }
         const int first = controller_->objectCount();
-        controller_->addObjects(objs);
+        controller_->addObjects(opened.objects);
         controller_->setCurrent(first);
         for (const QString& p : paths)
             addRecent(p);
-        log(tr("opened %1 object(s) from %2").arg(objs.size()).arg(paths.join(", ")));
-    } catch (const Error& e) {
-        auto* box = new QMessageBox(QMessageBox::Critical, tr("Cannot open"),
-                                    QString::fromStdString(e.what()), QMessageBox::Ok, this);
-        box->setObjectName("errorBox");
-        box->setAttribute(Qt::WA_DeleteOnClose);
-        box->open();
+        log(tr("opened %1 object(s) from %2").arg(opened.objects.size()).arg(paths.join(", ")));
     }
+    reportStartupErrors(opened.errors);
+}
+
+void MainWindow::reportStartupErrors(const QStringList& errors) {
+    if (errors.isEmpty())
+        return;
+    for (const QString& e : errors)
+        log(tr("error: ") + e);
+    showError(tr("Cannot open"), errors.join("\n"));
+}
+
+void MainWindow::showError(const QString& title, const QString& text) {
+    auto* box = new QMessageBox(QMessageBox::Critical, title, text, QMessageBox::Ok, this);
+    box->setObjectName("errorBox");
+    box->setAttribute(Qt::WA_DeleteOnClose);
+    box->open();
 }
 
 void MainWindow::addRecent(const QString& path) {
@@ -661,11 +656,12 @@ void MainWindow::addRecent(const QString& path) {
 }
 
 void MainWindow::updateRecentMenu() {
-    recentMenu_->clear();
+    QMenu* menu = actions_->recent;
+    menu->clear();
     const QStringList r = QSettings().value("recent").toStringList();
     for (const QString& p : r)
-        recentMenu_->addAction(p, this, [this, p] { openPaths({p}); });
-    recentMenu_->setEnabled(!r.isEmpty());
+        menu->addAction(p, this, [this, p] { openPaths({p}); });
+    menu->setEnabled(!r.isEmpty());
 }
 
 bool MainWindow::saveConfig(const QString& file) {
@@ -694,85 +690,15 @@ bool MainWindow::loadConfig(const QString& file) {
 }
 
 void MainWindow::startExport(const QString& dir) {
-    if (exportRunning_)
-        return;
-    exportRunning_ = true;
-    exportCancel_ = std::make_shared<std::atomic<bool>>(false);
-    const Config cfg = cfg_;
-    const std::vector<ObjectSource> objects = controller_->sources();
-    exportDialog_ =
-        new QProgressDialog(tr("Exporting %1 objects to %2…").arg(objects.size()).arg(dir),
-                            tr("Cancel"), 0, 1000, this);
-    exportDialog_->setObjectName("exportProgress");
-    exportDialog_->setWindowModality(Qt::WindowModal);
-    exportDialog_->setMinimumDuration(0);
-    exportDialog_->setAutoClose(false);
-    exportDialog_->setAutoReset(false);
-    exportDialog_->setValue(0);
-    connect(exportDialog_, &QProgressDialog::canceled, this, &MainWindow::cancelExport);
-    QPointer<QProgressDialog> dlg = exportDialog_;
-    auto cancel = exportCancel_;
-    ExportOptions opts;
-    opts.output = dir.toStdString();
-    opts.cancel = cancel.get();
-    opts.onProgress = [this, dlg](double f) {
-        QMetaObject::invokeMethod(
-            this,
-            [dlg, f] {
-                if (dlg)
-                    dlg->setValue(int(f * 1000));
-            },
-            Qt::QueuedConnection);
-    };
-    opts.onEvent = [this](const ExportEvent& ev) {
-        if (ev.kind == ExportEvent::Started)
-            return;
-        const QString line =
-            QStringLiteral("export [%1/%2] %3: %4")
-                .arg(ev.done)
-                .arg(ev.total)
-                .arg(QString::fromStdString(ev.name), QString::fromStdString(ev.message));
-        QMetaObject::invokeMethod(
-            this, [this, line] { log(line); }, Qt::QueuedConnection);
-    };
-    auto* watcher = new QFutureWatcher<QString>(this);
-    connect(watcher, &QFutureWatcher<QString>::finished, this, [this, watcher, dir] {
-        const QString msg = watcher->result();
-        watcher->deleteLater();
-        exportRunning_ = false;
-        if (exportDialog_) {
-            exportDialog_->close();
-            exportDialog_->deleteLater();
-            exportDialog_ = nullptr;
-        }
-        const bool ok = !msg.startsWith("error");
-        log(msg);
-        status_->setText(msg);
-        emit exportFinished(ok, msg);
-    });
-    watcher->setFuture(QtConcurrent::run([cfg, objects, opts, cancel]() -> QString {
-        (void)cancel; // keeps the flag alive while the export runs
-        try {
-            const ExportSummary s = runExport(cfg, objects, opts);
-            return QStringLiteral(
-                       "%1: %2 objects, %3 done, %4 failed, %5 images, %6 grasps, %7 s → %8")
-                .arg(s.cancelled ? "export cancelled" : "export finished")
-                .arg(s.objects)
-                .arg(s.done)
-                .arg(s.failed)
-                .arg(s.images)
-                .arg(s.grasps)
-                .arg(s.wallSeconds, 0, 'f', 1)
-                .arg(QString::fromStdString(s.dataset.string()));
-        } catch (const std::exception& e) {
-            return QStringLiteral("error: export failed: %1").arg(QString::fromStdString(e.what()));
-        }
-    }));
+    export_->start(cfg_, controller_->sources(), dir);
+}
+
+bool MainWindow::exportRunning() const {
+    return export_->running();
 }
 
 void MainWindow::cancelExport() {
-    if (exportCancel_)
-        exportCancel_->store(true);
+    export_->cancel();
 }
 
 bool MainWindow::saveScreenshot(const QString& file, bool depth) {
@@ -802,7 +728,11 @@ void MainWindow::dropEvent(QDropEvent* e) {
 }
 
 void MainWindow::closeEvent(QCloseEvent* e) {
-    cancelExport();
+    saveLayout();
+    // Quitting must not wait for work nobody will see: every worker is told to stop now (they
+    // poll their cancel flags) and joined when the window is destroyed.
+    export_->cancel();
+    trials_->cancel();
     controller_->cancel();
     QMainWindow::closeEvent(e);
 }

@@ -1,7 +1,12 @@
 // The inspector's main window (docs/DESIGN.md 4.2): a VTK 3D view in the centre; docks for the
 // object list, the generated parameter panel, the selection funnel with a metric histogram, the
-// candidate table, the depth view of a chosen camera and a log; a status bar with a progress
-// indicator. It wires the Controller's results into the views; it computes nothing itself.
+// physics trials, the candidate table, the depth view of a chosen camera and a log; a status bar
+// with a progress indicator. It lays the window out and wires the Controller's results into the views;
+// it computes nothing itself. The actions and menus are built by MainActions, the export runs
+// in ExportRunner.
+//
+// The window fits a 1280 x 800 screen (its minimum size is smaller) and the dock layout is saved
+// on close and restored at the next start (QSettings "window/geometry", "window/state").
 #pragma once
 
 #include "core/options/Config.h"
@@ -10,21 +15,17 @@
 #include <QElapsedTimer>
 #include <QMainWindow>
 
-#include <atomic>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
-class QAction;
 class QCheckBox;
 class QComboBox;
 class QLabel;
 class QListWidget;
-class QMenu;
 class QPlainTextEdit;
 class QProgressBar;
-class QProgressDialog;
 class QDockWidget;
 
 namespace gf::ui {
@@ -37,6 +38,8 @@ class FunnelPanel;
 class CandidateTable;
 class TrialPanel;
 class DepthView;
+class MainActions;
+class ExportRunner;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
@@ -53,20 +56,28 @@ public:
     CandidateTable* table() const { return table_; }
     TrialPanel* trialPanel() const { return trials_; }
     DepthView* depthView() const { return depth_; }
+    MainActions* actions() const { return actions_; }
+    ExportRunner* exportRunner() const { return export_; }
 
-    /// Open files and folders (collectInputs); errors go to a message box.
+    /// Open files and folders; each path that gives nothing is reported by name (message box
+    /// and log) and the others are opened.
     void openPaths(const QStringList& paths);
+    /// Show errors found before the window existed (command line) in a message box and the log.
+    void reportStartupErrors(const QStringList& errors);
     bool saveConfig(const QString& file);
     bool loadConfig(const QString& file);
     /// Export the current objects with the current config (the headless exporter) into `dir`,
-    /// on a worker with a progress dialog; exportFinished() is emitted at the end.
+    /// on a worker with a progress dialog; a summary box follows and exportFinished() is
+    /// emitted at the end.
     void startExport(const QString& dir);
-    bool exportRunning() const { return exportRunning_; }
+    bool exportRunning() const;
     void cancelExport();
     /// PNG of the 3D view (depth = false) or of the depth view.
     bool saveScreenshot(const QString& file, bool depth);
     void selectCandidate(int id);
     void setCamera(int index);
+    /// Back to the default dock layout.
+    void resetLayout();
     /// Last measured time from a parameter change to the candidates on screen (ms), and the
     /// same without the debounce interval; -1 before the first measurement.
     double lastChangeToScreenMs() const { return latencyMs_; }
@@ -87,14 +98,17 @@ protected:
     void closeEvent(QCloseEvent* e) override;
 
 private:
-    void buildMenus();
     void buildDocks();
-    void buildToolbar();
+    void connectActions();
+    void saveLayout();
+    void restoreLayout();
     void refreshObjectList();
     void showCurrent();
     void showViews();
+    void applyTableFilter();
     void addRecent(const QString& path);
     void updateRecentMenu();
+    void showError(const QString& title, const QString& text);
     void log(const QString& text);
     std::string colorMetric() const;
     /// When the shown gripper changes, colour by a metric that applies to it (the one last used
@@ -103,6 +117,8 @@ private:
 
     Config cfg_;
     Controller* controller_ = nullptr;
+    MainActions* actions_ = nullptr;
+    ExportRunner* export_ = nullptr;
     VtkView* view3d_ = nullptr;
     Scene3D* scene_ = nullptr;
     ParameterPanel* params_ = nullptr;
@@ -114,25 +130,18 @@ private:
     QPlainTextEdit* log_ = nullptr;
     QProgressBar* busy_ = nullptr;
     QLabel* status_ = nullptr;
-    QComboBox *meshStyle_ = nullptr, *metric_ = nullptr, *camera_ = nullptr;
+    QComboBox* camera_ = nullptr;
     QCheckBox *noisy_ = nullptr, *cloud_ = nullptr;
-    QAction *showSamples_ = nullptr, *curvature_ = nullptr, *rejected_ = nullptr,
-            *cameras_ = nullptr;
-    QMenu* recentMenu_ = nullptr;
     std::vector<QDockWidget*> docks_;
+    QByteArray defaultState_; ///< the dock layout as built (Reset window layout)
     int cameraIndex_ = 0;
     int selected_ = -1;
     const void* shownSelection_ = nullptr;
-    const void* shownPoses_ = nullptr;
     std::string shownGripper_;                                ///< gripper of the shown selection
     std::map<std::string, std::string> colorMetricOfGripper_; ///< last colour metric per gripper
     // Change-to-screen latency measurement.
     bool measuring_ = false, awaitingFrame_ = false;
     double latencyMs_ = -1, launchLatencyMs_ = -1, selectMs_ = 0, evaluateMs_ = 0, guiMs_ = 0;
-    // Export.
-    bool exportRunning_ = false;
-    std::shared_ptr<std::atomic<bool>> exportCancel_;
-    QProgressDialog* exportDialog_ = nullptr;
 };
 
 } // namespace gf::ui

@@ -1,0 +1,55 @@
+// The inspector's actions with their shortcuts, the menus and the view toolbar. This builds
+// them; MainWindow connects them to what they do.
+//   File: Ctrl+O open meshes, Ctrl+Shift+O open folder, recent, Ctrl+W close object, Ctrl+L /
+//         Ctrl+S load / save config, Ctrl+E export, Ctrl+Shift+S / Ctrl+Shift+D screenshots,
+//         Ctrl+Q quit.
+//   Compute: F5 recompute, Esc cancel, gripper presets.
+//   View: the docks, samples / curvature / rejected / cameras, R (in the view) or Ctrl+R reset
+//         the view, F frame the selection, reset the window layout.
+#pragma once
+
+#include <QObject>
+#include <QStringList>
+
+#include <vector>
+
+class QAction;
+class QComboBox;
+class QDockWidget;
+class QMainWindow;
+class QMenu;
+class QToolBar;
+
+namespace gf::ui {
+
+class MainActions : public QObject {
+    Q_OBJECT
+public:
+    /// Creates the actions and the view toolbar of `window`.
+    explicit MainActions(QMainWindow* window);
+
+    /// The menu bar: File, Compute (with one action per preset), View (with the docks'
+    /// toggles), Help.
+    void buildMenus(const std::vector<QDockWidget*>& docks, const QStringList& presets);
+    /// The actions of the Compute > Gripper preset menu, in `presets` order.
+    const std::vector<QAction*>& presetActions() const { return presetActions_; }
+
+    // File
+    QAction *open, *openFolder, *closeObject, *loadConfig, *saveConfig, *exportDataset,
+        *screenshot3d, *screenshotDepth, *quit;
+    QMenu* recent = nullptr;
+    // Compute
+    QAction *recompute, *cancel;
+    // View
+    QAction *showSamples, *curvature, *rejected, *cameras, *resetView, *frameSelected, *resetLayout;
+    QComboBox *meshStyle, *colorMetric;
+    QToolBar* toolbar;
+    // Help
+    QAction* about;
+
+private:
+    QMainWindow* window_;
+    std::vector<QAction*> presetActions_;
+};
+
+} // namespace gf::ui
