@@ -2,7 +2,11 @@
 # registered with CTest and labelled by its top folder (core, render, gui, cli, cluster).
 find_package(Qt6 REQUIRED COMPONENTS Test)
 
+# Test data kept in the repository: the GUI tests' baseline images (data/baselines).
 set(GF_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+if(NOT IS_DIRECTORY ${GF_TEST_DATA_DIR}/baselines)
+  message(FATAL_ERROR "GF_TEST_DATA_DIR: ${GF_TEST_DATA_DIR}/baselines is missing")
+endif()
 file(GLOB_RECURSE GF_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
 
 add_library(gf_test_support INTERFACE)

@@ -75,7 +75,10 @@ int changedPixels(const QImage& a, const QImage& b, const QRect& r, int tol = 24
 class TestGripperViews : public QObject {
     Q_OBJECT
 public:
-    static void initMain() { setDefaultSurfaceFormat(); }
+    static void initMain() {
+        setDefaultSurfaceFormat();
+        gftest::useTemporarySettings();
+    }
 
 private:
     std::unique_ptr<MainWindow> w_;

@@ -2,13 +2,15 @@
 // the xcb platform): demo objects at start-up, a loaded mesh visible in the framebuffer, a
 // threshold edited through the generated panel changing the funnel and the table, selection
 // sync table <-> 3D, cancellation of a worker computation, a bad mesh reported in a message box,
-// the depth view and screenshots, and the GUI export equal byte for byte to --headless.
+// the depth view and screenshots, and the GUI export equal byte for byte to --headless, ending
+// with a summary and an "Open folder" button.
 #include "core/mesh/Primitives.h"
 #include "core/options/Options.h"
 #include "core/pipeline/BatchExporter.h"
 #include "ui/CandidateTable.h"
 #include "ui/Controller.h"
 #include "ui/DepthView.h"
+#include "ui/ExportRunner.h"
 #include "ui/FunnelPanel.h"
 #include "ui/GuiMain.h"
 #include "ui/MainWindow.h"
@@ -16,16 +18,20 @@
 #include "ui/VtkView.h"
 
 #include <QComboBox>
+#include <QDesktopServices>
 #include <QDirIterator>
 #include <QDoubleSpinBox>
 #include <QLabel>
 #include <QListWidget>
 #include <QMessageBox>
 #include <QProcess>
+#include <QPushButton>
 #include <QStandardPaths>
 #include <QTableView>
 #include <QTemporaryDir>
 #include <QtTest>
+
+#include "support/GuiTestUtil.h"
 
 #include <fstream>
 #include <sstream>
@@ -78,17 +84,22 @@ QStringList datasetFiles(const QString& dir) {
 
 class TestInspector : public QObject {
     Q_OBJECT
+public slots:
+    /// Stands in for the file manager ("Open folder").
+    void openUrl(const QUrl& url) { opened_ = url; }
+
 public:
     /// Called by QTEST_MAIN before the QApplication exists.
     static void initMain() {
         setDefaultSurfaceFormat();
-        QStandardPaths::setTestModeEnabled(true); // recent files go to a test settings folder
+        gftest::useTemporarySettings(); // recent files and the window layout
     }
 
 private:
     Config cfg_;
     std::unique_ptr<MainWindow> w_;
     QTemporaryDir tmp_;
+    QUrl opened_;
 
     bool allComputed() const {
         Controller* c = w_->controller();
@@ -284,6 +295,25 @@ private slots:
         QVERIFY(w_->exportRunning());
         QVERIFY(done.wait(60000));
         QVERIFY2(done.first().at(0).toBool(), qPrintable(done.first().at(1).toString()));
+        // It ends with a summary: objects, grasps, failures, and a button to the folder.
+        const ExportSummary& sum = w_->exportRunner()->lastSummary();
+        QCOMPARE(sum.objects, 3);
+        QCOMPARE(sum.done, 3);
+        QMessageBox* box = w_->exportRunner()->summaryBox();
+        QTRY_VERIFY(box && box->isVisible());
+        QCOMPARE(box->objectName(), QString("exportSummary"));
+        QVERIFY2(box->text().contains("Exported 3 of 3 objects"), qPrintable(box->text()));
+        const QString info = box->informativeText();
+        QVERIFY2(info.contains(QString::number(sum.grasps) + " labelled grasps") &&
+                     info.contains(QString::number(sum.candidates) + " grasp candidates") &&
+                     info.contains("0 failed"),
+                 qPrintable(info));
+        auto* openFolder = box->findChild<QPushButton*>("openExportFolder");
+        QVERIFY(openFolder);
+        QDesktopServices::setUrlHandler("file", this, "openUrl");
+        QTest::mouseClick(openFolder, Qt::LeftButton);
+        QDesktopServices::unsetUrlHandler("file");
+        QCOMPARE(opened_, QUrl::fromLocalFile(guiOut));
 
         const QString cliOut = tmp_.filePath("cli-export");
         QProcess p;

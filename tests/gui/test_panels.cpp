@@ -1,7 +1,8 @@
 // Each view of the inspector in the states people use: rejected pairs with the filter legend,
-// the selected candidate with its gripper, camera frustums, a view's depth image and point cloud,
-// curvature colours, wireframe. Window captures go to $GF_SCREENSHOT_DIR when set (for a human
-// look), otherwise into a temporary folder.
+// the selected candidate with its gripper, camera frustums, a view's depth image and point
+// cloud, the gripper switch, presets and reset (the pictures themselves are compared with
+// baselines in test_render_baselines). Window captures go to $GF_SCREENSHOT_DIR when set (for a
+// human look), otherwise into a temporary folder.
 #include "core/options/Options.h"
 #include "core/pipeline/ObjectSession.h"
 #include "ui/CandidateTable.h"
@@ -25,13 +26,18 @@
 #include <QToolBar>
 #include <QtTest>
 
+#include "support/GuiTestUtil.h"
+
 using namespace gf;
 using namespace gf::ui;
 
 class TestPanels : public QObject {
     Q_OBJECT
 public:
-    static void initMain() { setDefaultSurfaceFormat(); }
+    static void initMain() {
+        setDefaultSurfaceFormat();
+        gftest::useTemporarySettings();
+    }
 
 private:
     std::unique_ptr<MainWindow> w_;
@@ -119,14 +125,6 @@ private slots:
         capture("04-depth-cloud");
         cloud->setChecked(false);
         QCOMPARE(w_->scene()->cloudPoints(), 0);
-    }
-
-    void curvatureAndWireframe() {
-        action("Curvature")->setChecked(true);
-        w_->findChild<QComboBox*>("meshStyle")->setCurrentIndex(2);
-        capture("05-curvature-wireframe");
-        action("Curvature")->setChecked(false);
-        w_->findChild<QComboBox*>("meshStyle")->setCurrentIndex(1);
     }
 
     void gripperSwitchChangesTheFunnel() {

@@ -3,7 +3,9 @@
 // of the core (and of the metric, when simulated_success is enabled); play advances the frames
 // (object and fingertips move, the gravity arrow shows), pause stops, the slider scrubs to any
 // frame and the object's actor takes the recorded pose; clicking a direction jumps to it; a long
-// run can be cancelled; the candidate table gains the simulated_success column. Captures go to
+// run can be cancelled, also while its collision model is built, and each phase shows its
+// progress; closing the window stops the workers; the candidate table gains the
+// simulated_success column. Captures go to
 // $GF_SCREENSHOT_DIR when set.
 #include "core/physics/Physics.h"
 #include "core/pipeline/ObjectSession.h"
@@ -39,7 +41,10 @@ using namespace gf::ui;
 class TestTrialReplay : public QObject {
     Q_OBJECT
 public:
-    static void initMain() { setDefaultSurfaceFormat(); }
+    static void initMain() {
+        setDefaultSurfaceFormat();
+        gftest::useTemporarySettings();
+    }
 
 private:
     std::unique_ptr<MainWindow> w_;
@@ -130,7 +135,16 @@ private slots:
         // The evaluation's outcomes are listed at once.
         auto* list = panel()->findChild<QListWidget*>("trialDirections");
         QCOMPARE(list->count(), 6);
-        runAndWait();
+        {
+            // The evaluation's model is reused: the run starts with the trials, and says so.
+            QSignalSpy finished(panel(), &TrialPanel::trialsFinished);
+            QTest::mouseClick(panel()->findChild<QPushButton*>("runTrials"), Qt::LeftButton);
+            QVERIFY2(panel()->phaseText().startsWith("Trials: 0 of 6"),
+                     qPrintable(panel()->phaseText()));
+            QTRY_VERIFY_WITH_TIMEOUT(finished.count() == 1, 120000);
+            QCOMPARE(finished.at(0).at(0).toBool(), true);
+            QCOMPARE(panel()->phaseText(), QString("Done."));
+        }
         // The evaluation's collision model is reused, not rebuilt.
         QVERIFY(current().collision);
         QCOMPARE(panel()->lastModelSeconds(), 0.0);
@@ -224,6 +238,46 @@ private slots:
         QCOMPARE(done.at(0).at(0).toBool(), false);
         QVERIFY(!panel()->running());
         QVERIFY(panel()->findChild<QLabel*>("trialTitle")->text().contains("cancelled"));
+    }
+
+    void cancelWhileTheCollisionModelIsBuilt() {
+        // Collision settings no model was built for: the run starts with the decomposition, and
+        // the panel says so; Cancel stops it (the core polls the flag in both phases).
+        Config cfg = w_->controller()->config();
+        cfg.physics.collision = "hacd";
+        panel()->setCandidate(current().prepared, &selectedCandidate(), cfg);
+        QSignalSpy done(panel(), &TrialPanel::trialsFinished);
+        panel()->runTrials();
+        QVERIFY(panel()->running());
+        QVERIFY2(panel()->phaseText().contains("collision model"),
+                 qPrintable(panel()->phaseText()));
+        auto* cancel = panel()->findChild<QPushButton*>("cancelTrials");
+        QVERIFY(cancel->isEnabled());
+        QTest::mouseClick(cancel, Qt::LeftButton);
+        QCOMPARE(panel()->phaseText(), QString("Cancelling…"));
+        QVERIFY(!cancel->isEnabled());
+        QTRY_VERIFY_WITH_TIMEOUT(done.count() == 1, 120000);
+        QCOMPARE(done.at(0).at(0).toBool(), false);
+        QVERIFY(panel()->findChild<QLabel*>("trialTitle")->text().contains("cancelled"));
+        QCOMPARE(panel()->phaseText(), QString("Cancelled."));
+    }
+
+    void quittingStopsTheWorkers() {
+        // Long trials and a long recompute running; closing the window stops both, and
+        // destroying it (what the end of main does) joins them.
+        Config cfg = w_->controller()->config();
+        cfg.physics.hold_time = 60;
+        panel()->setCandidate(current().prepared, &selectedCandidate(), cfg);
+        panel()->runTrials();
+        QVERIFY(panel()->running());
+        Config big = w_->controller()->config();
+        big.sampling.count = 50000;
+        w_->controller()->setConfig(big);
+        QVERIFY(w_->controller()->busy());
+        QTest::qWait(200);
+        w_->close();
+        QTRY_VERIFY_WITH_TIMEOUT(!panel()->running() && !w_->controller()->busy(), 60000);
+        w_.reset();
     }
 
     void cleanupTestCase() { w_.reset(); }

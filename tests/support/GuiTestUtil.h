@@ -1,5 +1,6 @@
 // Shared steps of the GUI tests (tests/gui): wait for the controller to publish a result, click a
-// candidate's row in the candidate table. Header-only; include after QtTest.
+// candidate's row in the candidate table, keep QSettings out of the user's files, and compare a
+// render with a baseline image. Header-only; include after QtTest.
 #pragma once
 
 #include "ui/CandidateTable.h"
@@ -8,8 +9,17 @@
 #include "ui/Scene3D.h"
 
 #include <QApplication>
+#include <QDir>
+#include <QFileInfo>
+#include <QImage>
+#include <QSettings>
 #include <QTableView>
+#include <QTemporaryDir>
 #include <QtTest>
+
+#include <algorithm>
+#include <cstdlib>
+#include <memory>
 
 namespace gftest {
 
@@ -21,6 +31,20 @@ template <class Pred> bool selectionShown(gf::ui::MainWindow& w, Pred pred, bool
         return false;
     const int n = int(o.selection->candidates.size());
     return w.table()->model()->rowCount() == n && (!scene || w.scene()->shownCandidates() == n);
+}
+
+/// Every object computed, the current object's depth views rendered, the controller idle.
+inline bool settled(gf::ui::MainWindow& w) {
+    gf::ui::Controller* c = w.controller();
+    if (c->busy())
+        return false;
+    for (int i = 0; i < c->objectCount(); ++i)
+        if (!c->object(i).selection && c->object(i).error.isEmpty())
+            return false;
+    if (c->current() < 0)
+        return true;
+    const gf::ui::ObjectState& o = c->object(c->current());
+    return !o.selection || o.views.size() == std::min<std::size_t>(o.poses.size(), 50);
 }
 
 /// Click the table row of candidate `id` (scrolled into view) and wait until it is selected.
@@ -42,6 +66,129 @@ inline void clickCandidateRow(gf::ui::MainWindow& w, int id) {
 inline int candidateInRow(gf::ui::MainWindow& w, int row) {
     QTableView* view = w.table()->view();
     return view->model()->data(view->model()->index(row, 0)).toInt();
+}
+
+/// Point QSettings (recent files, the saved window layout) at a fresh folder for this test
+/// process, so that no run reads what another one saved. Call before any QSettings is used.
+inline QString useTemporarySettings() {
+    static QTemporaryDir dir;
+    QSettings::setDefaultFormat(QSettings::IniFormat);
+    QSettings::setPath(QSettings::IniFormat, QSettings::UserScope, dir.path());
+    return dir.path();
+}
+
+// ---- Baseline images (as F3D's render tests: compare with a tolerance, write the image out
+// when the baseline is missing or differs, so that a human can look) ----
+
+struct ImageDiff {
+    int differing = 0; ///< pixels whose largest channel difference exceeds the tolerance
+    int total = 0;     ///< pixels compared
+    int largest = 0;   ///< largest channel difference seen
+    bool sizeMismatch = false;
+    double share() const { return total ? double(differing) / double(total) : 1.0; }
+};
+
+/// Per-pixel comparison of RGB: a pixel differs when any channel differs by more than `tol`.
+/// `diff`, when given, gets an image that is black where the pixels agree and red where not.
+inline ImageDiff compareImages(const QImage& a, const QImage& b, int tol, QImage* diff = nullptr) {
+    ImageDiff d;
+    if (a.size() != b.size()) {
+        d.sizeMismatch = true;
+        return d;
+    }
+    const QImage x = a.convertToFormat(QImage::Format_RGB32);
+    const QImage y = b.convertToFormat(QImage::Format_RGB32);
+    if (diff)
+        *diff = QImage(x.size(), QImage::Format_RGB32);
+    for (int r = 0; r < x.height(); ++r) {
+        const auto* p = reinterpret_cast<const QRgb*>(x.constScanLine(r));
+        const auto* q = reinterpret_cast<const QRgb*>(y.constScanLine(r));
+        for (int c = 0; c < x.width(); ++c) {
+            const int m =
+                std::max({std::abs(qRed(p[c]) - qRed(q[c])), std::abs(qGreen(p[c]) - qGreen(q[c])),
+                          std::abs(qBlue(p[c]) - qBlue(q[c]))});
+            d.largest = std::max(d.largest, m);
+            const bool bad = m > tol;
+            d.differing += bad ? 1 : 0;
+            if (diff)
+                diff->setPixel(c, r, bad ? qRgb(255, 0, 0) : qRgb(m, m, m));
+        }
+    }
+    d.total = x.width() * x.height();
+    return d;
+}
+
+/// Tolerances of the render baselines. Mesa's llvmpipe under Xvfb draws the same pixels run
+/// after run; the tolerance covers rounding (antialiased text and edges, another CPU's SIMD
+/// width) while a missing part or a wrong colour changes more (test_render_baselines'
+/// aBrokenRenderFails: one jaw finger missing changes 0.6 % of the pixels, the mesh 15 levels
+/// less red and green or the candidates coloured by another metric far more).
+constexpr int kPixelTolerance = 10;
+constexpr double kMaxDifferingShare = 0.003;
+
+/// Where images that do not match are written: $GF_TEST_OUTPUT_DIR, else ./baseline-output
+/// (ctest runs the tests in build/tests).
+inline QString baselineOutputDir() {
+    const QString d = qEnvironmentVariableIsSet("GF_TEST_OUTPUT_DIR")
+                          ? qEnvironmentVariable("GF_TEST_OUTPUT_DIR")
+                          : QDir::currentPath() + "/baseline-output";
+    QDir().mkpath(d);
+    return d;
+}
+
+inline QString baselinePath(const QString& name) {
+    return QStringLiteral(GF_TEST_DATA_DIR "/baselines/") + name + ".png";
+}
+
+/// Compare `img` with tests/data/baselines/<name>.png. On a mismatch or a missing baseline the
+/// image (and a difference image) go to baselineOutputDir() and the reason to `why`.
+/// GF_UPDATE_BASELINES=1 writes `img` as the new baseline instead (look at it before
+/// committing).
+inline bool matchesBaseline(const QImage& img, const QString& name, QString* why,
+                            int tol = kPixelTolerance, double maxShare = kMaxDifferingShare) {
+    const QString path = baselinePath(name);
+    if (qEnvironmentVariableIntValue("GF_UPDATE_BASELINES") == 1) {
+        QDir().mkpath(QFileInfo(path).path());
+        if (!img.save(path, "PNG")) {
+            *why = "cannot write " + path;
+            return false;
+        }
+        return true;
+    }
+    const QString out = baselineOutputDir() + "/" + name;
+    const QImage base(path);
+    if (base.isNull()) {
+        img.save(out + ".png", "PNG");
+        *why = QStringLiteral("no baseline %1; the render is in %2.png (GF_UPDATE_BASELINES=1 "
+                              "writes it as the baseline)")
+                   .arg(path, out);
+        return false;
+    }
+    QImage diff;
+    const ImageDiff d = compareImages(img, base, tol, &diff);
+    if (!d.sizeMismatch && d.share() <= maxShare)
+        return true;
+    img.save(out + ".png", "PNG");
+    if (!diff.isNull())
+        diff.save(out + "-diff.png", "PNG");
+    *why = d.sizeMismatch
+               ? QStringLiteral("%1: size %2x%3, baseline %4x%5; the render is in %6.png")
+                     .arg(name)
+                     .arg(img.width())
+                     .arg(img.height())
+                     .arg(base.width())
+                     .arg(base.height())
+                     .arg(out)
+               : QStringLiteral("%1: %2 of %3 pixels (%4 %) differ by more than %5 (largest %6); "
+                                "the render is in %7.png, the differences in %7-diff.png")
+                     .arg(name)
+                     .arg(d.differing)
+                     .arg(d.total)
+                     .arg(100.0 * d.share(), 0, 'f', 2)
+                     .arg(tol)
+                     .arg(d.largest)
+                     .arg(out);
+    return false;
 }
 
 } // namespace gftest

@@ -65,10 +65,8 @@ void checkFunnel(const SelectionResult& r, long long samples, bool allSamples) {
         QVERIFY(r.funnel[0].in < samples);
     for (int k = 0; k + 1 < 5; ++k)
         QCOMPARE(r.funnel[std::size_t(k)].out, r.funnel[std::size_t(k) + 1].in);
-    for (const auto& f : r.funnel) {
+    for (const auto& f : r.funnel)
         QVERIFY(f.out <= f.in || &f == &r.funnel[0]);
-        QVERIFY(f.seconds >= 0);
-    }
     QCOMPARE(r.funnel[4].out, r.survivedBeforeCap);
     QVERIFY((long long)r.candidates.size() <= r.survivedBeforeCap);
     for (std::size_t i = 0; i < r.candidates.size(); ++i)

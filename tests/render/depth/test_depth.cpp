@@ -437,8 +437,7 @@ void TestDepth::renderTiming() {
         double(poses.size());
     qInfo("render: %.2f ms per 640x480 image of a %zu-triangle sphere (%lld returns in %zu views)",
           ms, mesh.faces.size(), returns, poses.size());
-    QVERIFY(returns > 0);
-    QVERIFY(ms < 200); // generous ceiling for a loaded machine; the target is ~15 ms
+    QVERIFY(returns > 0); // the time is printed, not checked: benchmarks live in bench/
 }
 
 void TestDepth::organizedPointCloudOnPlane() {
