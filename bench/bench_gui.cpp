@@ -1,15 +1,33 @@
-// bench_gui: the inspector's interactive path, measured (issue 3 quality bar; never a test):
-// 1000 samples on a 25.6k-triangle torus, a selection threshold changed through the parameter
-// panel, time until the new candidates are on screen. Run under Xvfb:
+// bench_gui: the inspector's interactive paths, measured (never a test). Run under Xvfb:
 //   QT_QPA_PLATFORM=xcb xvfb-run -a -s "-screen 0 1600x1200x24" build/bench/bench_gui
+//
+// thresholdChangeToScreen: 1000 samples on a 25.6k-triangle torus, a selection threshold changed
+// through the parameter panel, time until the new candidates are on screen.
+//
+// stallsWithFiveObjects: five real scans open (CGAL's data set, fitted to 0.1 m, default
+// config), then object switches through the object list and gripper presets through the
+// parameter panel. A 5 ms timer on the GUI thread records how late each of its ticks comes: the
+// longest delay from the action until everything is computed and drawn is that action's
+// GUI-thread stall (what the user feels as a frozen window).
+#include "BenchUtil.h"
+
 #include "core/mesh/Primitives.h"
 #include "ui/Controller.h"
 #include "ui/FunnelPanel.h"
 #include "ui/GuiMain.h"
 #include "ui/MainWindow.h"
+#include "ui/ParameterPanel.h"
+#include "ui/Scene3D.h"
+#include "ui/VtkView.h"
 
+#include <QAction>
+#include <QComboBox>
 #include <QDoubleSpinBox>
+#include <QElapsedTimer>
+#include <QListWidget>
 #include <QTemporaryDir>
+#include <QTimer>
+#include <QVBoxLayout>
 #include <QtTest>
 
 #include <algorithm>
@@ -18,7 +36,65 @@
 using namespace gf;
 using namespace gf::ui;
 
-class TestLatency : public QObject {
+namespace {
+
+/// Largest lateness of a periodic GUI-thread timer since reset(): the longest time the event
+/// loop could not run.
+class StallMeter : public QObject {
+public:
+    explicit StallMeter(int periodMs = 5) : period_(periodMs) {
+        timer_.setTimerType(Qt::PreciseTimer);
+        timer_.setInterval(periodMs);
+        connect(&timer_, &QTimer::timeout, this, [this] {
+            const double now = clock_.nsecsElapsed() / 1e6;
+            worst_ = std::max(worst_, now - last_ - period_);
+            last_ = now;
+        });
+        clock_.start();
+        timer_.start();
+    }
+    void reset() {
+        last_ = clock_.nsecsElapsed() / 1e6;
+        worst_ = 0;
+    }
+    /// Also counts the time since the last tick (a stall still going on).
+    double worstMs() const {
+        return std::max(worst_, clock_.nsecsElapsed() / 1e6 - last_ - period_);
+    }
+
+private:
+    int period_;
+    QTimer timer_;
+    QElapsedTimer clock_;
+    double last_ = 0, worst_ = 0;
+};
+
+bool settled(MainWindow& w) {
+    Controller* c = w.controller();
+    if (c->busy())
+        return false;
+    for (int i = 0; i < c->objectCount(); ++i)
+        if (!c->object(i).selection && c->object(i).error.isEmpty())
+            return false;
+    const ObjectState& o = c->object(c->current());
+    return o.views.size() == std::min(o.poses.size(), std::size_t(50));
+}
+
+/// Process events until `pred` holds (false after `timeoutMs`).
+template <class Pred> bool waitUntil(Pred pred, int timeoutMs) {
+    QElapsedTimer t;
+    t.start();
+    while (!pred()) {
+        if (t.elapsed() > timeoutMs)
+            return false;
+        QTest::qWait(5);
+    }
+    return true;
+}
+
+} // namespace
+
+class BenchGui : public QObject {
     Q_OBJECT
 public:
     static void initMain() { setDefaultSurfaceFormat(); }
@@ -67,15 +143,173 @@ private slots:
                 a, before, w.funnel()->keptShown(), total.back(), select.back(), metrics.back(),
                 views.back());
         }
-        auto median = [](std::vector<double> v) {
-            std::sort(v.begin(), v.end());
-            return v[v.size() / 2];
-        };
+        using bench::median;
         qInfo("median change->screen %.1f ms (selection %.1f, metrics %.1f, views %.1f)",
               median(total), median(select), median(metrics), median(views));
         QVERIFY(median(total) > 0);
     }
+
+    void paintCost() {
+        // What one frame of the 3D view costs, by what it shows (a 900 x 700 view, the bunny).
+        Config cfg;
+        cfg.mesh.fit_size = 0.1;
+        ObjectSession session(collectInputs({bench::cgalMesh("bunny00.off").string()}).front());
+        session.setKeepRejected(true);
+        auto prep = session.prepared(cfg);
+        auto samples = session.samples(cfg);
+        auto sel = session.selection(cfg);
+        auto poses = session.cameraPoses(cfg);
+        QWidget win;
+        auto* l = new QVBoxLayout(&win);
+        auto* view = new VtkView;
+        view->setFixedSize(900, 700);
+        l->addWidget(view);
+        Scene3D scene(view);
+        win.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&win));
+        auto frame = [&](const char* what) {
+            std::vector<double> t;
+            for (int i = 0; i < 9; ++i) {
+                QElapsedTimer e;
+                e.start();
+                (void)view->grabFramebuffer();
+                t.push_back(e.nsecsElapsed() / 1e6);
+            }
+            qInfo("%-40s %.1f ms per frame", what, bench::median(t));
+        };
+        frame("empty");
+        {
+            for (int sub : {3, 5, 6}) {
+                ObjectSession sp({"s", {}, "sphere"});
+                auto pm = std::make_shared<PreparedObject>();
+                pm->mesh.mesh = primitives::sphere(0.05, sub);
+                scene.setObject(pm, nullptr, nullptr, cfg);
+                frame(qPrintable(QString("sphere %1 triangles").arg(pm->mesh.mesh.faces.size())));
+            }
+        }
+        scene.setShowSamples(false);
+        scene.setShowCameras(false);
+        scene.setMeshStyle(Scene3D::MeshStyle::Solid);
+        scene.setObject(prep, nullptr, nullptr, cfg);
+        frame("mesh, solid");
+        scene.setMeshStyle(Scene3D::MeshStyle::Transparent);
+        frame("mesh, transparent");
+        scene.setShowSamples(true);
+        scene.setObject(prep, samples, nullptr, cfg);
+        frame("+ samples");
+        scene.setObject(prep, samples, sel, cfg);
+        frame("+ candidates and colour bar");
+        scene.setShowCameras(true);
+        scene.setCameras(poses, cfg);
+        frame("+ camera frustums");
+        scene.setMeshStyle(Scene3D::MeshStyle::Solid);
+        frame("all, mesh solid");
+    }
+
+    void stallsWithFiveObjects() {
+        std::vector<std::string> files;
+        for (const char* name : {"bunny00.off", "ChineseDragon-10kv.off", "elephant.off",
+                                 "femur.off", "fandisk.off"}) {
+            const auto p = bench::cgalMesh(name);
+            if (p.empty())
+                QFAIL(qPrintable(QString("cannot extract %1 from libcgal-dev's data").arg(name)));
+            files.push_back(p.string());
+        }
+        Config cfg;
+        cfg.mesh.fit_size = 0.1;
+        MainWindow w(cfg, collectInputs(files));
+        w.resize(1600, 1100);
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        QTRY_VERIFY_WITH_TIMEOUT(settled(w), 180000);
+        QTest::qWait(300);
+        auto* list = w.findChild<QListWidget*>("objectList");
+        QVERIFY(list && list->count() == 5);
+        {
+            std::vector<double> t, t3;
+            for (int i = 0; i < 9; ++i) {
+                QElapsedTimer e;
+                e.start();
+                list->repaint();
+                t.push_back(e.nsecsElapsed() / 1e6);
+                e.restart();
+                w.view3d()->repaint();
+                t3.push_back(e.nsecsElapsed() / 1e6);
+            }
+            qInfo("repaint of the object list (window composited): %.1f ms; of the 3D view %.1f ms",
+                  bench::median(t), bench::median(t3));
+        }
+        StallMeter meter;
+        auto measure = [&](const char* what, auto action) {
+            QTest::qWait(200);
+            meter.reset();
+            action();
+            if (!waitUntil([&] { return settled(w); }, 180000))
+                qFatal("%s: not settled after 180 s", what);
+            QTest::qWait(100); // the frame after the last result
+            const double ms = meter.worstMs();
+            qInfo("%s: GUI-thread stall %.1f ms", what, ms);
+            return ms;
+        };
+        std::vector<double> switches, presets;
+        for (int round = 0; round < 2; ++round)
+            for (int i : {1, 2, 3, 4, 0})
+                switches.push_back(measure(qPrintable(QString("switch to object %1").arg(i)),
+                                           [&] { list->setCurrentRow(i); }));
+        const QStringList names = w.parameters()->presetNames();
+        QStringList order;
+        for (const char* p : {"Franka", "Robotiq 2F", "Vacuum cup, 20", "Robotiq 3-F", "Paper"})
+            for (const QString& n : names)
+                if (n.startsWith(p))
+                    order << n;
+        QCOMPARE(order.size(), 5);
+        for (const QString& p : order)
+            presets.push_back(
+                measure(qPrintable("preset " + p), [&] { w.parameters()->applyPreset(p); }));
+        qInfo("median GUI-thread stall: object switch %.1f ms (max %.1f), preset change %.1f ms "
+              "(max %.1f)",
+              bench::median(switches), *std::max_element(switches.begin(), switches.end()),
+              bench::median(presets), *std::max_element(presets.begin(), presets.end()));
+    }
 };
 
-QTEST_MAIN(TestLatency)
+namespace {
+
+/// Times every event the GUI thread delivers (outermost notify calls only) and remembers the
+/// slowest: what a stall was spent on.
+class TimedApplication : public QApplication {
+public:
+    using QApplication::QApplication;
+    bool notify(QObject* receiver, QEvent* e) override {
+        if (depth_++ > 0) {
+            const bool r = QApplication::notify(receiver, e);
+            --depth_;
+            return r;
+        }
+        QElapsedTimer t;
+        t.start();
+        const QString what = QStringLiteral("%1 (%2) event %3")
+                                 .arg(receiver->metaObject()->className(), receiver->objectName())
+                                 .arg(int(e->type()));
+        const bool r = QApplication::notify(receiver, e);
+        --depth_;
+        const double ms = t.nsecsElapsed() / 1e6;
+        if (ms > 50)
+            qInfo("  slow event: %.1f ms in %s", ms, qPrintable(what));
+        return r;
+    }
+
+private:
+    int depth_ = 0;
+};
+
+} // namespace
+
+int main(int argc, char** argv) {
+    BenchGui::initMain();
+    TimedApplication app(argc, argv);
+    BenchGui bench;
+    return QTest::qExec(&bench, argc, argv);
+}
+
 #include "bench_gui.moc"
