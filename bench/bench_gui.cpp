@@ -233,10 +233,10 @@ private slots:
                 list->repaint();
                 t.push_back(e.nsecsElapsed() / 1e6);
                 e.restart();
-                w.view3d()->repaint();
+                (void)w.view3d()->grabFramebuffer();
                 t3.push_back(e.nsecsElapsed() / 1e6);
             }
-            qInfo("repaint of the object list (window composited): %.1f ms; of the 3D view %.1f ms",
+            qInfo("repaint of the object list: %.1f ms; a frame of the 3D view %.1f ms",
                   bench::median(t), bench::median(t3));
         }
         StallMeter meter;

@@ -124,6 +124,7 @@ MainWindow::MainWindow(const Config& cfg, const std::vector<ObjectSource>& objec
             selectCandidate(id);
     });
     connect(view3d_, &VtkView::resetRequested, scene_, &Scene3D::resetCamera);
+    connect(view3d_, &VtkView::filesDropped, this, &MainWindow::openPaths);
     connect(view3d_, &VtkView::rendered, this, [this] {
         if (!awaitingFrame_)
             return;

@@ -250,7 +250,7 @@ Scene3D::~Scene3D() {
 }
 
 void Scene3D::render() {
-    view_->update();
+    view_->requestRender();
 }
 
 bool Scene3D::shown(int id) const {
@@ -755,6 +755,19 @@ void Scene3D::layoutOverlays() {
     if (W <= 0 || H <= 0)
         return;
     const double dpr = std::max(1.0, double(view_->devicePixelRatioF()));
+    // Runs before every frame: lay out (measure text, build the bar) only when something it
+    // depends on changed.
+    std::string key = std::to_string(W) + "x" + std::to_string(H) + "@" + std::to_string(dpr) +
+                      (barStrip_->GetDraw() ? "|bar|" : "|nobar|") +
+                      (barTitle_->GetInput() ? barTitle_->GetInput() : "") + "|" +
+                      std::to_string(barLo_) + ":" + std::to_string(barHi_);
+    for (auto& l : barLabels_)
+        key += std::string("|") + (l->GetInput() ? l->GetInput() : "");
+    for (auto& t : legendText_)
+        key += std::string("|L") + (t->GetInput() ? t->GetInput() : "");
+    if (key == layoutKey_)
+        return;
+    layoutKey_ = key;
     const int dpi = view_->renderWindow()->GetDPI();
     const int font = int(std::lround(kFontPx * dpr));
     const int pad = int(std::lround(10 * dpr)), barW = int(std::lround(16 * dpr)),

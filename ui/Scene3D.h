@@ -201,6 +201,7 @@ private:
     bool legendVisible_ = false;
     vtkSmartPointer<vtkCallbackCommand> layoutCallback_;
     QRect sceneRect_, barRect_, legendRect_;
+    std::string layoutKey_; ///< what the overlays were last laid out for
 };
 
 } // namespace gf::ui

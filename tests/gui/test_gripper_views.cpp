@@ -94,7 +94,7 @@ private:
 
     void capture(const QString& name) {
         QApplication::processEvents();
-        const QImage win = w_->grab().toImage();
+        const QImage win = gftest::windowPicture(*w_);
         QVERIFY(!win.isNull());
         QVERIFY(win.save(dir_ + "/" + name + "-window.png"));
         const QImage view = w_->view3d()->grabFramebuffer();

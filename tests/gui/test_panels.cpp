@@ -46,7 +46,7 @@ private:
 
     void capture(const QString& name) {
         QApplication::processEvents();
-        const QImage img = w_->grab().toImage();
+        const QImage img = gftest::windowPicture(*w_);
         QVERIFY(!img.isNull());
         QVERIFY(img.save(dir_ + "/" + name + ".png"));
     }

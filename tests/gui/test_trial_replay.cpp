@@ -203,7 +203,7 @@ private slots:
         const QImage after = w_->view3d()->grabFramebuffer();
         QVERIFY(before != after);
         after.save(dir_ + "/trial-replay-3d.png");
-        w_->grab().save(dir_ + "/trial-replay-window.png");
+        gftest::windowPicture(*w_).save(dir_ + "/trial-replay-window.png");
 
         // Clicking a direction in the list jumps to its first frame.
         auto* list = panel()->findChild<QListWidget*>("trialDirections");

@@ -5,8 +5,8 @@
 // metric across a recompute and filters the 3D and depth views too; the rejection legend is
 // readable; the colour bar's labels are not cut off and the bar never covers the gripper; F
 // frames the selection; the command line's --config and paths are honoured (a missing one is
-// reported by name, the others open); errors of the depth views reach the user; the dock layout
-// comes back at the next start.
+// reported by name, the others open); errors of the depth views reach the user; a mesh dropped
+// on the 3D view opens; the dock layout comes back at the next start.
 #include "core/mesh/Primitives.h"
 #include "core/options/Options.h"
 #include "ui/CandidateTable.h"
@@ -28,6 +28,7 @@
 #include <QLabel>
 #include <QLineEdit>
 #include <QMessageBox>
+#include <QMimeData>
 #include <QProcess>
 #include <QScrollArea>
 #include <QScrollBar>
@@ -35,6 +36,7 @@
 #include <QTableView>
 #include <QTemporaryDir>
 #include <QToolBox>
+#include <QWindow>
 #include <QtTest/qtestspontaneevent.h>
 #include <QtTest>
 
@@ -193,7 +195,7 @@ private slots:
         QVERIFY(spin->width() >= spin->minimumSizeHint().width());
         QVERIFY(spin->mapTo(w_->parameters(), QPoint(spin->width(), 0)).x() <=
                 w_->parameters()->width());
-        QVERIFY(w_->grab().save(tmp_.filePath("window-1280x800.png")));
+        QVERIFY(gftest::windowPicture(*w_).save(tmp_.filePath("window-1280x800.png")));
     }
 
     void idleMeansNoRenders() {
@@ -608,6 +610,28 @@ private slots:
         QVERIFY2(p.state() == QProcess::Running, err.constData());
         p.kill();
         p.waitForFinished(10000);
+    }
+
+    void droppingAMeshOnThe3DViewOpensIt() {
+        // The 3D view is a native window of its own: drops on it must reach the inspector.
+        const QString file = tmp_.filePath("dropped.obj");
+        writeObj(file, primitives::box(0.05, 0.05, 0.02));
+        const int before = w_->controller()->objectCount();
+        QWindow* target = w_->view3d()->nativeWindow();
+        QVERIFY(target);
+        QMimeData mime;
+        mime.setUrls({QUrl::fromLocalFile(file)});
+        const QPointF at(target->width() / 2.0, target->height() / 2.0);
+        QDragEnterEvent enter(at.toPoint(), Qt::CopyAction, &mime, Qt::LeftButton, {});
+        QApplication::sendEvent(target, &enter);
+        QVERIFY(enter.isAccepted());
+        QDropEvent drop(at, Qt::CopyAction, &mime, Qt::LeftButton, {});
+        QApplication::sendEvent(target, &drop);
+        QCOMPARE(w_->controller()->objectCount(), before + 1);
+        QCOMPARE(w_->controller()->object(before).source.name, std::string("dropped"));
+        waitSettled();
+        w_->controller()->removeObject(before);
+        waitSettled();
     }
 
     void dockLayoutIsRestoredNextRun() {

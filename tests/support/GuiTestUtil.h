@@ -7,11 +7,13 @@
 #include "ui/Controller.h"
 #include "ui/MainWindow.h"
 #include "ui/Scene3D.h"
+#include "ui/VtkView.h"
 
 #include <QApplication>
 #include <QDir>
 #include <QFileInfo>
 #include <QImage>
+#include <QPainter>
 #include <QSettings>
 #include <QTableView>
 #include <QTemporaryDir>
@@ -66,6 +68,18 @@ inline void clickCandidateRow(gf::ui::MainWindow& w, int id) {
 inline int candidateInRow(gf::ui::MainWindow& w, int row) {
     QTableView* view = w.table()->view();
     return view->model()->data(view->model()->index(row, 0)).toInt();
+}
+
+/// The whole window as on screen. QWidget::grab() leaves the 3D view empty (VTK draws into a
+/// native window of its own): its picture is painted in.
+inline QImage windowPicture(gf::ui::MainWindow& w) {
+    QImage img = w.grab().toImage();
+    const QImage view = w.view3d()->grabFramebuffer();
+    if (!view.isNull()) {
+        QPainter p(&img);
+        p.drawImage(QRect(w.view3d()->mapTo(&w, QPoint(0, 0)), w.view3d()->size()), view);
+    }
+    return img;
 }
 
 /// Point QSettings (recent files, the saved window layout) at a fresh folder for this test
