@@ -1,5 +1,5 @@
-# The desktop inspector: Qt6 widgets with VTK 9.1 embedded in a QOpenGLWidget through
-# vtkGenericOpenGLRenderWindow. Debian's VTK Qt modules (GUISupportQt, RenderingQt) are built
+# The desktop inspector: Qt6 widgets with VTK 9.1 embedded in a native OpenGL window (QOpenGLWindow)
+# through vtkGenericOpenGLRenderWindow. Debian's VTK Qt modules (GUISupportQt, RenderingQt) are built
 # against Qt5 and must never be requested here (docs: docs/STACK.md, "VTK 9.1 + Qt6").
 file(GLOB GF_UI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
 
