@@ -75,7 +75,10 @@ int changedPixels(const QImage& a, const QImage& b, const QRect& r, int tol = 24
 class TestGripperViews : public QObject {
     Q_OBJECT
 public:
-    static void initMain() { setDefaultSurfaceFormat(); }
+    static void initMain() {
+        setDefaultSurfaceFormat();
+        gftest::useTemporarySettings();
+    }
 
 private:
     std::unique_ptr<MainWindow> w_;
@@ -91,7 +94,7 @@ private:
 
     void capture(const QString& name) {
         QApplication::processEvents();
-        const QImage win = w_->grab().toImage();
+        const QImage win = gftest::windowPicture(*w_);
         QVERIFY(!win.isNull());
         QVERIFY(win.save(dir_ + "/" + name + "-window.png"));
         const QImage view = w_->view3d()->grabFramebuffer();
