@@ -53,6 +53,7 @@ foreach(src IN LISTS GF_TEST_SOURCES)
   else()
     set(gf_platform offscreen)
   endif()
+  # Collision models are cached in the build tree, not in the user's ~/.cache.
   set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 900
-    ENVIRONMENT "QT_QPA_PLATFORM=${gf_platform}")
+    ENVIRONMENT "QT_QPA_PLATFORM=${gf_platform};GRASPFORGE_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/cache")
 endforeach()

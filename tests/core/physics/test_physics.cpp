@@ -4,7 +4,7 @@
 // the grasp axis exceeds what the pads' friction can hold; with friction 0 the grasp fails whenever
 // gravity lies in the contact plane; a fingertip that misses fails; a suction cup on a box face
 // holds and one at the end of a heavy bar is torn off; results are identical with 1 and 2
-// threads; concave meshes get a HACD decomposition with the mesh's mass.
+// threads; concave meshes get a convex decomposition (or HACD's, on request) with the mesh's mass.
 #include "core/common/Error.h"
 #include "core/geometry/RayScene.h"
 #include "core/mesh/Mesh.h"
@@ -362,17 +362,19 @@ void TestPhysics::concaveMeshGetsDecomposition() {
     const Object o = makeObject(primitives::lShape(0.08, 0.02, 0.03), cfg);
     QVERIFY(!o.model->convex());
     QVERIFY(o.model->volumeRatio() < 0.9);
-    QCOMPARE(o.model->kind(), std::string("hacd"));
+    QCOMPARE(o.model->kind(), std::string("decomposition"));
     QVERIFY2(o.model->pieces().size() >= 2, qPrintable(QString::number(o.model->pieces().size())));
     QCOMPARE(o.model->mass(), o.mesh->mass.mass);
-    // A finer concavity cuts a torus into more pieces.
+    // Bullet's HACD stays available; a finer concavity cuts a torus into more pieces.
+    cfg.physics.collision = "hacd";
     cfg.physics.hacd_concavity = 0.1;
     const std::size_t coarse =
         makeObject(primitives::torus(0.04, 0.01, 48, 24), cfg).model->pieces().size();
     cfg.physics.hacd_concavity = 0.01;
-    const std::size_t fine =
-        makeObject(primitives::torus(0.04, 0.01, 48, 24), cfg).model->pieces().size();
-    QVERIFY2(coarse >= 4 && fine > coarse, qPrintable(QString("%1 %2").arg(coarse).arg(fine)));
+    const auto fine = makeObject(primitives::torus(0.04, 0.01, 48, 24), cfg).model;
+    QCOMPARE(fine->kind(), std::string("hacd"));
+    QVERIFY2(coarse >= 4 && fine->pieces().size() > coarse,
+             qPrintable(QString("%1 %2").arg(coarse).arg(fine->pieces().size())));
     cfg.physics.collision = "hull";
     const Object h = makeObject(primitives::lShape(0.08, 0.02, 0.03), cfg);
     QCOMPARE(h.model->kind(), std::string("hull"));
