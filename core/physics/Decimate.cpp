@@ -19,7 +19,6 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <queue>
 #include <vector>
 
 namespace gf::collision {
@@ -64,7 +63,7 @@ struct Quadric {
 };
 
 /// How often (in collapses) cancellation is polled: a few milliseconds of work.
-constexpr int kPollEvery = 1024;
+constexpr int kPollEvery = 256;
 /// A collapse may not turn any face's normal by more than ~84 degrees.
 constexpr double kMinNormalDot = 0.1;
 /// Boundary planes weigh this much more than surface planes.
@@ -76,23 +75,21 @@ struct Decimator {
     std::vector<Face> faces;
     std::vector<char> faceAlive;
     std::vector<std::vector<int>> vertexFaces; ///< may hold dead faces; filtered on use
-    std::vector<int> stamp;                    ///< bumped when a vertex changes
     std::vector<char> alive;
     int liveFaces = 0;
 
     struct Entry {
         double cost;
-        int u, v, su, sv;
+        int u, v;
         Vec3 p;
-        bool operator>(const Entry& o) const {
+        bool operator<(const Entry& o) const {
             if (cost != o.cost)
-                return cost > o.cost;
+                return cost < o.cost;
             if (u != o.u)
-                return u > o.u;
-            return v > o.v;
+                return u < o.u;
+            return v < o.v;
         }
     };
-    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> heap;
 
     /// The alive faces around vertex `v` (compacts its list).
     const std::vector<int>& facesOf(int v) {
@@ -102,19 +99,12 @@ struct Decimator {
         return list;
     }
 
-    void neighbours(int v, std::vector<int>& out) {
-        out.clear();
-        for (int f : facesOf(v))
-            for (int k = 0; k < 3; ++k)
-                if (faces[f][k] != v)
-                    out.push_back(faces[f][k]);
-        std::sort(out.begin(), out.end());
-        out.erase(std::unique(out.begin(), out.end()), out.end());
-    }
+    std::vector<unsigned> mark; ///< per vertex, for the link condition
+    unsigned generation = 0;
 
     /// The placement minimising the quadric (or the best of the ends and the midpoint when the
-    /// quadric is singular: a flat or straight neighbourhood).
-    void push(int u, int v) {
+    /// quadric is singular: a flat or straight neighbourhood), and its error.
+    Entry evaluate(int u, int v) const {
         if (u > v)
             std::swap(u, v);
         Quadric s = q[u];
@@ -142,27 +132,28 @@ struct Decimator {
                 best = p;
             }
         }
-        heap.push({std::max(0.0, cost), u, v, stamp[u], stamp[v], best});
+        return {std::max(0.0, cost), u, v, best};
     }
 
     /// Whether collapsing u and v into p keeps the mesh manifold and no face turns over.
-    bool valid(int u, int v, const Vec3& p, std::vector<int>& nu, std::vector<int>& nv) {
+    bool valid(int u, int v, const Vec3& p) {
         // Link condition: the common neighbours of u and v are exactly the apexes of the faces
-        // on the edge.
-        neighbours(u, nu);
-        neighbours(v, nv);
+        // on the edge. Neighbours of u get this generation's mark; a neighbour of v so marked
+        // is common and is re-marked so that it counts once.
+        const unsigned ofU = ++generation, counted = ++generation;
+        for (int f : facesOf(u))
+            for (int k = 0; k < 3; ++k)
+                if (faces[f][k] != u)
+                    mark[faces[f][k]] = ofU;
         int common = 0;
-        for (std::size_t i = 0, j = 0; i < nu.size() && j < nv.size();) {
-            if (nu[i] < nv[j])
-                ++i;
-            else if (nv[j] < nu[i])
-                ++j;
-            else {
-                ++common;
-                ++i;
-                ++j;
+        for (int f : facesOf(v))
+            for (int k = 0; k < 3; ++k) {
+                const int w = faces[f][k];
+                if (w != v && mark[w] == ofU) {
+                    mark[w] = counted;
+                    ++common;
+                }
             }
-        }
         int shared = 0;
         for (int f : facesOf(u)) {
             const Face& t = faces[f];
@@ -206,8 +197,6 @@ struct Decimator {
         alive[v] = 0;
         pos[u] = p;
         q[u] += q[v];
-        ++stamp[u];
-        ++stamp[v];
     }
 };
 
@@ -224,9 +213,9 @@ TriMesh decimate(const TriMesh& mesh, int targetFaces, const Stage& stage) {
     d.faces = mesh.faces;
     d.faceAlive.assign(d.faces.size(), 1);
     d.vertexFaces.assign(nv, {});
-    d.stamp.assign(nv, 0);
     d.alive.assign(nv, 1);
     d.liveFaces = (int)d.faces.size();
+    d.mark.assign(nv, 0);
 
     // Face planes (area-weighted) and the edges with the faces that use them.
     std::vector<std::uint64_t> edgeKeys; // one per face edge; sorted, equal keys = one edge
@@ -282,30 +271,54 @@ TriMesh decimate(const TriMesh& mesh, int targetFaces, const Stage& stage) {
         }
     }
     stage.checkCancel();
-    edgeKeys.erase(std::unique(edgeKeys.begin(), edgeKeys.end()), edgeKeys.end());
-    for (std::uint64_t key : edgeKeys)
-        d.push(int(key / nv), int(key % nv));
     stage.report(0.1);
 
+    // Collapses in passes (as fast simplifiers do, e.g. meshoptimizer's): each pass ranks the
+    // current edges by their error once and collapses the cheapest eighth of them in order,
+    // skipping edges at a vertex that already moved in this pass (their error is stale). A
+    // priority queue with an update per collapse gives the strict greedy order at about three
+    // times the cost; the passes keep the order within a pass.
     const int initial = d.liveFaces;
-    std::vector<int> nu, nvb;
+    std::vector<char> moved(nv, 0);
+    std::vector<Decimator::Entry> ranked;
     int done = 0;
-    while (d.liveFaces > targetFaces && !d.heap.empty()) {
-        const auto e = d.heap.top();
-        d.heap.pop();
-        if (!d.alive[e.u] || !d.alive[e.v] || e.su != d.stamp[e.u] || e.sv != d.stamp[e.v])
-            continue;
-        if (!d.valid(e.u, e.v, e.p, nu, nvb))
-            continue;
-        d.collapse(e.u, e.v, e.p);
-        d.neighbours(e.u, nu);
-        for (int w : nu)
-            d.push(e.u, w);
-        if (++done % kPollEvery == 0) {
-            stage.checkCancel();
-            stage.report(0.1 + 0.9 * double(initial - d.liveFaces) /
-                                   double(std::max(1, initial - targetFaces)));
+    while (d.liveFaces > targetFaces) {
+        // Every edge once, from its lower vertex.
+        ranked.clear();
+        for (int u = 0; u < nv; ++u) {
+            if (!d.alive[u])
+                continue;
+            const unsigned seen = ++d.generation;
+            for (int f : d.facesOf(u))
+                for (int k = 0; k < 3; ++k) {
+                    const int w = d.faces[f][k];
+                    if (w > u && d.mark[w] != seen) {
+                        d.mark[w] = seen;
+                        ranked.push_back(d.evaluate(u, w));
+                    }
+                }
         }
+        std::sort(ranked.begin(), ranked.end());
+        std::fill(moved.begin(), moved.end(), 0);
+        const std::size_t limit = std::max<std::size_t>(16, ranked.size() / 8);
+        std::size_t collapsed = 0;
+        for (const auto& e : ranked) {
+            if (d.liveFaces <= targetFaces || collapsed >= limit)
+                break;
+            if (moved[e.u] || moved[e.v] || !d.valid(e.u, e.v, e.p))
+                continue;
+            d.collapse(e.u, e.v, e.p);
+            moved[e.u] = 1;
+            ++collapsed;
+            if (++done % kPollEvery == 0) {
+                stage.checkCancel();
+                stage.report(0.1 + 0.9 * double(initial - d.liveFaces) /
+                                       double(std::max(1, initial - targetFaces)));
+            }
+        }
+        if (collapsed == 0)
+            break; // no valid collapse left
+        stage.checkCancel();
     }
 
     TriMesh out;
