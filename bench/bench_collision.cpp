@@ -5,15 +5,17 @@
 // set fit to 0.1 m (rotor, ChineseDragon-10kv, bunny00, elephant, homer).
 //
 //   build/bench/bench_collision [--reps N] [--threads N] [--only NAME,...] [--set KEY=VALUE]...
-//                               [--cpu-time]
+//                               [--cpu-time] [--cancel-latency]
 //
 // Every repetition builds the model from scratch with the disk cache off; "cached_s" is one load
 // from a fresh cache folder (decompositions only). vol/hull = mesh volume over its hull's; depth =
 // the deepest vertex inside the hull over the largest extent (the two box-like measures); pcs/mesh
-// = summed volume of the pieces over the mesh's volume; convex_s, decim_s, decomp_s = the time of
-// each phase of the build (from its progress reports).
+// = summed volume of the pieces over the mesh's volume; out_mm = how far the mesh's surface pokes
+// out of the pieces (99th percentile over its vertices and triangle centroids); convex_s, decim_s,
+// decomp_s = the time of each phase of the build (from its progress reports).
 #include "BenchUtil.h"
 
+#include "core/common/Error.h"
 #include "core/common/Rng.h"
 #include "core/mesh/Primitives.h"
 #include "core/options/Options.h"
@@ -23,6 +25,7 @@
 #include <tbb/global_control.h>
 
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -30,9 +33,11 @@
 #include <ctime>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <map>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 using namespace gf;
@@ -54,6 +59,46 @@ double now() {
 
 double extentOf(const PreparedMesh& m) {
     return (m.mesh.bboxMax() - m.mesh.bboxMin()).maxCoeff();
+}
+
+/// How far the mesh's surface pokes out of the collision model: over the vertices and the
+/// triangle centroids, the distance outside the union of the pieces (max over a piece's face
+/// planes of n.p - d, min over the pieces; 0 inside), as the 99th percentile, in mm. Thinning the
+/// pieces' vertices and decimating the mesh move the model inside the surface.
+double outsideP99(const PreparedMesh& mesh, const CollisionModel& model) {
+    struct Plane {
+        Vec3 n;
+        double d;
+    };
+    std::vector<std::vector<Plane>> pieces;
+    for (const CollisionModel::Piece& p : model.pieces()) {
+        std::vector<Plane> planes;
+        for (const Face& f : p.faces) {
+            const Vec3 n =
+                (p.vertices[f[1]] - p.vertices[f[0]]).cross(p.vertices[f[2]] - p.vertices[f[0]]);
+            if (n.norm() > 0)
+                planes.push_back({n.normalized(), n.normalized().dot(p.vertices[f[0]])});
+        }
+        pieces.push_back(std::move(planes));
+    }
+    std::vector<Vec3> points = mesh.mesh.vertices;
+    for (const Face& f : mesh.mesh.faces)
+        points.push_back(
+            (mesh.mesh.vertices[f[0]] + mesh.mesh.vertices[f[1]] + mesh.mesh.vertices[f[2]]) / 3.0);
+    std::vector<double> out;
+    out.reserve(points.size());
+    for (const Vec3& q : points) {
+        double best = std::numeric_limits<double>::infinity();
+        for (const auto& planes : pieces) {
+            double d = -std::numeric_limits<double>::infinity();
+            for (const Plane& pl : planes)
+                d = std::max(d, pl.n.dot(q) - pl.d);
+            best = std::min(best, d);
+        }
+        out.push_back(std::max(0.0, best));
+    }
+    std::sort(out.begin(), out.end());
+    return out.empty() ? 0.0 : 1000.0 * out[std::size_t(0.99 * double(out.size() - 1))];
 }
 
 /// A "scanned" shape: every vertex moved along its normal by Gaussian noise of `sigma`, and
@@ -109,6 +154,7 @@ TriMesh uShape() {
 
 int main(int argc, char** argv) {
     int reps = 3, threads = 2;
+    bool cancelLatency = false;
     std::set<std::string> only;
     Config base;
     for (int i = 1; i < argc; ++i) {
@@ -117,6 +163,8 @@ int main(int argc, char** argv) {
             reps = std::max(1, std::atoi(argv[++i]));
         else if (a == "--cpu-time")
             gCpuTime = true;
+        else if (a == "--cancel-latency")
+            cancelLatency = true;
         else if (a == "--threads" && i + 1 < argc)
             threads = std::max(1, std::atoi(argv[++i]));
         else if (a == "--only" && i + 1 < argc) {
@@ -150,7 +198,7 @@ int main(int argc, char** argv) {
             std::fprintf(
                 a == "--help" || a == "-h" ? stdout : stderr,
                 "usage: bench_collision [--reps N] [--threads N] [--only NAME,...] "
-                "[--set KEY=VALUE]... [--cpu-time]\n"
+                "[--set KEY=VALUE]... [--cpu-time] [--cancel-latency]\n"
                 "  --reps N      builds per object, the median is reported (default 3)\n"
                 "  --threads N   TBB threads (default 2)\n"
                 "  --only LIST   objects to run (names as printed)\n"
@@ -190,9 +238,9 @@ int main(int argc, char** argv) {
 
     std::printf("collision model, %d threads, median of %d builds (disk cache off), %s seconds\n",
                 threads, reps, gCpuTime ? "CPU" : "wall");
-    std::printf("%-20s %6s %6s %8s %7s %-13s %6s %5s %8s %9s %9s %9s %9s %9s\n", "object", "tris",
-                "closed", "vol/hull", "depth", "kind", "pieces", "maxv", "pcs/mesh", "build_s",
-                "convex_s", "decim_s", "decomp_s", "cached_s");
+    std::printf("%-20s %6s %6s %8s %7s %-13s %6s %5s %8s %6s %9s %9s %9s %9s %9s\n", "object",
+                "tris", "closed", "vol/hull", "depth", "kind", "pieces", "maxv", "pcs/mesh",
+                "out_mm", "build_s", "convex_s", "decim_s", "decomp_s", "cached_s");
 
     auto run = [&](const std::string& name, const PreparedMesh& mesh, Config cfg) {
         cfg.physics.collision_cache = false;
@@ -231,14 +279,50 @@ int main(int argc, char** argv) {
         std::size_t maxv = 0;
         for (const CollisionModel::Piece& p : model->pieces())
             maxv = std::max(maxv, p.vertices.size());
-        std::printf("%-20s %6zu %6s %8.3f %7.4f %-13s %6zu %5zu %8.3f %9.3f %9.3f %9.3f %9.3f "
-                    "%9.4f\n",
+        std::printf("%-20s %6zu %6s %8.3f %7.4f %-13s %6zu %5zu %8.3f %6.2f %9.3f %9.3f %9.3f "
+                    "%9.3f %9.4f\n",
                     name.c_str(), mesh.mesh.faces.size(),
                     mesh.report.closed ? "yes" : (model->volume() > 0 ? "holes" : "no"),
                     model->volumeRatio(), model->concavityDepth() / extentOf(mesh),
                     model->kind().c_str(), model->pieces().size(), maxv, model->piecesVolumeRatio(),
-                    median(times), median(phases["convexity test"]), median(phases["decimation"]),
-                    median(phases["decomposition"]), cached);
+                    outsideP99(mesh, *model), median(times), median(phases["convexity test"]),
+                    median(phases["decimation"]), median(phases["decomposition"]), cached);
+        if (cancelLatency && median(times) > 0.05) {
+            // Cancel from another thread at 5..95 % of the build's time; the latency is from
+            // setting the flag to the exception reaching the caller (wall clock).
+            cfg.physics.collision_cache = false;
+            double worst = 0;
+            std::string where;
+            for (int k = 0; k < 10; ++k) {
+                std::atomic<bool> flag{false};
+                TaskContext task;
+                task.cancelFlag = &flag;
+                std::string phase;
+                task.onProgress = [&](double f) { phase = collisionBuildPhase(f); };
+                const double at = median(times) * (0.05 + 0.1 * k);
+                std::chrono::steady_clock::time_point set;
+                std::thread canceller([&] {
+                    std::this_thread::sleep_for(std::chrono::duration<double>(at));
+                    set = std::chrono::steady_clock::now();
+                    flag = true;
+                });
+                try {
+                    CollisionModel::build(mesh, cfg, task);
+                    canceller.join();
+                    continue; // finished before the flag was set
+                } catch (const Cancelled&) {
+                }
+                const auto caught = std::chrono::steady_clock::now();
+                canceller.join();
+                const double latency = std::chrono::duration<double>(caught - set).count();
+                if (latency > worst) {
+                    worst = latency;
+                    where = phase;
+                }
+            }
+            std::printf("%-20s cancel latency: worst %.4f s of 10 cancels (in %s)\n", "", worst,
+                        where.c_str());
+        }
         std::fflush(stdout);
     };
 

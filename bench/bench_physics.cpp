@@ -1,13 +1,15 @@
 // Physics trials (simulated_success, docs/DESIGN.md 3.4): trials per second on the demo shapes and
-// a concave real scan, with the collision model (hull / HACD decomposition) timed separately and
+// a concave real scan, with the collision model (hull or decomposition) timed separately and
 // the trial time split into the settle phase and the hold phase.
 //
 //   build/bench/bench_physics [--candidates N] [--reps N] [--scan FILE] [--threads N]
+//                             [--no-demos] [--set KEY=VALUE]...
 //
 // Candidates come from the parallel-jaw selection at the default config (1000 samples).
 #include "BenchUtil.h"
 
 #include "core/metrics/Metric.h"
+#include "core/options/Options.h"
 #include "core/pipeline/ObjectSession.h"
 
 #include <tbb/global_control.h>
@@ -55,6 +57,8 @@ double timeTrials(std::vector<GraspCandidate> cands, const ObjectSession& sessio
 int main(int argc, char** argv) {
     int candidates = 1000, reps = 1, threads = 0;
     std::filesystem::path scan;
+    Config base;
+    bool demos = true;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--candidates" && i + 1 < argc)
@@ -65,15 +69,39 @@ int main(int argc, char** argv) {
             threads = std::max(1, std::atoi(argv[++i]));
         else if (a == "--scan" && i + 1 < argc)
             scan = argv[++i];
-        else {
+        else if (a == "--no-demos")
+            demos = false;
+        else if (a == "--set" && i + 1 < argc) {
+            const std::string kv = argv[++i];
+            const auto eq = kv.find('=');
+            if (eq == std::string::npos) {
+                std::fprintf(stderr, "--set expects KEY=VALUE, got %s\n", kv.c_str());
+                return 2;
+            }
+            nlohmann::json j;
+            try {
+                j[kv.substr(0, eq)] = nlohmann::json::parse(kv.substr(eq + 1));
+            } catch (const std::exception&) {
+                j[kv.substr(0, eq)] = kv.substr(eq + 1);
+            }
+            try {
+                base = configFromJson(j, base, "--set");
+            } catch (const std::exception& e) {
+                std::fprintf(stderr, "%s\n", e.what());
+                return 2;
+            }
+        } else {
             std::fprintf(a == "--help" || a == "-h" ? stdout : stderr,
                          "usage: bench_physics [--candidates N] [--reps N] [--scan FILE] "
-                         "[--threads N]\n"
+                         "[--threads N] [--no-demos] [--set KEY=VALUE]...\n"
                          "  --candidates N  candidates per object (default 1000)\n"
                          "  --reps N        repetitions, the median is reported (default 1)\n"
                          "  --scan FILE     concave real scan (default: ChineseDragon-10kv.off "
                          "from libcgal-demo, 20k triangles, fit to 0.1 m)\n"
-                         "  --threads N     TBB threads (default: all cores)\n");
+                         "  --threads N     TBB threads (default: all cores)\n"
+                         "  --no-demos      only the scan\n"
+                         "  --set K=V       override an option (repeatable), e.g.\n"
+                         "                  --set physics.collision=hacd\n");
             return a == "--help" || a == "-h" ? 0 : 2;
         }
     }
@@ -85,15 +113,16 @@ int main(int argc, char** argv) {
         scan = cgalMesh("ChineseDragon-10kv.off");
 
     std::vector<std::pair<ObjectSource, double>> objects;
-    for (const ObjectSource& s : demoObjects())
-        objects.push_back({s, 0.0});
+    if (demos)
+        for (const ObjectSource& s : demoObjects())
+            objects.push_back({s, 0.0});
     if (!scan.empty())
         objects.push_back({ObjectSource{scan.stem().string(), scan, ""}, 0.1});
 
     std::printf("%-22s %7s %6s %6s %9s %6s %9s %9s %9s %10s %7s\n", "object", "tris", "model",
                 "pieces", "model_s", "cands", "trials", "total_s", "settle_s", "trials/s", "ratio");
     for (auto& [src, fit] : objects) {
-        Config cfg;
+        Config cfg = base;
         cfg.mesh.fit_size = fit;
         cfg.selection.max_candidates = candidates;
         cfg.metrics.enabled = {"simulated_success"};
@@ -109,12 +138,15 @@ int main(int argc, char** argv) {
         std::vector<GraspCandidate> cands = sel->candidates;
         if ((int)cands.size() > candidates)
             cands.resize(std::size_t(candidates));
-        // The collision model, built fresh each repetition (the session caches it).
+        // The collision model, built fresh each repetition (the disk cache off; the session
+        // would cache it too).
         std::vector<double> modelTimes;
         std::shared_ptr<const CollisionModel> model;
+        Config uncached = cfg;
+        uncached.physics.collision_cache = false;
         for (int r = 0; r < reps; ++r) {
             const auto t0 = std::chrono::steady_clock::now();
-            model = CollisionModel::build(obj->mesh, cfg);
+            model = CollisionModel::build(obj->mesh, uncached);
             modelTimes.push_back(secondsSince(t0));
         }
         std::vector<double> total, settle;
