@@ -2,7 +2,8 @@
 // time, the kind of model, its pieces and how much volume they hold, per object. Objects: the
 // demo shapes, analytic concave shapes (L, U, torus), synthetic box-like "scans" (a subdivided
 // box and a can with vertex noise and a shallow dent, closed), and real scans from CGAL's data
-// set fit to 0.1 m (rotor, ChineseDragon-10kv, bunny00, elephant, homer).
+// set fit to 0.1 m (anchor, fandisk, mushroom, pinion, rotor, elephant, homer,
+// ChineseDragon-10kv, and bunny00 with 75k triangles).
 //
 //   build/bench/bench_collision [--reps N] [--threads N] [--only NAME,...] [--set KEY=VALUE]...
 //                               [--cpu-time] [--cancel-latency]
@@ -231,8 +232,10 @@ int main(int argc, char** argv) {
          }},
     };
     std::vector<std::pair<std::string, std::string>> scans = {
-        {"rotor", "rotor.off"},     {"elephant", "elephant.off"},
-        {"homer", "homer.off"},     {"ChineseDragon-10kv", "ChineseDragon-10kv.off"},
+        {"anchor", "anchor.off"},     {"fandisk", "fandisk.off"},
+        {"mushroom", "mushroom.off"}, {"pinion", "pinion.off"},
+        {"rotor", "rotor.off"},       {"elephant", "elephant.off"},
+        {"homer", "homer.off"},       {"ChineseDragon-10kv", "ChineseDragon-10kv.off"},
         {"bunny00", "bunny00.off"},
     };
 
