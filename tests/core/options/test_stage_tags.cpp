@@ -172,6 +172,12 @@ Config baseFor(const std::string& key) {
         c.physics.gravity_directions = "fibonacci";
     if (starts("physics.hacd_"))
         c.physics.collision = "hacd";
+    // The box-like test needs both its volume and its depth rule to hold: each of the two
+    // options is changed with the other rule out of the way.
+    if (key == "physics.convexity_tolerance")
+        c.physics.collision_convex_depth = 1.0;
+    if (key == "physics.collision_convex_depth")
+        c.physics.convexity_tolerance = 1.0;
     return c;
 }
 
@@ -181,7 +187,7 @@ ObjectSource objectFor(const std::string& key, const QString& dir) {
     auto starts = [&key](const char* p) { return key.rfind(p, 0) == 0; };
     if (key == "gripper.parallel_jaw.modes")
         return {"plate", (dir + "/plate.obj").toStdString(), ""};
-    if (key == "physics.collision" || key == "physics.convexity_tolerance" ||
+    if (starts("physics.collision") || key == "physics.convexity_tolerance" ||
         starts("physics.hacd_"))
         return {"ell", (dir + "/ell.obj").toStdString(), ""};
     if (starts("gripper.parallel_jaw.") || starts("gripper.three_finger."))
@@ -223,6 +229,8 @@ json changedValue(const OptionSpec& spec, const Config& c) {
         {"render.min_elevation", 0.0},
         {"physics.hacd_hull_vertices", 12},
         {"physics.collision", "hull"},
+        {"physics.collision_convex_depth", 1.0},
+        {"physics.collision_max_pieces", 1},
         {"physics.max_translation", 0.0},
         {"physics.max_rotation", 0.0},
         {"camera.near", 0.33},
@@ -274,7 +282,8 @@ json changedValue(const OptionSpec& spec, const Config& c) {
 /// a convex object, the built-in shapes are oriented already, every antipodal pair on the sphere
 /// is about as wide as the sphere, its inward normals lie in every contact plane through its
 /// centre, the hold of a locked grip does not move it, and an L-shape decomposes into the same
-/// two boxes for any HACD setting.
+/// two boxes for any HACD setting and any plane-cut budget, has fewer triangles than any
+/// decimation target, boxes of 8 vertices, and a cached model is bit-identical to a fresh one.
 const std::set<std::string>& noVisibleEffect() {
     static const std::set<std::string> keys = {
         "mesh.orient",
@@ -292,6 +301,11 @@ const std::set<std::string>& noVisibleEffect() {
         "physics.hold_time",
         "physics.hacd_concavity",
         "physics.hacd_hull_vertices",
+        "physics.collision_decimate",
+        "physics.collision_piece_vertices",
+        "physics.collision_volume_excess",
+        "physics.collision_concavity",
+        "physics.collision_cache",
     };
     return keys;
 }
