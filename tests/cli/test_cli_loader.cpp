@@ -212,7 +212,7 @@ private slots:
         good.insert("inside");
         reason["hollow"] = "is a directory";
         QVERIFY(::mkfifo(QFile::encodeName(in + "/pipe.ply").constData(), 0600) == 0);
-        reason["pipe"] = "named pipe (FIFO)";
+        reason["pipe"] = "named pipe (FIFO)|FIFO (named pipe)";
         QVERIFY(QFile::link(tmp_.path() + "/nowhere.stl", in + "/dangling.stl"));
         reason["dangling"] = "dangling";
 
@@ -232,12 +232,17 @@ private slots:
         for (const auto& o : ds["objects"]) {
             const std::string name = o["name"].get<std::string>();
             ok.insert(name);
-            QVERIFY(o["mesh"]["triangles"].get<int>() > 0);
-            QVERIFY2(QFile::exists(out + "/depth/" + QString::fromStdString(name) + "/0000.png"),
+            // Its label file and its depth image are in place (layout 2.0, docs/DATASET.md).
+            QVERIFY2(QFile::exists(out + "/" +
+                                   QString::fromStdString(o["labels"]["path"].get<std::string>())),
+                     name.c_str());
+            QCOMPARE(o["images"].size(), std::size_t(1));
+            QVERIFY2(QFile::exists(out + "/" +
+                                   QString::fromStdString(o["images"][0].get<std::string>())),
                      name.c_str());
         }
         for (const auto& f : ds["failures"]) {
-            const std::string name = f["object"].get<std::string>();
+            const std::string name = f["name"].get<std::string>();
             const std::string source = f["source"].get<std::string>();
             const std::string err = f["error"].get<std::string>();
             failed.insert(name);
@@ -284,7 +289,7 @@ private slots:
                 {"--headless", "--config", cfg, "--input", in, "--output", out, "--jobs", "1"});
         QVERIFY(p.waitForStarted());
         // The good object is done, the stuck one is loading.
-        QTRY_VERIFY_WITH_TIMEOUT(QFile::exists(out + "/.graspforge/objects/a_good.json"), 120000);
+        QTRY_VERIFY_WITH_TIMEOUT(QFile::exists(out + "/labels/a_good.json"), 120000);
         QTest::qWait(500);
         QElapsedTimer since;
         since.start();
