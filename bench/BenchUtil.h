@@ -1,13 +1,30 @@
 // Shared pieces of the benchmark executables: medians and the real scans from CGAL's data set.
 #pragma once
 
+#include "core/options/Options.h"
+
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 namespace gf::bench {
+
+/// The benchmarks' --set KEY=VALUE: applied over `cfg` exactly as the command line's --set (JSON
+/// or plain text for choices and lists, validated); false, with the message on stderr, when bad.
+inline bool applySet(Config& cfg, const std::string& keyValue) {
+    try {
+        ConfigLoader loader(cfg);
+        loader.addAssignment(keyValue, "--set " + keyValue);
+        cfg = loader.finish();
+        return true;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s\n", e.what());
+        return false;
+    }
+}
 
 inline double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());

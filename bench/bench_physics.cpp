@@ -72,24 +72,8 @@ int main(int argc, char** argv) {
         else if (a == "--no-demos")
             demos = false;
         else if (a == "--set" && i + 1 < argc) {
-            const std::string kv = argv[++i];
-            const auto eq = kv.find('=');
-            if (eq == std::string::npos) {
-                std::fprintf(stderr, "--set expects KEY=VALUE, got %s\n", kv.c_str());
+            if (!bench::applySet(base, argv[++i]))
                 return 2;
-            }
-            nlohmann::json j;
-            try {
-                j[kv.substr(0, eq)] = nlohmann::json::parse(kv.substr(eq + 1));
-            } catch (const std::exception&) {
-                j[kv.substr(0, eq)] = kv.substr(eq + 1);
-            }
-            try {
-                base = configFromJson(j, base, "--set");
-            } catch (const std::exception& e) {
-                std::fprintf(stderr, "%s\n", e.what());
-                return 2;
-            }
         } else {
             std::fprintf(a == "--help" || a == "-h" ? stdout : stderr,
                          "usage: bench_physics [--candidates N] [--reps N] [--scan FILE] "
