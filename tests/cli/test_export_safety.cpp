@@ -83,6 +83,10 @@ private slots:
             QString::fromStdString(slurpFile((out + "/.graspforge/lock").toStdString()))
                 .startsWith(pid + " "),
             60000);
+        // Frozen while it holds the lock, so that on a fast machine it cannot finish (and release
+        // the lock) before the second run tries it.
+        QCOMPARE(::kill(pid_t(first.processId()), SIGSTOP), 0);
+        QCOMPARE(first.state(), QProcess::Running);
         const Run second =
             runApp({"--headless", "--config", cfg, "--input", in, "--output", out, "--quiet"});
         QCOMPARE(second.code, 2);
