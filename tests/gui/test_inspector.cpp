@@ -239,7 +239,8 @@ private slots:
         const int before = c->cancelledJobs();
         Config big = c->config();
         big.sampling.count = 60000; // seconds of work: long enough to cancel mid-way
-        c->setConfig(big);          // the first change after a quiet period starts at once
+        c->setConfig(big);
+        c->recomputeNow(); // start now, whatever the debounce of recent changes
         QVERIFY(c->busy());
         QTest::qWait(50);
         c->cancel();
