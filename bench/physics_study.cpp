@@ -866,7 +866,7 @@ void restCheck(const std::vector<StudyObject>& objs, int maxCands) {
                 if (mt > P.max_translation || mr > P.max_rotation) {
                     ++wrongN[i];
                     char b[96];
-                    std::snprintf(b, sizeof b, " #%d g=%s (%.1f mm, %.1f deg)", c.id,
+                    std::snprintf(b, sizeof b, " #%lld g=%s (%.1f mm, %.1f deg)", (long long)c.id,
                                   dirName(r.outcome.gravity).c_str(), mt * 1000, mr);
                     examples[i] += b;
                 }
@@ -1064,8 +1064,8 @@ void explain(const StudyObject& o, const GraspCandidate& c, bool doReplay, bool 
         probePad(*o.prepared->scene, c.contacts[0], g.axis, o.cfg.physics.finger_size);
     const PadProbe p1 =
         probePad(*o.prepared->scene, c.contacts[1], -g.axis, o.cfg.physics.finger_size);
-    std::printf("    %s #%d: sim %.3f eps %.5f rfc %.2f fc %.0f trials %s\n", o.name.c_str(), c.id,
-                c.metrics.at("simulated_success"), c.metrics.at("epsilon"),
+    std::printf("    %s #%lld: sim %.3f eps %.5f rfc %.2f fc %.0f trials %s\n", o.name.c_str(),
+                (long long)c.id, c.metrics.at("simulated_success"), c.metrics.at("epsilon"),
                 c.metrics.at("robust_force_closure"), c.metrics.at("force_closure"),
                 codes(c).c_str());
     std::printf("      width %.1f mm, normals %.1f/%.1f deg off the axis (atan mu = %.1f), lever "
@@ -1105,7 +1105,7 @@ void explain(const StudyObject& o, const GraspCandidate& c, bool doReplay, bool 
 
 struct ShowRequest {
     std::string object;
-    int id = -1;
+    CandidateId id = -1;
     int direction = -1; ///< index into the gravity directions, -1: the first failing one
 };
 
@@ -1145,9 +1145,9 @@ void disagreements(std::vector<StudyObject>& objs, int nExplain,
         for (std::size_t i : over) {
             if (score[i] - sim[i] < 0.5 || shown >= 6)
                 break;
-            std::printf("    #%-4d eps %.5f (pct %3.0f) rfc %.2f sim %.2f lever %5.1f mm start "
+            std::printf("    #%-4lld eps %.5f (pct %3.0f) rfc %.2f sim %.2f lever %5.1f mm start "
                         "overlap %4.1f mm (mesh %4.1f)  %s\n",
-                        o.cands[i].id, eps[i],
+                        (long long)o.cands[i].id, eps[i],
                         100 * (er[i] - 1) / std::max<double>(1, double(n - 1)), rfc[i], sim[i],
                         o.cands[i].metrics.at("com_distance") * 1000,
                         std::max(0.0, o.startOverlap[i]) * 1000, o.startMeshOverlap[i] * 1000,
@@ -1164,9 +1164,9 @@ void disagreements(std::vector<StudyObject>& objs, int nExplain,
             const double s = std::min((er[i] - 1) / std::max<double>(1, double(n - 1)), rfc[i]);
             if (sim[i] - s < 0.5 || shown >= 6)
                 break;
-            std::printf("    #%-4d eps %.5f (pct %3.0f) rfc %.2f sim %.2f lever %5.1f mm start "
+            std::printf("    #%-4lld eps %.5f (pct %3.0f) rfc %.2f sim %.2f lever %5.1f mm start "
                         "overlap %4.1f mm (mesh %4.1f)  %s\n",
-                        o.cands[i].id, eps[i],
+                        (long long)o.cands[i].id, eps[i],
                         100 * (er[i] - 1) / std::max<double>(1, double(n - 1)), rfc[i], sim[i],
                         o.cands[i].metrics.at("com_distance") * 1000,
                         std::max(0.0, o.startOverlap[i]) * 1000, o.startMeshOverlap[i] * 1000,
@@ -1284,7 +1284,7 @@ int main(int argc, char** argv) {
                 if (colon != std::string::npos) {
                     ShowRequest r;
                     r.object = s.substr(0, colon);
-                    r.id = std::atoi(s.c_str() + colon + 1);
+                    r.id = std::atoll(s.c_str() + colon + 1);
                     const auto second = s.find(':', colon + 1);
                     if (second != std::string::npos)
                         r.direction = std::atoi(s.c_str() + second + 1);

@@ -240,8 +240,8 @@ void Controller::runJob(const Job& job) {
                 for (int v = 0; v < n; ++v) {
                     auto vr = s->view(job.cfg, v, task);
                     for (const auto& g : vr->grasps)
-                        if (g.candidate >= 0 && std::size_t(g.candidate) < counts.size())
-                            ++counts[std::size_t(g.candidate)];
+                        if (g.index >= 0 && std::size_t(g.index) < counts.size())
+                            ++counts[std::size_t(g.index)];
                     withObject(s, [this, v, vr](int i, ObjectState& o) {
                         o.views[v] = vr;
                         emit viewsUpdated(i);

@@ -168,7 +168,7 @@ json imageRecord(int objectId, const std::string& objectName, const Config& cfg,
     im["noise"] = cfg.render.noise;
     json grasps = json::array();
     for (const auto& g : viewGrasps) {
-        const GraspCandidate& c = sel.candidates[std::size_t(g.candidate)];
+        const GraspCandidate& c = sel.candidates[std::size_t(g.index)];
         json gj;
         gj["candidate"] = g.candidate;
         addGeometry(gj, g.contacts, g.normals, g.center, g.axis, g.approach);

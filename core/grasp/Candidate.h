@@ -3,6 +3,7 @@
 
 #include "core/common/Types.h"
 
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -21,9 +22,16 @@ struct TrialOutcome {
     std::string result;
 };
 
+/// A candidate's id: derived from what the grasp is (its gripper, its contacts' sample indices
+/// and its variant), never from its position in a list, so the same grasp keeps its id across
+/// recomputes and exports with the same inputs. Always in [0, 2^53): every JSON reader (double
+/// precision included) keeps it exact.
+using CandidateId = std::int64_t;
+constexpr CandidateId kMaxCandidateId = (CandidateId(1) << 53) - 1;
+
 /// One grasp in the object frame: g = (p1), (p1, p2) or (p1, p2, p3) by gripper.
 struct GraspCandidate {
-    int id = -1;                     ///< stable index within the object after the cap
+    CandidateId id = -1;             ///< content-derived (see CandidateId); -1 = not selected
     std::vector<Vec3> contacts;      ///< contact points, metres, object frame
     std::vector<Vec3> normals;       ///< outward unit surface normals at the contacts
     std::vector<int> samples;        ///< sample indices of the contacts (-1 when not a sample)
@@ -54,7 +62,7 @@ struct FilterStats {
 
 struct SelectionResult {
     std::string gripper;
-    std::vector<GraspCandidate> candidates; ///< kept, after the cap, ids 0..n-1
+    std::vector<GraspCandidate> candidates; ///< kept, after the cap, in canonical order
     std::vector<FilterStats> funnel;        ///< in filter order
     long long survivedBeforeCap = 0;        ///< candidates that passed every filter
     bool earlyStopped = false;              ///< the search stopped at the early-stop budget

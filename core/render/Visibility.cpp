@@ -66,6 +66,7 @@ std::vector<ViewGrasp> labelView(const std::vector<GraspCandidate>& candidates,
             const GraspCandidate& g = candidates[c];
             ViewGrasp vg;
             vg.candidate = g.id;
+            vg.index = int(c);
             int visibleCount = 0;
             for (const Vec3& p : g.contacts) {
                 const Vec3 pc = T_camera_world * p;

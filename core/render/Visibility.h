@@ -22,7 +22,8 @@ struct ContactVisibility {
 };
 
 struct ViewGrasp {
-    int candidate = -1;           ///< GraspCandidate::id
+    CandidateId candidate = -1;   ///< GraspCandidate::id
+    int index = -1;               ///< position of the candidate in the list labelView was given
     std::vector<Vec3> contacts;   ///< camera frame
     std::vector<Vec3> normals;    ///< camera frame
     Vec3 axis = Vec3::Zero();     ///< camera frame
