@@ -2,29 +2,24 @@
 //
 // Memory stays O(N + survivors): the pair search runs per sample over a spatial grid, and every
 // pair goes through the filter chain right after it is found (per chunk of samples), so the set
-// of all pairs never exists at once. Samples are visited in a seeded pseudo-random order, in
-// chunks of kChunkSamples; chunks are processed in parallel in batches whose sizes do not depend
-// on the thread count (1, 2, 4, ... up to kMaxBatchChunks chunks). Chunk results are merged in
-// chunk order and the early-stop test runs only between batches, so the result is identical for
-// any number of threads. The driver (order, batches, early stop, cap) is shared with the other
-// grippers: SelectionDriver.h.
+// of all pairs never exists at once. The driver (seeded order, chunks, batches, early stop, cap,
+// canonical order, ids) is the one every gripper shares: internal/SelectionDriver.h; this file
+// supplies the pair search and the filters.
 #include "core/grippers/ParallelJawGripper.h"
 
 #include "core/common/Error.h"
 #include "core/geometry/RayScene.h"
 #include "core/geometry/SpatialGrid.h"
 #include "core/grasp/Wrench.h"
+#include "internal/GripperText.h"
 #include "internal/SelectionDriver.h"
 
 #include <algorithm>
 #include <cmath>
-#include <tuple>
 
 namespace gf {
 namespace {
 
-using selection::kChunkSamples;
-using selection::kMaxRejections;
 /// Pairs up to (1 + kSearchSlack) x max_width are produced by the pair search so that the width
 /// filter sees (and the funnel reports) the pairs that are too wide: a user tuning max_width sees
 /// how many candidates a wider gripper would gain (e.g. the demo cylinder's 0.10 m cap-to-cap
@@ -230,42 +225,32 @@ void fillCandidate(const PairGeom& g, const std::vector<int>& freeIdx, int rep, 
     c.freeApproaches = freeIdx;
 }
 
-struct PairRec {
-    int i, j, mode; ///< i < j
+/// One proposal: samples i < j, the mode, and (once approach_collision passed) the free
+/// approach indices and the representative one.
+struct PairProposal {
+    int i = 0, j = 0, mode = kSqueeze;
+    int rep = 0;
+    std::vector<int> freeIdx;
 };
 
-struct Survivor {
-    int i, j, mode, rep;
-    int freeBegin, freeCount; ///< slice of the chunk's free pool
-};
-
-struct ChunkOut {
-    long long in[kFilterCount] = {};
-    long long out[kFilterCount] = {};
-    double sec[kFilterCount] = {};
-    std::vector<Survivor> survivors;
-    std::vector<int> freePool;
-    std::vector<Rejection> rejected;
-};
-
-using selection::Clock;
-using selection::since;
-
+/// The parallel jaw's candidate search for selection::runSelection: the pair search (filter 0)
+/// and the filter chain.
 struct Search {
-    const Params& P;
-    const std::vector<Vec3>& pos;
-    const std::vector<Vec3>& nrm;
-    const std::vector<char>& valid;
-    const SpatialGrid& grid;
+    using Proposal = PairProposal;
+    Params P;
+    const selection::SampleArrays& a;
+    SpatialGrid grid;
     const RayScene& scene;
-    bool keepRejected;
 
-    PairGeom geom(const PairRec& r) const {
+    Search(const Params& params, const selection::SampleArrays& arrays, const RayScene& s)
+        : P(params), a(arrays), grid(arrays.pos, params.searchRadius), scene(s) {}
+
+    PairGeom geom(const Proposal& r) const {
         PairGeom g;
-        g.p1 = pos[std::size_t(r.i)];
-        g.n1 = nrm[std::size_t(r.i)];
-        g.p2 = pos[std::size_t(r.j)];
-        g.n2 = nrm[std::size_t(r.j)];
+        g.p1 = a.pos[std::size_t(r.i)];
+        g.n1 = a.nrm[std::size_t(r.i)];
+        g.p2 = a.pos[std::size_t(r.j)];
+        g.n2 = a.nrm[std::size_t(r.j)];
         const Vec3 d = g.p2 - g.p1;
         g.w = d.norm();
         g.u = d / g.w;
@@ -276,20 +261,20 @@ struct Search {
     // Pairs of sample i: samples j within the search radius whose direction from i lies in i's
     // axis cone (squeeze: around -n_i, expand: around n_i). A pair whose cones contain each other
     // is produced only from its smaller index, so each pair is produced exactly once.
-    void pairsOf(int i, std::vector<PairRec>& out) const {
-        if (!valid[std::size_t(i)])
-            return;
-        const Vec3& pi = pos[std::size_t(i)];
-        const Vec3& ni = nrm[std::size_t(i)];
+    bool generate(int i, std::vector<Proposal>& out) const {
+        if (!a.valid[std::size_t(i)])
+            return true;
+        const Vec3& pi = a.pos[std::size_t(i)];
+        const Vec3& ni = a.nrm[std::size_t(i)];
         grid.forEachWithin(pi, P.searchRadius, [&](int j) {
-            if (j == i || !valid[std::size_t(j)])
+            if (j == i || !a.valid[std::size_t(j)])
                 return;
-            const Vec3 d = pos[std::size_t(j)] - pi;
+            const Vec3 d = a.pos[std::size_t(j)] - pi;
             const double len = d.norm();
             if (!(len > 0))
                 return;
             const Vec3 dir = d / len;
-            const double ci = ni.dot(dir), cj = nrm[std::size_t(j)].dot(dir);
+            const double ci = ni.dot(dir), cj = a.nrm[std::size_t(j)].dot(dir);
             for (int m = 0; m < 2; ++m) {
                 if (!P.mode[m])
                     continue;
@@ -299,64 +284,42 @@ struct Search {
                 const bool inJCone = -s * cj >= P.cosAxis;
                 if (inJCone && j < i)
                     continue; // produced from j
-                out.push_back({std::min(i, j), std::max(i, j), m});
+                Proposal r;
+                r.i = std::min(i, j);
+                r.j = std::max(i, j);
+                r.mode = m;
+                out.push_back(std::move(r));
             }
         });
+        return true; // a sample without partners is no rejection: pairs are the unit
     }
 
-    void processChunk(const std::vector<int>& order, std::size_t begin, std::size_t end,
-                      ChunkOut& co) const {
-        std::vector<PairRec> pairs;
-        auto t0 = Clock::now();
-        for (std::size_t k = begin; k < end; ++k)
-            pairsOf(order[k], pairs);
-        co.in[kPairSearch] += (long long)(end - begin);
-        co.out[kPairSearch] += (long long)pairs.size();
-        co.sec[kPairSearch] += since(t0);
-
-        auto reject = [&](const PairRec& r, int f) {
-            if (keepRejected && co.rejected.size() < kMaxRejections) {
-                Rejection rj;
-                rj.samples[0] = r.i;
-                rj.samples[1] = r.j;
-                rj.filter = f;
-                co.rejected.push_back(rj);
-            }
-        };
-        // Cheap filters, each over the chunk's remaining pairs (so the funnel time is per filter).
-        auto run = [&](int f, auto&& pass) {
-            const auto t = Clock::now();
-            co.in[f] += (long long)pairs.size();
-            std::size_t keep = 0;
-            for (const PairRec& r : pairs) {
-                if (pass(geom(r)))
-                    pairs[keep++] = r;
-                else
-                    reject(r, f);
-            }
-            pairs.resize(keep);
-            co.out[f] += (long long)keep;
-            co.sec[f] += since(t);
-        };
-        run(kWidth, [&](const PairGeom& g) { return passWidth(g, P); });
-        run(kOpposition, [&](const PairGeom& g) { return passOpposition(g, P); });
-        run(kForceClosure, [&](const PairGeom& g) { return passForceClosure(g, P); });
-
-        const auto t = Clock::now();
-        co.in[kApproach] += (long long)pairs.size();
-        std::vector<int> freeIdx;
-        for (const PairRec& r : pairs) {
-            int rep = 0;
-            if (passApproach(geom(r), P, scene, freeIdx, rep)) {
-                co.survivors.push_back(
-                    {r.i, r.j, r.mode, rep, int(co.freePool.size()), int(freeIdx.size())});
-                co.freePool.insert(co.freePool.end(), freeIdx.begin(), freeIdx.end());
-            } else {
-                reject(r, kApproach);
-            }
+    bool pass(int filter, Proposal& r) const {
+        const PairGeom g = geom(r);
+        switch (filter) {
+        case kWidth:
+            return passWidth(g, P);
+        case kOpposition:
+            return passOpposition(g, P);
+        case kForceClosure:
+            return passForceClosure(g, P);
+        case kApproach:
+            return passApproach(g, P, scene, r.freeIdx, r.rep);
+        default:
+            return false;
         }
-        co.out[kApproach] += (long long)co.survivors.size();
-        co.sec[kApproach] += since(t);
+    }
+
+    selection::CandidateKey key(const Proposal& r) const { return {{r.i, r.j, -1}, r.mode}; }
+    Vec3 capCenter(const Proposal& r) const {
+        return 0.5 * (a.pos[std::size_t(r.i)] + a.pos[std::size_t(r.j)]);
+    }
+    Vec3 capAxis(const Proposal& r) const {
+        return (a.pos[std::size_t(r.j)] - a.pos[std::size_t(r.i)]).normalized();
+    }
+    void fill(const Proposal& r, GraspCandidate& c) const {
+        fillCandidate(geom(r), r.freeIdx, r.rep, P, c);
+        c.samples = {r.i, r.j};
     }
 };
 
@@ -427,85 +390,65 @@ int ParallelJawGripper::classifyPair(const Vec3& p1, const Vec3& n1, const Vec3&
 
 SelectionResult ParallelJawGripper::select(const SelectionInput& in,
                                            const TaskContext& task) const {
-    const auto tStart = Clock::now();
     const Params P = makeParams(in.config);
-    SelectionResult res;
-    res.gripper = name();
-    res.funnel = filters();
-
-    const std::size_t N = in.samples.samples.size();
-    const selection::SampleArrays arrays = selection::sampleArrays(in.samples);
-    const auto& pos = arrays.pos;
-    const auto& nrm = arrays.nrm;
-    const auto& valid = arrays.valid;
-    const SpatialGrid grid(pos, P.searchRadius);
-
-    // Seeded visiting order: early stopping then samples the whole surface evenly.
-    const std::vector<int> order = selection::seededOrder(N, in.seed, "parallel_jaw.order");
-    const int maxCand = in.config.selection.max_candidates;
-    const long long target = selection::earlyStopTarget(in.config);
-
-    const Search search{P, pos, nrm, valid, grid, in.scene, in.keepRejected};
-    std::vector<Survivor> survivors;
-    std::vector<int> freePool;
-    const std::size_t nChunks = (N + kChunkSamples - 1) / kChunkSamples;
-    std::vector<ChunkOut> outs;
-    res.earlyStopped = selection::runChunkBatches(
-        nChunks, target, task, [&](std::size_t n) { outs.assign(n, ChunkOut{}); },
-        [&](std::size_t c, std::size_t slot) {
-            const std::size_t b = c * kChunkSamples, e = std::min(N, b + kChunkSamples);
-            search.processChunk(order, b, e, outs[slot]);
-        },
-        [&](std::size_t slot) {
-            ChunkOut& co = outs[slot];
-            for (int f = 0; f < kFilterCount; ++f) {
-                res.funnel[std::size_t(f)].in += co.in[f];
-                res.funnel[std::size_t(f)].out += co.out[f];
-                res.funnel[std::size_t(f)].seconds += co.sec[f];
-            }
-            const int base = int(freePool.size());
-            for (Survivor s : co.survivors) {
-                s.freeBegin += base;
-                survivors.push_back(s);
-            }
-            freePool.insert(freePool.end(), co.freePool.begin(), co.freePool.end());
-            for (const Rejection& r : co.rejected) {
-                if (res.rejected.size() >= kMaxRejections)
-                    break;
-                res.rejected.push_back(r);
-            }
-            return (long long)survivors.size();
-        });
-    res.survivedBeforeCap = (long long)survivors.size();
-
-    // The cap: a farthest-point subset over centres and axes.
-    std::vector<Vec3> centers(survivors.size()), axes(survivors.size());
-    for (std::size_t k = 0; k < survivors.size(); ++k) {
-        const Vec3& a = pos[std::size_t(survivors[k].i)];
-        const Vec3& b = pos[std::size_t(survivors[k].j)];
-        centers[k] = 0.5 * (a + b);
-        axes[k] = (b - a).normalized();
-    }
-    std::vector<int> keep = selection::capSurvivors(centers, axes, maxCand, in.mesh);
-    std::sort(keep.begin(), keep.end(), [&](int a, int b) {
-        const Survivor& x = survivors[std::size_t(a)];
-        const Survivor& y = survivors[std::size_t(b)];
-        return std::tie(x.i, x.j, x.mode) < std::tie(y.i, y.j, y.mode);
+    return selection::runSelection(*this, in, task, [&](const selection::SampleArrays& arrays) {
+        return Search(P, arrays, in.scene);
     });
-    res.candidates.resize(keep.size());
-    for (std::size_t k = 0; k < keep.size(); ++k) {
-        const Survivor& s = survivors[std::size_t(keep[k])];
-        const PairGeom g = search.geom({s.i, s.j, s.mode});
-        const std::vector<int> freeIdx(freePool.begin() + s.freeBegin,
-                                       freePool.begin() + s.freeBegin + s.freeCount);
-        GraspCandidate& c = res.candidates[k];
-        fillCandidate(g, freeIdx, s.rep, P, c);
-        c.samples = {s.i, s.j};
-        c.id = int(k);
+}
+
+std::string ParallelJawGripper::description() const {
+    return "Parallel-jaw gripper: two fingers close along the grasp axis onto two contacts "
+           "(squeeze) or open onto them from inside (expand)";
+}
+
+double ParallelJawGripper::friction(const Config& cfg) const {
+    return cfg.gripper.parallel_jaw.friction;
+}
+
+PhysicsHand ParallelJawGripper::physicsHand(const GraspCandidate& c, const Config& cfg) const {
+    // Each fingertip closes along the grasp axis: towards the other contact in squeeze mode,
+    // away from it in expand mode (the side its contact's outward normal faces).
+    std::vector<Vec3> closing;
+    if (c.normals.size() == c.contacts.size()) {
+        const Vec3 a = c.axis.normalized();
+        for (std::size_t i = 0; i < c.contacts.size(); ++i)
+            closing.push_back(c.normals[i].dot(a) > 0 ? Vec3(-a) : a);
     }
-    task.progress(1.0);
-    res.seconds = since(tStart);
-    return res;
+    return fingertipHand(c, closing, cfg.physics.finger_size, friction(cfg));
+}
+
+Isometry ParallelJawGripper::pose(const GraspCandidate& c, const Config&) const {
+    // Origin between the contacts, x along the grasp axis p1 -> p2, z along the approach.
+    const Vec3 x = c.axis.norm() > 0 ? Vec3(c.axis.normalized()) : Vec3::UnitX();
+    return frameWithX(x, c.approach, c.center);
+}
+
+std::vector<CandidateColumn> ParallelJawGripper::columns() const {
+    return {{"width", "width (m)", "Distance between the contacts |p2 - p1|", false},
+            {"mode", "mode",
+             "squeeze (the jaws close on the object) or expand (they open inside "
+             "a hole)",
+             true}};
+}
+
+double ParallelJawGripper::columnValue(const GraspCandidate& c, const std::string& column) const {
+    if (column == "width")
+        return c.width;
+    if (column == "mode")
+        return c.mode == "expand" ? 1 : 0;
+    return Gripper::columnValue(c, column);
+}
+
+std::string ParallelJawGripper::columnText(const GraspCandidate& c,
+                                           const std::string& column) const {
+    return column == "mode" ? c.mode : std::string();
+}
+
+std::string ParallelJawGripper::summary(const GraspCandidate& c, const Config& cfg,
+                                        const RayScene*) const {
+    const auto& g = cfg.gripper.parallel_jaw;
+    return "width " + formatFixed(c.width, 4) + " m (jaw max " + formatShort(g.max_width) +
+           " m, depth " + formatShort(g.jaw_depth) + " m), " + c.mode;
 }
 
 } // namespace gf

@@ -16,8 +16,22 @@ class ParallelJawGripper : public Gripper {
 public:
     std::string name() const override { return "parallel_jaw"; }
     int contactCount() const override { return 2; }
+    std::string description() const override;
     std::vector<FilterStats> filters() const override;
     SelectionResult select(const SelectionInput& in, const TaskContext& task) const override;
+    ContactModel contactModel() const override { return {ContactKind::Fingers, 2}; }
+    double friction(const Config& cfg) const override; ///< gripper.parallel_jaw.friction
+    /// Two fingertips closing along the axis (towards each other in squeeze mode, apart in
+    /// expand mode).
+    PhysicsHand physicsHand(const GraspCandidate& c, const Config& cfg) const override;
+    /// Origin at the centre, x along the axis p1 -> p2, z along the approach.
+    Isometry pose(const GraspCandidate& c, const Config& cfg) const override;
+    /// width (m) and mode.
+    std::vector<CandidateColumn> columns() const override;
+    double columnValue(const GraspCandidate& c, const std::string& column) const override;
+    std::string columnText(const GraspCandidate& c, const std::string& column) const override;
+    std::string summary(const GraspCandidate& c, const Config& cfg,
+                        const RayScene* scene) const override;
 
     /// Run the filter chain on one explicit pair (contacts with outward normals). Returns the
     /// index of the first filter that rejects it (into filters()), or -1 when it survives; fills

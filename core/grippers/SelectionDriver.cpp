@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_set>
 
 namespace gf::selection {
 
@@ -98,6 +99,33 @@ SampleArrays sampleArrays(const SampleSet& samples) {
         a.nrm[i] = a.valid[i] ? Vec3(s.normal / len) : Vec3::UnitZ();
     }
     return a;
+}
+
+CandidateId candidateId(const std::string& gripper, const CandidateKey& key, int attempt) {
+    // deriveSeed is SplitMix64 over the chained inputs: a deterministic 64-bit mix whose low 53
+    // bits are as uniform as the rest. Sample indices are offset by one so -1 (no sample) is 0.
+    std::uint64_t h = deriveSeed(0, gripper);
+    for (int s : key.samples)
+        h = deriveSeed(h, std::uint64_t(std::int64_t(s) + 1));
+    h = deriveSeed(h, std::uint64_t(std::uint32_t(key.variant)));
+    h = deriveSeed(h, std::uint64_t(attempt));
+    return CandidateId(h & std::uint64_t(kMaxCandidateId));
+}
+
+std::vector<CandidateId>
+assignCandidateIds(const std::vector<CandidateKey>& keys,
+                   const std::function<CandidateId(const CandidateKey&, int)>& idOf) {
+    std::vector<CandidateId> ids;
+    ids.reserve(keys.size());
+    std::unordered_set<CandidateId> taken;
+    taken.reserve(keys.size() * 2);
+    for (const CandidateKey& k : keys) {
+        CandidateId id = idOf(k, 0);
+        for (int attempt = 1; !taken.insert(id).second; ++attempt)
+            id = idOf(k, attempt);
+        ids.push_back(id);
+    }
+    return ids;
 }
 
 } // namespace gf::selection

@@ -1,16 +1,17 @@
 // Three-finger candidate selection (docs/DESIGN.md 3.3; definitions in ThreeFingerGripper.h). The
-// search driver (seeded order, chunks, batches, early stop, cap) is SelectionDriver.h's, as for
-// the parallel jaw, so the result is identical for any thread count.
+// driver (seeded order, chunks, batches, early stop, cap, canonical order, ids) is the one every
+// gripper shares (internal/SelectionDriver.h); this file supplies the triple generation and the
+// filters.
 #include "core/grippers/ThreeFingerGripper.h"
 
 #include "core/common/Error.h"
 #include "core/geometry/RayScene.h"
 #include "core/grasp/Wrench.h"
+#include "internal/GripperText.h"
 #include "internal/SelectionDriver.h"
 
 #include <algorithm>
 #include <cmath>
-#include <tuple>
 
 namespace gf {
 namespace {
@@ -202,14 +203,93 @@ std::vector<FilterStats> filterList() {
     };
 }
 
-struct Survivor {
-    int sample, plane, freeMask;
+/// One proposal: the sample, the plane and spread it came from (2 x plane + spread), the triple,
+/// and (once approach_collision passed) its free sides.
+struct TripleProposal {
+    int sample = 0, plane = 0;
     Triple t;
+    int freeMask = 0;
 };
 
-struct ChunkOut {
-    selection::ChunkFunnel funnel{kFilterCount};
-    std::vector<Survivor> survivors;
+/// The three-finger candidate search for selection::runSelection: the triple generation
+/// (filter 0, see ThreeFingerGripper.h) and the filter chain.
+struct Search {
+    using Proposal = TripleProposal;
+    Params P;
+    const selection::SampleArrays& a;
+    const RayScene& scene;
+    const PreparedMesh& mesh;
+    double reach = 0; ///< contacts of an admissible triangle are this close
+    double tnear = 0; ///< past the own face (single-precision rays)
+
+    Search(const Params& params, const selection::SampleArrays& arrays, const RayScene& s,
+           const PreparedMesh& m)
+        : P(params), a(arrays), scene(s), mesh(m), reach(2.0 * params.aperture),
+          tnear(1e-4 * params.aperture) {}
+
+    bool generate(int i, std::vector<Proposal>& out) const {
+        if (!a.valid[std::size_t(i)])
+            return true;
+        const Vec3& p1 = a.pos[std::size_t(i)];
+        const Vec3 d = -a.nrm[std::size_t(i)];
+        const RayHit opp = scene.intersect(p1, d, tnear, reach);
+        if (!opp.hit || !(opp.normal.dot(d) > 0)) // must leave the material through a back side
+            return true;
+        const Vec3 c = p1 + d * (0.5 * opp.t);
+        const Vec3 w0 = -d; // from c towards p1
+        const Vec3 b1 = anyPerpendicular(d), b2 = d.cross(b1);
+        for (int m = 0; m < P.planes; ++m) {
+            const double phi = kPi * double(m) / double(P.planes);
+            const Vec3 e = std::cos(phi) * b1 + std::sin(phi) * b2;
+            const Vec3 ax = d.cross(e); // plane normal, unit
+            const Vec3 side = ax.cross(w0);
+            for (int sp = 0; sp < 2; ++sp) {
+                const double cs = std::cos(kSpreads[sp]), sn = std::sin(kSpreads[sp]);
+                Proposal r;
+                r.sample = i;
+                r.plane = 2 * m + sp;
+                Triple& t = r.t;
+                t.p[0] = p1;
+                t.n[0] = a.nrm[std::size_t(i)];
+                bool ok = true;
+                for (int k = 1; k <= 2 && ok; ++k) {
+                    const Vec3 w = cs * w0 + (k == 1 ? sn : -sn) * side;
+                    const RayHit h = scene.intersect(c, w, 0.0, reach);
+                    ok = h.hit;
+                    if (ok) {
+                        t.p[std::size_t(k)] = c + w * h.t;
+                        t.n[std::size_t(k)] = h.normal;
+                    }
+                }
+                if (ok)
+                    out.push_back(r);
+            }
+        }
+        return true;
+    }
+
+    bool pass(int filter, Proposal& r) const {
+        switch (filter) {
+        case kTriangle:
+            return prepare(r.t) && passTriangle(r.t, P);
+        case kInward:
+            return passInward(r.t, P);
+        case kApproach:
+            return passApproach(r.t, P, scene, r.freeMask);
+        case kForceClosure:
+            return passForceClosure(r.t, P, mesh);
+        default:
+            return false;
+        }
+    }
+
+    selection::CandidateKey key(const Proposal& r) const { return {{r.sample, -1, -1}, r.plane}; }
+    Vec3 capCenter(const Proposal& r) const { return r.t.centroid; }
+    Vec3 capAxis(const Proposal& r) const { return r.t.axis; }
+    void fill(const Proposal& r, GraspCandidate& c) const {
+        fillCandidate(r.t, r.freeMask, c);
+        c.samples = {r.sample, -1, -1};
+    }
 };
 
 } // namespace
@@ -247,130 +327,46 @@ int ThreeFingerGripper::classifyTriple(const std::array<Vec3, 3>& p, const std::
 
 SelectionResult ThreeFingerGripper::select(const SelectionInput& in,
                                            const TaskContext& task) const {
-    using selection::Clock;
-    using selection::since;
-    const auto tStart = Clock::now();
     const Params P = makeParams(in.config);
-    SelectionResult res;
-    res.gripper = name();
-    res.funnel = filters();
-
-    const std::size_t N = in.samples.samples.size();
-    const selection::SampleArrays arrays = selection::sampleArrays(in.samples);
-    const auto& pos = arrays.pos;
-    const auto& nrm = arrays.nrm;
-    const auto& valid = arrays.valid;
-    const std::vector<int> order = selection::seededOrder(N, in.seed, "three_finger.order");
-    const double reach = 2.0 * P.aperture;  // contacts of an admissible triangle are this close
-    const double tnear = 1e-4 * P.aperture; // past the own face (single-precision rays)
-
-    // Triples of sample i (the generation step): see ThreeFingerGripper.h.
-    auto triplesOf = [&](int i, std::vector<std::pair<int, Triple>>& out) {
-        const Vec3& p1 = pos[std::size_t(i)];
-        const Vec3 d = -nrm[std::size_t(i)];
-        const RayHit opp = in.scene.intersect(p1, d, tnear, reach);
-        if (!opp.hit || !(opp.normal.dot(d) > 0)) // must leave the material through a back side
-            return;
-        const Vec3 c = p1 + d * (0.5 * opp.t);
-        const Vec3 w0 = -d; // from c towards p1
-        const Vec3 b1 = anyPerpendicular(d), b2 = d.cross(b1);
-        for (int m = 0; m < P.planes; ++m) {
-            const double phi = kPi * double(m) / double(P.planes);
-            const Vec3 e = std::cos(phi) * b1 + std::sin(phi) * b2;
-            const Vec3 a = d.cross(e); // plane normal, unit
-            const Vec3 side = a.cross(w0);
-            for (int sp = 0; sp < 2; ++sp) {
-                const double cs = std::cos(kSpreads[sp]), sn = std::sin(kSpreads[sp]);
-                Triple t;
-                t.p[0] = p1;
-                t.n[0] = nrm[std::size_t(i)];
-                bool ok = true;
-                for (int k = 1; k <= 2 && ok; ++k) {
-                    const Vec3 w = cs * w0 + (k == 1 ? sn : -sn) * side;
-                    const RayHit h = in.scene.intersect(c, w, 0.0, reach);
-                    ok = h.hit;
-                    if (ok) {
-                        t.p[std::size_t(k)] = c + w * h.t;
-                        t.n[std::size_t(k)] = h.normal;
-                    }
-                }
-                if (ok)
-                    out.push_back({2 * m + sp, t});
-            }
-        }
-    };
-
-    auto processChunk = [&](std::size_t b, std::size_t e, ChunkOut& co) {
-        selection::ChunkFunnel& f = co.funnel;
-        struct Rec {
-            int sample, plane;
-            Triple t;
-            int freeMask;
-        };
-        std::vector<Rec> recs;
-        auto t0 = Clock::now();
-        std::vector<std::pair<int, Triple>> tmp;
-        f.in[kSearch] += (long long)(e - b);
-        for (std::size_t k = b; k < e; ++k) {
-            const int i = order[k];
-            if (!valid[std::size_t(i)])
-                continue;
-            tmp.clear();
-            triplesOf(i, tmp);
-            for (auto& [m, t] : tmp)
-                recs.push_back({i, m, t, 0});
-        }
-        f.out[kSearch] += (long long)recs.size();
-        f.sec[kSearch] += since(t0);
-        auto run = [&](int filter, auto&& pass) {
-            const auto t = Clock::now();
-            f.in[std::size_t(filter)] += (long long)recs.size();
-            std::size_t keep = 0;
-            for (Rec& r : recs) {
-                if (pass(r))
-                    recs[keep++] = r;
-                else
-                    f.reject(in.keepRejected, filter, r.sample);
-            }
-            recs.resize(keep);
-            f.out[std::size_t(filter)] += (long long)keep;
-            f.sec[std::size_t(filter)] += since(t);
-        };
-        run(kTriangle, [&](Rec& r) { return prepare(r.t) && passTriangle(r.t, P); });
-        run(kInward, [&](Rec& r) { return passInward(r.t, P); });
-        run(kApproach, [&](Rec& r) { return passApproach(r.t, P, in.scene, r.freeMask); });
-        run(kForceClosure, [&](Rec& r) { return passForceClosure(r.t, P, in.mesh); });
-        for (const Rec& r : recs)
-            co.survivors.push_back({r.sample, r.plane, r.freeMask, r.t});
-    };
-
-    const auto survivors = selection::collectSurvivors<ChunkOut>(
-        N, in.config, task, res,
-        [&](std::size_t b, std::size_t e, ChunkOut& co) { processChunk(b, e, co); });
-
-    std::vector<Vec3> centers(survivors.size()), axes(survivors.size());
-    for (std::size_t k = 0; k < survivors.size(); ++k) {
-        centers[k] = survivors[k].t.centroid;
-        axes[k] = survivors[k].t.axis;
-    }
-    std::vector<int> keep =
-        selection::capSurvivors(centers, axes, in.config.selection.max_candidates, in.mesh);
-    std::sort(keep.begin(), keep.end(), [&](int a, int b) {
-        const Survivor& x = survivors[std::size_t(a)];
-        const Survivor& y = survivors[std::size_t(b)];
-        return std::tie(x.sample, x.plane) < std::tie(y.sample, y.plane);
+    return selection::runSelection(*this, in, task, [&](const selection::SampleArrays& arrays) {
+        return Search(P, arrays, in.scene, in.mesh);
     });
-    res.candidates.resize(keep.size());
-    for (std::size_t k = 0; k < keep.size(); ++k) {
-        const Survivor& s = survivors[std::size_t(keep[k])];
-        GraspCandidate& c = res.candidates[k];
-        fillCandidate(s.t, s.freeMask, c);
-        c.samples = {s.sample, -1, -1};
-        c.id = int(k);
+}
+
+std::string ThreeFingerGripper::description() const {
+    return "Three-finger gripper: three fingers close radially onto three contacts in their "
+           "plane, the hand approaching along that plane's normal (a Robotiq 3F or Barrett hand)";
+}
+
+double ThreeFingerGripper::friction(const Config& cfg) const {
+    return cfg.gripper.three_finger.friction;
+}
+
+PhysicsHand ThreeFingerGripper::physicsHand(const GraspCandidate& c, const Config& cfg) const {
+    // Each fingertip closes towards the contacts' centre within the contact plane.
+    std::vector<Vec3> closing;
+    if (c.normals.size() == c.contacts.size()) {
+        const Vec3 axis = c.axis.norm() > 0 ? Vec3(c.axis.normalized()) : Vec3::UnitZ();
+        for (const Vec3& p : c.contacts)
+            closing.push_back(-fingerOutward(p, c.center, axis));
     }
-    task.progress(1.0);
-    res.seconds = since(tStart);
-    return res;
+    return fingertipHand(c, closing, cfg.physics.finger_size, friction(cfg));
+}
+
+Isometry ThreeFingerGripper::pose(const GraspCandidate& c, const Config&) const {
+    // Origin at the contacts' centroid, z along the approach, x towards the first finger.
+    const Vec3 axis = c.axis.norm() > 0 ? Vec3(c.axis.normalized()) : Vec3::UnitZ();
+    const Vec3 x =
+        c.contacts.empty() ? anyPerpendicular(axis) : fingerOutward(c.contacts[0], c.center, axis);
+    return frameWithX(x, c.approach, c.center);
+}
+
+std::string ThreeFingerGripper::summary(const GraspCandidate& c, const Config& cfg,
+                                        const RayScene*) const {
+    const auto& g = cfg.gripper.three_finger;
+    return "three fingers (length " + formatShort(g.finger_length) + " m, aperture " +
+           formatShort(g.max_aperture) + " m), approach from the " +
+           (c.approach.dot(c.axis) >= 0 ? "+" : "-") + " side of the contact plane";
 }
 
 } // namespace gf

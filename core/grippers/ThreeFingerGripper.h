@@ -83,8 +83,17 @@ class ThreeFingerGripper : public Gripper {
 public:
     std::string name() const override { return "three_finger"; }
     int contactCount() const override { return 3; }
+    std::string description() const override;
     std::vector<FilterStats> filters() const override;
     SelectionResult select(const SelectionInput& in, const TaskContext& task) const override;
+    ContactModel contactModel() const override { return {ContactKind::Fingers, 3}; }
+    double friction(const Config& cfg) const override; ///< gripper.three_finger.friction
+    /// Three fingertips closing along -fingerOutward towards the centroid.
+    PhysicsHand physicsHand(const GraspCandidate& c, const Config& cfg) const override;
+    /// Origin at the centroid, z along the approach, x along the first finger's fingerOutward.
+    Isometry pose(const GraspCandidate& c, const Config& cfg) const override;
+    std::string summary(const GraspCandidate& c, const Config& cfg,
+                        const RayScene* scene) const override;
 
     /// Run the filters after triple_search on an explicit triple (contacts with outward
     /// normals). Returns the first failing filter's index (into filters()) or -1; fills `out`

@@ -1,10 +1,12 @@
 // Vacuum candidate selection (docs/DESIGN.md 3.3). One candidate per sample: the work is O(N) rays
-// (ring_samples + 1 for the ring and the centre, as many again for the approach), visited in a
-// seeded order in chunks with the deterministic early stop of SelectionDriver.h.
+// (ring_samples + 1 for the ring and the centre, as many again for the approach), visited by the
+// driver every gripper shares (internal/SelectionDriver.h: seeded order, chunks, deterministic
+// early stop, cap, canonical order, ids); this file supplies the cup's filters.
 #include "core/grippers/VacuumGripper.h"
 
 #include "core/common/Error.h"
 #include "core/geometry/RayScene.h"
+#include "internal/GripperText.h"
 #include "internal/SelectionDriver.h"
 
 #include <Eigen/Eigenvalues>
@@ -204,10 +206,61 @@ std::vector<FilterStats> filterList() {
     };
 }
 
-struct ChunkOut {
-    selection::ChunkFunnel funnel{kFilterCount};
-    std::vector<int> survivors; ///< sample indices
+/// One proposal: a sample whose ring passed, with what the filters measured on it.
+struct CupProposal {
+    int sample = 0;
+    CupAnalysis A;
 };
+
+/// The vacuum candidate search for selection::runSelection: one cup per sample; the contact ring
+/// is filter 0 (it rejects samples), then the plane fit, the tilt and the approach.
+struct Search {
+    using Proposal = CupProposal;
+    Params P;
+    const selection::SampleArrays& a;
+    const RayScene& scene;
+
+    bool generate(int i, std::vector<Proposal>& out) const {
+        Proposal r;
+        r.sample = i;
+        if (!a.valid[std::size_t(i)] ||
+            !ringStage(a.pos[std::size_t(i)], a.nrm[std::size_t(i)], P, scene, r.A, false))
+            return false;
+        out.push_back(std::move(r));
+        return true;
+    }
+
+    bool pass(int filter, Proposal& r) const {
+        const Vec3& n = a.nrm[std::size_t(r.sample)];
+        switch (filter) {
+        case kPlane:
+            fitPlane(n, r.A);
+            return planeStage(P, r.A);
+        case kNormalAngle:
+            return angleStage(n, P, r.A);
+        case kApproach:
+            return approachStage(n, P, scene, r.A);
+        default:
+            return false;
+        }
+    }
+
+    /// A kept cup needs only its sample: the ring analysis of every survivor would otherwise
+    /// live until the cap.
+    void shrink(Proposal& r) const { r.A = CupAnalysis(); }
+
+    selection::CandidateKey key(const Proposal& r) const { return {{r.sample, -1, -1}, 0}; }
+    Vec3 capCenter(const Proposal& r) const { return a.pos[std::size_t(r.sample)]; }
+    Vec3 capAxis(const Proposal& r) const { return a.nrm[std::size_t(r.sample)]; }
+    void fill(const Proposal& r, GraspCandidate& c) const {
+        fillCandidate(a.pos[std::size_t(r.sample)], a.nrm[std::size_t(r.sample)], c);
+        c.samples = {r.sample};
+    }
+};
+
+/// Friction of the cup's lip against the surface: it bounds the shear the seal holds in the
+/// physics trial (mu x suction_force) unless physics.friction is set.
+constexpr double kLipFriction = 0.5;
 
 } // namespace
 
@@ -261,97 +314,60 @@ int VacuumGripper::classifyContact(const Vec3& p, const Vec3& n, const RayScene&
 }
 
 SelectionResult VacuumGripper::select(const SelectionInput& in, const TaskContext& task) const {
-    using selection::Clock;
-    using selection::since;
-    const auto tStart = Clock::now();
     const Params P = makeParams(in.config);
-    SelectionResult res;
-    res.gripper = name();
-    res.funnel = filters();
+    return selection::runSelection(*this, in, task, [&](const selection::SampleArrays& arrays) {
+        return Search{P, arrays, in.scene};
+    });
+}
 
-    const std::size_t N = in.samples.samples.size();
-    const selection::SampleArrays arrays = selection::sampleArrays(in.samples);
-    const auto& pos = arrays.pos;
-    const auto& nrm = arrays.nrm;
-    const auto& valid = arrays.valid;
-    const std::vector<int> order = selection::seededOrder(N, in.seed, "vacuum.order");
+std::string VacuumGripper::description() const {
+    return "Vacuum gripper: a suction cup seals on a ring around one contact, coming in along "
+           "the contact normal, and holds by suction";
+}
 
-    // Each chunk runs the filters stage by stage over its remaining samples, so the funnel
-    // reports per-filter times; the per-sample analyses live only for the chunk.
-    auto processChunk = [&](std::size_t b, std::size_t e, ChunkOut& co) {
-        selection::ChunkFunnel& f = co.funnel;
-        std::vector<int> idx;
-        std::vector<CupAnalysis> an;
-        auto t0 = Clock::now();
-        f.in[kRing] += (long long)(e - b);
-        for (std::size_t k = b; k < e; ++k) {
-            const int i = order[k];
-            CupAnalysis A;
-            if (valid[std::size_t(i)] &&
-                ringStage(pos[std::size_t(i)], nrm[std::size_t(i)], P, in.scene, A, false)) {
-                idx.push_back(i);
-                an.push_back(std::move(A));
-            } else {
-                f.reject(in.keepRejected, kRing, i);
-            }
-        }
-        f.out[kRing] += (long long)idx.size();
-        f.sec[kRing] += since(t0);
-        auto run = [&](int filter, auto&& pass) {
-            const auto t = Clock::now();
-            f.in[std::size_t(filter)] += (long long)idx.size();
-            std::size_t keep = 0;
-            for (std::size_t k = 0; k < idx.size(); ++k) {
-                if (pass(idx[k], an[k])) {
-                    idx[keep] = idx[k];
-                    if (keep != k)
-                        an[keep] = std::move(an[k]);
-                    ++keep;
-                } else {
-                    f.reject(in.keepRejected, filter, idx[k]);
-                }
-            }
-            idx.resize(keep);
-            an.resize(keep);
-            f.out[std::size_t(filter)] += (long long)keep;
-            f.sec[std::size_t(filter)] += since(t);
-        };
-        run(kPlane, [&](int i, CupAnalysis& A) {
-            fitPlane(nrm[std::size_t(i)], A);
-            return planeStage(P, A);
-        });
-        run(kNormalAngle,
-            [&](int i, CupAnalysis& A) { return angleStage(nrm[std::size_t(i)], P, A); });
-        run(kApproach, [&](int i, CupAnalysis& A) {
-            return approachStage(nrm[std::size_t(i)], P, in.scene, A);
-        });
-        co.survivors = std::move(idx);
-    };
+double VacuumGripper::friction(const Config&) const {
+    return kLipFriction;
+}
 
-    const auto survivors = selection::collectSurvivors<ChunkOut>(
-        N, in.config, task, res,
-        [&](std::size_t b, std::size_t e, ChunkOut& co) { processChunk(b, e, co); });
+std::optional<SuctionCup> VacuumGripper::suctionCup(const Config& cfg) const {
+    return SuctionCup{cfg.gripper.vacuum.cup_radius, cfg.gripper.vacuum.suction_force};
+}
 
-    std::vector<Vec3> centers(survivors.size()), axes(survivors.size());
-    for (std::size_t k = 0; k < survivors.size(); ++k) {
-        centers[k] = pos[std::size_t(survivors[k])];
-        axes[k] = nrm[std::size_t(survivors[k])];
-    }
-    std::vector<int> keep =
-        selection::capSurvivors(centers, axes, in.config.selection.max_candidates, in.mesh);
-    std::sort(keep.begin(), keep.end(),
-              [&](int a, int b) { return survivors[std::size_t(a)] < survivors[std::size_t(b)]; });
-    res.candidates.resize(keep.size());
-    for (std::size_t k = 0; k < keep.size(); ++k) {
-        const int i = survivors[std::size_t(keep[k])];
-        GraspCandidate& c = res.candidates[k];
-        fillCandidate(pos[std::size_t(i)], nrm[std::size_t(i)], c);
-        c.samples = {i};
-        c.id = int(k);
-    }
-    task.progress(1.0);
-    res.seconds = since(tStart);
-    return res;
+std::optional<SealMeasurement> VacuumGripper::seal(const GraspCandidate& c, const RayScene& scene,
+                                                   const Config& cfg) const {
+    SealMeasurement m;
+    m.compliance = cfg.gripper.vacuum.compliance;
+    m.maxPlaneDeviation = cfg.gripper.vacuum.max_plane_deviation;
+    if (c.contacts.empty() || c.normals.empty())
+        return m;
+    const CupAnalysis A = analyzeCup(c.contacts[0], c.normals[0], scene, cfg, true);
+    m.sealed = A.ringMisses == 0 && A.fitted;
+    m.ringDistance = A.ringDistance;
+    m.meanSquaredResidual = A.meanSquaredResidual;
+    return m;
+}
+
+PhysicsHand VacuumGripper::physicsHand(const GraspCandidate& c, const Config& cfg) const {
+    return suctionHand(c, *suctionCup(cfg), friction(cfg));
+}
+
+Isometry VacuumGripper::pose(const GraspCandidate& c, const Config&) const {
+    // Origin at the contact, z along the approach (into the surface), x any perpendicular.
+    const Vec3 z = c.approach.norm() > 0 ? Vec3(c.approach.normalized()) : Vec3(-Vec3::UnitZ());
+    const Vec3 p = c.contacts.empty() ? c.center : c.contacts[0];
+    return frameWithX(anyPerpendicular(z), z, p);
+}
+
+std::string VacuumGripper::summary(const GraspCandidate& c, const Config& cfg,
+                                   const RayScene* scene) const {
+    std::string s = "cup radius " + formatShort(cfg.gripper.vacuum.cup_radius) + " m";
+    if (!scene)
+        return s;
+    const CupAnalysis& a = cupPose(c, *scene, cfg).analysis;
+    return s + ", " + std::to_string(int(a.ringHit.size()) - a.ringMisses) + " of " +
+           std::to_string(a.ringHit.size()) + " ring rays hit, plane deviation " +
+           formatFixed(1000 * a.maxDeviation, 3) + " mm, tilt " + formatFixed(a.normalAngle, 2) +
+           " deg";
 }
 
 } // namespace gf

@@ -56,8 +56,25 @@ class VacuumGripper : public Gripper {
 public:
     std::string name() const override { return "vacuum"; }
     int contactCount() const override { return 1; }
+    std::string description() const override;
     std::vector<FilterStats> filters() const override;
     SelectionResult select(const SelectionInput& in, const TaskContext& task) const override;
+    ContactModel contactModel() const override { return {ContactKind::Suction, 1}; }
+    /// The lip's friction (0.5): the shear limit of the seal in the physics trials.
+    double friction(const Config& cfg) const override;
+    /// gripper.vacuum.cup_radius and suction_force.
+    std::optional<SuctionCup> suctionCup(const Config& cfg) const override;
+    /// The ring of analyzeCup (full) at contacts[0].
+    std::optional<SealMeasurement> seal(const GraspCandidate& c, const RayScene& scene,
+                                        const Config& cfg) const override;
+    /// The cup attached at contacts[0], breaking at suction_force (pull), lip friction x
+    /// suction_force (shear) and suction_force x cup_radius (torque).
+    PhysicsHand physicsHand(const GraspCandidate& c, const Config& cfg) const override;
+    /// Origin at the contact, z along the approach (-n).
+    Isometry pose(const GraspCandidate& c, const Config& cfg) const override;
+    /// The cup's radius and, with a scene, its ring hits, plane deviation and tilt.
+    std::string summary(const GraspCandidate& c, const Config& cfg,
+                        const RayScene* scene) const override;
 
     /// Run the filter chain on a cup at `p` with outward normal `n` (normalized here). Fills
     /// `out` (a candidate with samples {-1}) when it survives. Returns the first failing filter's

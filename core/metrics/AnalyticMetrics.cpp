@@ -2,6 +2,7 @@
 // epsilon with soft fingers, robust force closure under perturbations, and the COM lever.
 #include "core/metrics/AnalyticMetrics.h"
 
+#include "core/common/Error.h"
 #include "core/common/Rng.h"
 #include "core/grasp/Wrench.h"
 
@@ -29,15 +30,14 @@ bool forceClosure(const std::vector<Vec3>& contacts, const std::vector<Vec3>& in
                                     mesh.mass.com, torqueLength(mesh));
 }
 
-// A function, not a global: metric infos may be built during another translation unit's static
-// initialisation.
-std::vector<std::string> fingerGrippers() {
-    return {"parallel_jaw", "three_finger"};
+// The friction coefficient the metrics evaluate at: the gripper's pads'.
+double padFriction(const MetricContext& ctx) {
+    return contextGripper(ctx).friction(ctx.config);
 }
 
 class ForceClosureMetric : public Metric {
 public:
-    MetricInfo info() const override {
+    MetricInfo describe() const override {
         return {"force_closure",
                 "1 when the contacts with friction mu (the gripper's) are in force closure "
                 "(two contacts: the axis lies in both friction cones, Nguyen 1988), else 0",
@@ -45,19 +45,18 @@ public:
                 1,
                 true,
                 "",
-                fingerGrippers()};
+                MetricRequirement::fingers(2),
+                {}};
     }
     double evaluate(const GraspCandidate& c, const MetricContext& ctx) const override {
-        return forceClosure(c.contacts, inward(c), gripperFriction(ctx.config), ctx.mesh,
-                            ctx.config)
-                   ? 1.0
-                   : 0.0;
+        return forceClosure(c.contacts, inward(c), padFriction(ctx), ctx.mesh, ctx.config) ? 1.0
+                                                                                           : 0.0;
     }
 };
 
 class MinFrictionMetric : public Metric {
 public:
-    MetricInfo info() const override {
+    MetricInfo describe() const override {
         return {"min_friction",
                 "Smallest friction coefficient that gives two-contact force closure: tan of the "
                 "larger angle between a contact normal and the grasp axis (GraspNet's label)",
@@ -65,7 +64,8 @@ public:
                 kInf,
                 false,
                 "",
-                {"parallel_jaw"}};
+                MetricRequirement::fingers(2, 2),
+                {}};
     }
     double evaluate(const GraspCandidate& c, const MetricContext&) const override {
         if (c.contacts.size() != 2 || c.normals.size() != 2)
@@ -76,7 +76,7 @@ public:
 
 class EpsilonMetric : public Metric {
 public:
-    MetricInfo info() const override {
+    MetricInfo describe() const override {
         return {"epsilon",
                 "Ferrari-Canny L1 quality: radius of the largest origin-centred ball in the convex "
                 "hull of the contact wrenches (friction cones with metrics.epsilon.cone_edges "
@@ -86,12 +86,13 @@ public:
                 1,
                 true,
                 "",
-                fingerGrippers()};
+                MetricRequirement::fingers(2),
+                {}};
     }
     double evaluate(const GraspCandidate& c, const MetricContext& ctx) const override {
         if (c.contacts.size() < 2 || c.normals.size() != c.contacts.size())
             return 0.0;
-        const double mu = gripperFriction(ctx.config);
+        const double mu = padFriction(ctx);
         return epsilonQuality(softFingerWrenches(
             c.contacts, inward(c), mu, ctx.config.metrics.epsilon.cone_edges, ctx.mesh.mass.com,
             torqueLength(ctx.mesh), ctx.config.metrics.epsilon.pad_radius * mu));
@@ -100,7 +101,7 @@ public:
 
 class RobustForceClosureMetric : public Metric {
 public:
-    MetricInfo info() const override {
+    MetricInfo describe() const override {
         return {"robust_force_closure",
                 "Fraction of metrics.robust_force_closure.samples random perturbations (contact "
                 "position along the tangent plane, normal direction, friction) that keep force "
@@ -109,17 +110,18 @@ public:
                 1,
                 true,
                 "",
-                fingerGrippers()};
+                MetricRequirement::fingers(2),
+                {}};
     }
     double evaluate(const GraspCandidate& c, const MetricContext& ctx) const override {
         const auto& rc = ctx.config.metrics.robust_force_closure;
         const std::size_t nc = c.contacts.size();
         if (nc < 2 || c.normals.size() != nc || rc.samples <= 0)
             return 0.0;
-        const double mu = gripperFriction(ctx.config);
+        const double mu = padFriction(ctx);
         const double sigmaN = degToRad(rc.normal_sigma);
         // One stream per candidate: the value depends on the seed and the id only.
-        Rng rng(deriveSeed(ctx.seed, std::uint64_t(std::max(0, c.id))));
+        Rng rng(deriveSeed(ctx.seed, std::uint64_t(std::max<CandidateId>(0, c.id))));
         std::vector<Vec3> p(nc), n(nc);
         int kept = 0;
         for (int s = 0; s < rc.samples; ++s) {
@@ -147,7 +149,7 @@ public:
 
 class ComDistanceMetric : public Metric {
 public:
-    MetricInfo info() const override {
+    MetricInfo describe() const override {
         return {"com_distance",
                 "Distance from the centre of mass to the grasp axis line (parallel jaw), the cup "
                 "axis (vacuum: the normal line through the contact) or the approach axis through "
@@ -156,7 +158,8 @@ public:
                 kInf,
                 false,
                 "m",
-                {"parallel_jaw", "vacuum", "three_finger"}};
+                MetricRequirement::any(),
+                {}};
     }
     double evaluate(const GraspCandidate& c, const MetricContext& ctx) const override {
         const double len = c.axis.norm();
@@ -171,10 +174,11 @@ public:
 } // namespace
 
 double gripperFriction(const Config& config) {
-    // The vacuum cup holds by suction, not friction: it has no mu (and no friction metric).
-    if (config.gripper.type == "three_finger")
-        return config.gripper.three_finger.friction;
-    return config.gripper.parallel_jaw.friction;
+    const Gripper* g = findGripper(config.gripper.type);
+    if (!g)
+        throw ConfigError("gripper.type: no gripper named \"" + config.gripper.type +
+                          "\" is registered");
+    return g->friction(config);
 }
 
 std::unique_ptr<Metric> makeForceClosureMetric() {

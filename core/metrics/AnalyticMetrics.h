@@ -14,7 +14,8 @@ std::unique_ptr<Metric> makeEpsilonMetric();            ///< "epsilon"
 std::unique_ptr<Metric> makeRobustForceClosureMetric(); ///< "robust_force_closure"
 std::unique_ptr<Metric> makeComDistanceMetric();        ///< "com_distance"
 
-/// Friction coefficient of the configured gripper's pads (the mu the metrics evaluate at).
+/// Friction coefficient of the configured gripper's pads (the mu the metrics evaluate at): the
+/// registered gripper's friction(). Throws ConfigError for an unregistered gripper.type.
 double gripperFriction(const Config& config);
 
 } // namespace gf

@@ -33,25 +33,49 @@ const std::vector<std::unique_ptr<Metric>>& metricRegistry() {
 
 const Metric* findMetric(const std::string& name) {
     for (const auto& m : metricRegistry())
-        if (m->info().name == name)
+        if (m->describe().name == name)
             return m.get();
     return nullptr;
 }
 
+MetricInfo Metric::info() const {
+    MetricInfo info = describe();
+    info.grippers.clear();
+    for (const std::string& type : gripperTypes())
+        if (const Gripper* g = findGripper(type); g && info.needs.accepts(g->contactModel()))
+            info.grippers.push_back(type);
+    return info;
+}
+
+const Gripper& contextGripper(const MetricContext& ctx) {
+    if (ctx.gripper)
+        return *ctx.gripper;
+    const Gripper* g = findGripper(ctx.config.gripper.type);
+    if (!g)
+        throw ConfigError("gripper.type: no gripper named \"" + ctx.config.gripper.type +
+                          "\" is registered");
+    return *g;
+}
+
 bool needsPhysics(const Config& cfg, const std::string& gripper) {
+    const Gripper* g = findGripper(gripper);
+    if (!g)
+        return false;
     for (const std::string& name : cfg.metrics.enabled) {
         const Metric* m = findMetric(name);
-        if (!m || !m->expensive())
-            continue;
-        const MetricInfo info = m->info();
-        if (std::find(info.grippers.begin(), info.grippers.end(), gripper) != info.grippers.end())
+        if (m && m->expensive() && m->appliesTo(*g))
             return true;
     }
     return false;
 }
 
 void evaluateMetrics(std::vector<GraspCandidate>& candidates, const std::string& gripper,
-                     const MetricContext& ctx, const TaskContext& task) {
+                     const MetricContext& context, const TaskContext& task) {
+    const Gripper* g = findGripper(gripper);
+    if (!g)
+        throw ConfigError("gripper.type: no gripper named \"" + gripper + "\" is registered");
+    MetricContext ctx = context;
+    ctx.gripper = g;
     struct Active {
         const Metric* metric;
         std::string name;
@@ -61,9 +85,8 @@ void evaluateMetrics(std::vector<GraspCandidate>& candidates, const std::string&
         const Metric* m = findMetric(name);
         if (!m)
             throw ConfigError("metrics.enabled: unknown metric '" + name + "'");
-        const MetricInfo info = m->info();
-        if (std::find(info.grippers.begin(), info.grippers.end(), gripper) == info.grippers.end())
-            continue; // does not apply to this gripper
+        if (!m->appliesTo(*g))
+            continue; // its requirement rejects this gripper's contact model
         if (std::none_of(active.begin(), active.end(),
                          [&](const Active& a) { return a.name == name; }))
             active.push_back({m, name});

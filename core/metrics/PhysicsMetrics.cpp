@@ -10,7 +10,7 @@ namespace {
 
 class SimulatedSuccessMetric final : public Metric {
 public:
-    MetricInfo info() const override {
+    MetricInfo describe() const override {
         return {"simulated_success",
                 "Fraction of physics trials (Bullet; one per gravity direction) in which the "
                 "gripped object stays within physics.max_translation and physics.max_rotation "
@@ -19,7 +19,8 @@ public:
                 1.0,
                 true,
                 "",
-                {"parallel_jaw", "vacuum", "three_finger"}};
+                MetricRequirement::any(),
+                {}};
     }
     bool expensive() const override { return true; }
     double evaluate(const GraspCandidate& c, const MetricContext& ctx) const override {
@@ -30,7 +31,7 @@ public:
         if (!ctx.physics)
             throw Error("simulated_success: no collision model was built for this object");
         const std::vector<TrialRun> runs =
-            runTrials(c, *ctx.physics, ctx.config, ctx.config.gripper.type);
+            runTrials(c, contextGripper(ctx).physicsHand(c, ctx.config), *ctx.physics, ctx.config);
         c.trials.clear();
         int held = 0;
         for (const TrialRun& r : runs) {

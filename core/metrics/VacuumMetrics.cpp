@@ -2,17 +2,16 @@
 // of the cup's seal to the gravity torque. Definitions in VacuumMetrics.h.
 #include "core/metrics/VacuumMetrics.h"
 
-#include "core/grippers/VacuumGripper.h"
-
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace gf {
 namespace {
 
 class SealQualityMetric : public Metric {
 public:
-    MetricInfo info() const override {
+    MetricInfo describe() const override {
         return {"seal_quality",
                 "exp(-mean squared distance of the ring hits from their fitted plane / "
                 "max_plane_deviation^2) x ring deformation ratio clamp(1 - mean |t_k - "
@@ -22,31 +21,31 @@ public:
                 1,
                 true,
                 "",
-                {"vacuum"}};
+                MetricRequirement::suction(),
+                {}};
     }
     double evaluate(const GraspCandidate& c, const MetricContext& ctx) const override {
         if (c.contacts.empty() || c.normals.empty())
             return 0.0;
-        const auto& g = ctx.config.gripper.vacuum;
-        const CupAnalysis A =
-            VacuumGripper::analyzeCup(c.contacts[0], c.normals[0], ctx.scene, ctx.config, true);
-        if (A.ringMisses > 0 || !A.fitted)
+        const std::optional<SealMeasurement> seal =
+            contextGripper(ctx).seal(c, ctx.scene, ctx.config);
+        if (!seal || !seal->sealed || seal->ringDistance.empty())
             return 0.0;
         double dev = 0;
-        for (double t : A.ringDistance)
-            dev += std::abs(t - g.compliance);
-        dev /= double(A.ringDistance.size());
-        const double ratio = std::clamp(1.0 - dev / g.compliance, 0.0, 1.0);
-        const double d2 = g.max_plane_deviation * g.max_plane_deviation;
-        const double fit =
-            d2 > 0 ? std::exp(-A.meanSquaredResidual / d2) : (A.meanSquaredResidual > 0 ? 0 : 1);
+        for (double t : seal->ringDistance)
+            dev += std::abs(t - seal->compliance);
+        dev /= double(seal->ringDistance.size());
+        const double ratio = std::clamp(1.0 - dev / seal->compliance, 0.0, 1.0);
+        const double d2 = seal->maxPlaneDeviation * seal->maxPlaneDeviation;
+        const double fit = d2 > 0 ? std::exp(-seal->meanSquaredResidual / d2)
+                                  : (seal->meanSquaredResidual > 0 ? 0 : 1);
         return fit * ratio;
     }
 };
 
 class WrenchResistanceMetric : public Metric {
 public:
-    MetricInfo info() const override {
+    MetricInfo describe() const override {
         return {"wrench_resistance",
                 "1 - min(1, m g |com - p1| / (suction_force x cup_radius)): the worst-case "
                 "gravity torque about the cup (gravity perpendicular to the lever) against the "
@@ -55,13 +54,16 @@ public:
                 1,
                 true,
                 "",
-                {"vacuum"}};
+                MetricRequirement::suction(),
+                {}};
     }
     double evaluate(const GraspCandidate& c, const MetricContext& ctx) const override {
         if (c.contacts.empty())
             return 0.0;
-        const auto& g = ctx.config.gripper.vacuum;
-        const double limit = g.suction_force * g.cup_radius;
+        const std::optional<SuctionCup> cup = contextGripper(ctx).suctionCup(ctx.config);
+        if (!cup)
+            return 0.0;
+        const double limit = cup->torqueLimit();
         const double torque =
             ctx.mesh.mass.mass * kGravity * (ctx.mesh.mass.com - c.contacts[0]).norm();
         if (!(limit > 0))

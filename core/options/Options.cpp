@@ -11,6 +11,7 @@
 #include <iomanip>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <sstream>
 #include <type_traits>
 
@@ -84,8 +85,9 @@ struct Tables {
     std::vector<OptionGroup> groups;
 };
 
-const Tables& tables() {
-    static const Tables t = [] {
+// Mutable only through addOptionChoice (run-time choices of enum options such as gripper.type).
+Tables& tables() {
+    static Tables t = [] {
         Tables t;
         std::vector<std::string> stack;
         auto group = [&stack] { return stack.empty() ? std::string() : stack.back(); };
@@ -410,6 +412,21 @@ json schemaFor(const OptionSpec& s) {
 }
 
 } // namespace
+
+void addOptionChoice(const std::string& key, const std::string& choice) {
+    static std::mutex mutex;
+    const std::lock_guard<std::mutex> lock(mutex);
+    for (OptionSpec& o : tables().options) {
+        if (o.key != key)
+            continue;
+        if (o.kind != OptionKind::Enum)
+            throw ConfigError("addOptionChoice: " + key + " is not an enum option");
+        if (std::find(o.choices.begin(), o.choices.end(), choice) == o.choices.end())
+            o.choices.push_back(choice);
+        return;
+    }
+    throw ConfigError("addOptionChoice: no option named " + key);
+}
 
 const std::vector<OptionSpec>& optionTable() {
     return tables().options;

@@ -40,6 +40,12 @@ const std::vector<OptionSpec>& optionTable();
 const std::vector<OptionGroup>& optionGroups();
 /// nullptr when the key is not an option.
 const OptionSpec* findOption(const std::string& key);
+/// Accept one more value of the enum option `key`: the layer that owns the option's values adds
+/// those it learns at run time (the gripper registry adds each registerGripper() name to
+/// gripper.type). From then on validation, the schema, the documented config and the GUI forms
+/// list it. Idempotent. Call it before configs are read on other threads (the table is not
+/// locked for readers). Throws ConfigError for an unknown key or an option that is no enum.
+void addOptionChoice(const std::string& key, const std::string& choice);
 
 /// Validate one value for an option; throws ConfigError naming the key, what was expected and
 /// (numbers) the range.

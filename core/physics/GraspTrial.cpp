@@ -1,22 +1,28 @@
 // One grasp trial in Bullet (docs/DESIGN.md 3.4, simulated_success). The world is the object frame
-// at the start; the object is a free dynamic body; the gripper holds still in the world.
+// at the start; the object is a free dynamic body; the gripper holds still in the world. The hand
+// comes from the gripper as plain data (PhysicsHand, core/grasp/Hand.h): this file knows no
+// gripper by name.
 //
-// Fingers (parallel jaw: 2, three finger: 3) are small dynamic cubes, each on a slider that lets
-// it move only along its closing axis, driven by a velocity motor whose force is bounded by
-// physics.grip_force: they close at close_speed and then squeeze with grip_force. During the
-// settle phase there is no gravity. Then the first finger is locked where it is (the hand holds
-// its position, as a real gripper's non-backdrivable finger does) while the others keep
-// squeezing, and gravity pulls along the trial direction for hold_time. The trial fails as soon
-// as the object moved or turned more than the tolerances from where the grip left it.
+// Fingertips are small dynamic cubes, each on a slider that lets it move only along its closing
+// axis, driven by a velocity motor whose force is bounded by physics.grip_force: they close at
+// close_speed and then squeeze with grip_force. During the settle phase there is no gravity. Then
+// the first fingertip is locked where it is (the hand holds its position, as a real gripper's
+// non-backdrivable finger does) while the others keep squeezing, and gravity pulls along the trial
+// direction for hold_time. The trial fails as soon as the object moved or turned more than the
+// tolerances from where the grip left it.
 //
 // Point contacts cannot resist twisting about their normal, so each fingertip gets Bullet's
 // torsional ("spinning") friction mu x pad_radius: the soft-finger model of the epsilon metric.
 //
-// Vacuum: the cup is a fixed attachment at the contact that breaks when the pull along the cup
-// axis exceeds suction_force, the shear exceeds mu x suction_force, or the torque about the
-// contact exceeds suction_force x cup_radius; the object then falls.
+// A suction cup is a fixed attachment at the contact that breaks when the pull along the cup axis
+// exceeds its force, the shear exceeds mu x force, or the torque about the contact exceeds its
+// torque limit; the object then falls.
+//
+// A trial runs in steps: world set-up (solver and object), hand set-up (fingertips on sliders, or
+// the cup), then either the settle phase (shared by every gravity direction of a candidate, see
+// Settled) or, from a settled state, the hold phase and its outcome.
 #include "core/common/Error.h"
-#include "core/grippers/ThreeFingerGripper.h"
+#include "core/grippers/Gripper.h"
 #include "internal/PhysicsInternal.h"
 
 #include <BulletDynamics/ConstraintSolver/btFixedConstraint.h>
@@ -73,93 +79,11 @@ struct Finger {
     Vec3 start; ///< initial centre
 };
 
-Isometry frameWithX(const Vec3& x, const Vec3& hint, const Vec3& origin) {
-    Vec3 z = hint - hint.dot(x) * x;
-    if (z.norm() < 1e-6)
-        z = anyPerpendicular(x);
-    z.normalize();
-    Isometry t = Isometry::Identity();
-    t.linear().col(0) = x;
-    t.linear().col(1) = z.cross(x);
-    t.linear().col(2) = z;
-    t.translation() = origin;
-    return t;
-}
-
 double rotationDeg(const btTransform& a, const btTransform& b) {
     const btQuaternion q = a.getRotation() * b.getRotation().inverse();
     const double w = std::min(1.0, std::abs((double)q.getW()));
     return 2.0 * std::acos(w) * 180.0 / kPi;
 }
-
-/// Closing direction of each finger: along the grasp axis for the parallel jaw (toward the
-/// other contact in squeeze mode, away from it in expand mode), toward the contacts' centre in
-/// the grasp plane for three fingers.
-std::vector<Vec3> closingDirections(const GraspCandidate& c, const std::string& gripper) {
-    std::vector<Vec3> d;
-    if (gripper == "parallel_jaw") {
-        const Vec3 a = c.axis.normalized();
-        for (std::size_t i = 0; i < c.contacts.size(); ++i)
-            d.push_back(c.normals[i].dot(a) > 0 ? Vec3(-a) : a);
-    } else {
-        const Vec3 axis = c.axis.norm() > 0 ? Vec3(c.axis.normalized()) : Vec3::UnitZ();
-        for (const Vec3& p : c.contacts)
-            d.push_back(-fingerOutward(p, c.center, axis));
-    }
-    return d;
-}
-
-struct Recorder {
-    int every = 0;
-    std::vector<TrialFrame>* frames = nullptr;
-    Isometry bodyToObject;
-    void operator()(int step, double time, const btRigidBody& obj,
-                    const std::vector<Isometry>& fingers, bool gravityOn) const {
-        if (every <= 0 || step % every != 0)
-            return;
-        TrialFrame f;
-        f.time = time;
-        f.object = fromBt(obj.getWorldTransform()) * bodyToObject;
-        f.fingers = fingers;
-        f.gravityOn = gravityOn;
-        frames->push_back(std::move(f));
-    }
-};
-
-} // namespace
-
-double trialFriction(const Config& cfg, const std::string& gripper) {
-    if (cfg.physics.friction >= 0)
-        return cfg.physics.friction;
-    if (gripper == "three_finger")
-        return cfg.gripper.three_finger.friction;
-    if (gripper == "parallel_jaw")
-        return cfg.gripper.parallel_jaw.friction;
-    return 0.5; // vacuum: the cup lip's friction for shear
-}
-
-std::vector<Vec3> gravityDirections(const Config& cfg) {
-    std::vector<Vec3> d;
-    if (cfg.physics.gravity_directions == "axes") {
-        for (int axis = 0; axis < 3; ++axis)
-            for (double s : {1.0, -1.0}) {
-                Vec3 v = Vec3::Zero();
-                v[axis] = s;
-                d.push_back(v);
-            }
-        return d;
-    }
-    const int n = cfg.physics.direction_count;
-    const double golden = kPi * (3.0 - std::sqrt(5.0));
-    for (int i = 0; i < n; ++i) {
-        const double z = 1.0 - (2.0 * i + 1.0) / n;
-        const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-        d.emplace_back(r * std::cos(golden * i), r * std::sin(golden * i), z);
-    }
-    return d;
-}
-
-namespace {
 
 /// The state of a trial world when the grip has settled: every direction's hold starts from it
 /// in a fresh world (the settle phase has no gravity, so it is the same for all directions).
@@ -190,29 +114,19 @@ void restore(btRigidBody& b, const Settled::Body& s) {
     b.setInterpolationAngularVelocity(s.w);
 }
 
-/// One trial world. With `capture`, only the settle phase runs and its end state is stored;
-/// with `from`, the world starts in that state and only the hold phase runs.
-TrialRun simulate(const GraspCandidate& c, const Vec3& gravityDir, const CollisionModel& model,
-                  const Config& cfg, const std::string& gripper, int recordEvery,
-                  const TaskContext& task, Settled* capture, const Settled* from) {
-    const auto& P = cfg.physics;
-    const double dt = P.time_step;
-    const double mu = trialFriction(cfg, gripper);
-    const bool vacuum = gripper == "vacuum";
-    if (c.contacts.empty() || c.contacts.size() != c.normals.size())
-        throw Error("physics: candidate " + std::to_string(c.id) + " has no contacts");
-
-    TrialRun run;
-    run.outcome.gravity = gravityDir.normalized();
-    World w;
-    w.world.setGravity(btVector3(0, 0, 0));
-    btContactSolverInfo& si = w.world.getSolverInfo();
-    si.m_numIterations = P.solver_iterations;
-    si.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
-
-    // The object.
-    const Isometry bodyFrame = model.bodyFrame();
-    {
+/// One trial world and its clock: the object, the hand, the recorded frames.
+class Trial {
+public:
+    /// World set-up: the solver and the object (a free body in its principal frame, without
+    /// gravity until the hold).
+    Trial(const CollisionModel& model, const Config& cfg, TrialRun& run, int recordEvery,
+          const TaskContext& task)
+        : P_(cfg.physics), run_(run), task_(task), recordEvery_(recordEvery),
+          bodyToObject_(model.bodyFrame().inverse()) {
+        w_.world.setGravity(btVector3(0, 0, 0));
+        btContactSolverInfo& si = w_.world.getSolverInfo();
+        si.m_numIterations = P_.solver_iterations;
+        si.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
         btRigidBody::btRigidBodyConstructionInfo ci(model.mass(), nullptr, model.impl().shape.get(),
                                                     toBt(model.principalInertia()));
         // Bullet combines friction as f0 f1 and torsional/rolling friction as s0 f1 + s1 f0:
@@ -221,244 +135,290 @@ TrialRun simulate(const GraspCandidate& c, const Vec3& gravityDir, const Collisi
         ci.m_rollingFriction = 0.0;
         ci.m_spinningFriction = 0.0;
         ci.m_restitution = 0.0;
-        ci.m_startWorldTransform = toBt(bodyFrame);
-        w.bodies.push_back(std::make_unique<btRigidBody>(ci));
+        ci.m_startWorldTransform = toBt(model.bodyFrame());
+        w_.bodies.push_back(std::make_unique<btRigidBody>(ci));
+        obj_ = w_.bodies.back().get();
+        obj_->setActivationState(DISABLE_DEACTIVATION);
+        w_.world.addRigidBody(obj_);
     }
-    btRigidBody& obj = *w.bodies.back();
-    obj.setActivationState(DISABLE_DEACTIVATION);
-    w.world.addRigidBody(&obj);
 
-    Recorder rec{recordEvery, &run.frames, bodyFrame.inverse()};
-    std::vector<Isometry> fingerPoses;
-    std::vector<Finger> fingers;
-    const double h = 0.5 * P.finger_size;
-    const double gap = 0.001;
+    /// Hand set-up: the cup's attachment, or every fingertip on its slider.
+    void setUpHand(const PhysicsHand& hand, double mu) {
+        if (hand.cup)
+            addCup(*hand.cup);
+        else
+            for (const PhysicsFingertip& tip : hand.fingers)
+                addFingertip(tip, mu);
+    }
 
-    btFixedConstraint* cup = nullptr;
-    btJointFeedback cupFeedback;
-    Vec3 cupNormal = Vec3::UnitZ();
-    if (vacuum) {
-        // The attachment, at the contact, in the object's body frame and in the world.
-        cupNormal = c.normals[0].normalized();
-        const Isometry cupPose = frameWithX(-cupNormal, c.approach, c.contacts[0]);
-        const btTransform inObj = toBt(bodyFrame.inverse() * cupPose);
-        auto fixed = std::make_unique<btFixedConstraint>(obj, w.ground, inObj, toBt(cupPose));
-        fixed->setJointFeedback(&cupFeedback);
-        cup = fixed.get();
-        w.world.addConstraint(cup, true);
-        w.constraints.push_back(std::move(fixed));
-        fingerPoses.push_back(cupPose);
-    } else {
-        const std::vector<Vec3> dirs = closingDirections(c, gripper);
-        double span = 0;
-        for (const Vec3& p : c.contacts)
-            span = std::max(span, (p - c.center).norm());
-        for (std::size_t i = 0; i < c.contacts.size(); ++i) {
-            const Vec3 p = c.contacts[i], d = dirs[i];
-            Finger f;
-            f.dir = d;
-            auto box = std::make_unique<btBoxShape>(btVector3(h, h, h));
-            // Start a gap outside the contact, walking outward along the closing line while the
-            // fingertip would overlap the collision model: a decomposition's pieces bulge past
-            // the mesh (up to hacd_concavity), and a fingertip started inside one is shot out.
-            f.start = p - d * (h + gap);
-            {
-                btCollisionObject probe;
-                probe.setCollisionShape(box.get());
-                for (int k = 0; k < 60; ++k) {
-                    probe.setWorldTransform(toBt(frameWithX(d, c.approach, f.start)));
-                    OverlapTest overlap;
-                    w.world.contactPairTest(&probe, &obj, overlap);
-                    if (!overlap.hit)
-                        break;
-                    f.start -= d * 0.0005;
-                }
-            }
-            box->setMargin(std::min(0.0005, 0.2 * h));
-            box->initializePolyhedralFeatures();
-            btVector3 inertia;
-            box->calculateLocalInertia(P.finger_mass, inertia);
-            btRigidBody::btRigidBodyConstructionInfo ci(P.finger_mass, nullptr, box.get(), inertia);
-            ci.m_friction = mu;
-            ci.m_spinningFriction = mu * P.pad_radius;
-            // Bullet applies torsional friction only when rolling friction is on; a negligible
-            // rolling resistance switches it on.
-            ci.m_rollingFriction = 1e-9;
-            ci.m_restitution = 0.0;
-            const Isometry pose = frameWithX(d, c.approach, f.start);
-            ci.m_startWorldTransform = toBt(pose);
-            w.shapes.push_back(std::move(box));
-            w.bodies.push_back(std::make_unique<btRigidBody>(ci));
-            f.body = w.bodies.back().get();
-            f.body->setFlags(f.body->getFlags() | BT_DISABLE_WORLD_GRAVITY);
-            // Friction anchors: a sticking contact keeps its points on both bodies and the
-            // solver corrects their drift, so static friction does not creep under a load.
-            f.body->setCollisionFlags(f.body->getCollisionFlags() |
-                                      btCollisionObject::CF_HAS_FRICTION_ANCHOR);
-            f.body->setActivationState(DISABLE_DEACTIVATION);
-            w.world.addRigidBody(f.body);
-            // Slider along the finger's x axis (= closing direction), no rotation.
-            auto slider = std::make_unique<btSliderConstraint>(w.ground, *f.body, toBt(pose),
-                                                               btTransform::getIdentity(), true);
-            slider->setLowerAngLimit(0);
-            slider->setUpperAngLimit(0);
-            slider->setLowerLinLimit(-0.01);
-            slider->setUpperLinLimit(gap + 2.0 * span + 2.0 * h);
-            slider->setRestitutionLimLin(0);
-            slider->setPoweredLinMotor(true);
-            slider->setTargetLinMotorVelocity(P.close_speed);
-            slider->setMaxLinMotorForce(P.grip_force);
-            f.slider = slider.get();
-            w.world.addConstraint(f.slider, true);
-            w.constraints.push_back(std::move(slider));
-            fingers.push_back(f);
-            fingerPoses.push_back(pose);
+    /// Start from a settled state (fingertips restored, its frames kept) or from the set-up
+    /// (frame 0 recorded).
+    void startFrom(const Settled* from) {
+        if (from) {
+            step_ = from->step;
+            time_ = from->time;
+        }
+        if (from && !fingers_.empty()) {
+            restore(*obj_, from->object);
+            for (std::size_t i = 0; i < fingers_.size(); ++i)
+                restore(*fingers_[i].body, from->fingers[i]);
+            updateFingerPoses();
+            run_.frames = from->frames;
+        } else {
+            record(0, false);
         }
     }
-    auto updateFingerPoses = [&] {
-        for (std::size_t i = 0; i < fingers.size(); ++i)
-            fingerPoses[i] = fromBt(fingers[i].body->getWorldTransform());
-    };
 
-    int step = from ? from->step : 0;
-    double time = from ? from->time : 0.0;
-    auto advance = [&](bool gravityOn) {
-        w.world.stepSimulation(dt, 0, dt);
-        ++step;
-        if (step % 256 == 0)
-            task.checkCancel();
-        time += dt;
-        updateFingerPoses();
-        rec(step, time, obj, fingerPoses, gravityOn);
-    };
-    if (from && !vacuum) {
-        restore(obj, from->object);
-        for (std::size_t i = 0; i < fingers.size(); ++i)
-            restore(*fingers[i].body, from->fingers[i]);
-        updateFingerPoses();
-        run.frames = from->frames;
-    } else {
-        rec(0, 0.0, obj, fingerPoses, false);
-    }
-
-    // Settle: close and squeeze without gravity.
-    if (!vacuum && !from) {
-        auto touchingNow = [&] {
-            std::vector<bool> touching(fingers.size(), false);
-            const int nm = w.dispatcher.getNumManifolds();
-            for (int m = 0; m < nm; ++m) {
-                const btPersistentManifold* man = w.dispatcher.getManifoldByIndexInternal(m);
-                for (std::size_t i = 0; i < fingers.size(); ++i) {
-                    const bool pair =
-                        (man->getBody0() == &obj && man->getBody1() == fingers[i].body) ||
-                        (man->getBody1() == &obj && man->getBody0() == fingers[i].body);
-                    if (!pair)
-                        continue;
-                    for (int k = 0; k < man->getNumContacts(); ++k)
-                        if (man->getContactPoint(k).getDistance() < 0.001)
-                            touching[i] = true;
-                }
-            }
-            return touching;
-        };
-        std::vector<bool> everTouched(fingers.size(), false);
-        const int settleSteps = (int)std::ceil(P.settle_time / dt - 1e-9);
-        // The grip has settled once every fingertip touches and nothing has moved faster than
-        // 1 mm/s (or 1 deg/s) for 20 ms; the rest of settle_time is then skipped.
-        const int calmNeeded = std::max(5, (int)std::ceil(0.02 / dt));
-        int calm = 0;
-        for (int i = 0; i < settleSteps; ++i) {
-            advance(false);
-            const std::vector<bool> t = touchingNow();
-            bool all = true;
-            for (std::size_t k = 0; k < t.size(); ++k) {
-                everTouched[k] = everTouched[k] || t[k];
-                all = all && t[k];
-            }
-            bool still = all && obj.getLinearVelocity().length() < 1e-3 &&
-                         obj.getAngularVelocity().length() < 1.0 * kPi / 180.0;
-            for (const Finger& f : fingers)
-                still = still && f.body->getLinearVelocity().length() < 1e-3;
-            calm = still ? calm + 1 : 0;
-            if (calm >= calmNeeded)
-                break;
-        }
-        // Every fingertip must touch the object when the grip has settled: one that never did
-        // missed it; otherwise the squeeze pushed the object out of the grip.
-        const std::vector<bool> touching = touchingNow();
-        Settled& out = *capture;
-        if (std::find(touching.begin(), touching.end(), false) != touching.end()) {
-            const bool missed =
-                std::find(everTouched.begin(), everTouched.end(), false) != everTouched.end();
-            out.ok = false;
-            out.failure.success = false;
-            out.failure.result = missed ? "missed" : "escaped";
-        }
-        out.object = stateOf(obj);
-        for (const Finger& f : fingers)
-            out.fingers.push_back(stateOf(*f.body));
-        out.lock = (fromBt(fingers[0].body->getWorldTransform().getOrigin()) - fingers[0].start)
-                       .dot(fingers[0].dir);
-        out.step = step;
-        out.time = time;
-        out.frames = std::move(run.frames);
-        return run;
-    }
-    if (!vacuum) {
-        // The hand holds the first finger where the grip left it; the others keep squeezing.
-        Finger& f0 = fingers[0];
+    /// Settle: close and squeeze without gravity until the grip is calm (or settle_time ends);
+    /// stores the end state (and "missed" / "escaped" when a fingertip does not touch).
+    void settle(Settled& out);
+    /// The hand holds the first fingertip where the grip left it; the others keep squeezing.
+    void lockFirstFinger(double lock) {
+        if (fingers_.empty())
+            return;
+        Finger& f0 = fingers_[0];
         f0.slider->setPoweredLinMotor(false);
-        f0.slider->setLowerLinLimit(from->lock);
-        f0.slider->setUpperLinLimit(from->lock);
+        f0.slider->setLowerLinLimit(lock);
+        f0.slider->setUpperLinLimit(lock);
     }
+    /// Hold: gravity along `gravity` (unit) for hold_time; decides run.outcome.
+    void hold(const Vec3& gravity, double mu);
 
-    // Hold: gravity along the trial direction.
-    const btTransform ref = obj.getWorldTransform();
-    const Vec3 g = run.outcome.gravity * P.gravity;
-    obj.setGravity(toBt(g));
-    const int holdSteps = (int)std::ceil(P.hold_time / dt - 1e-9);
-    const double maxT = P.max_translation, maxR = P.max_rotation;
-    const double suction = cfg.gripper.vacuum.suction_force;
-    const double torqueLimit = suction * cfg.gripper.vacuum.cup_radius;
+private:
+    void addCup(const PhysicsCup& cup);
+    void addFingertip(const PhysicsFingertip& tip, double mu);
+    void advance(bool gravityOn) {
+        w_.world.stepSimulation(P_.time_step, 0, P_.time_step);
+        ++step_;
+        if (step_ % 256 == 0)
+            task_.checkCancel();
+        time_ += P_.time_step;
+        updateFingerPoses();
+        record(step_, gravityOn);
+    }
+    void updateFingerPoses() {
+        for (std::size_t i = 0; i < fingers_.size(); ++i)
+            fingerPoses_[i] = fromBt(fingers_[i].body->getWorldTransform());
+    }
+    void record(int step, bool gravityOn) {
+        if (recordEvery_ <= 0 || step % recordEvery_ != 0)
+            return;
+        TrialFrame f;
+        f.time = time_;
+        f.object = fromBt(obj_->getWorldTransform()) * bodyToObject_;
+        f.fingers = fingerPoses_;
+        f.gravityOn = gravityOn;
+        run_.frames.push_back(std::move(f));
+    }
+    /// Per fingertip: it touches the object now (a contact closer than 1 mm).
+    std::vector<bool> touching() const;
+    /// The cup breaks: the wrench it exerted on the object in the last step exceeds its limits.
+    bool cupBreaks(double mu) const;
+
+    const Config::physics_t& P_;
+    TrialRun& run_;
+    const TaskContext& task_;
+    int recordEvery_ = 0;
+    Isometry bodyToObject_;
+    World w_;
+    btRigidBody* obj_ = nullptr;
+    std::vector<Finger> fingers_;
+    std::vector<Isometry> fingerPoses_; ///< fingertip poses, or the cup's attachment
+    btFixedConstraint* cup_ = nullptr;
+    btJointFeedback cupFeedback_;
+    PhysicsCup cupSpec_;
+    int step_ = 0;
+    double time_ = 0;
+};
+
+void Trial::addCup(const PhysicsCup& cup) {
+    // The attachment, at the contact, in the object's body frame and in the world.
+    cupSpec_ = cup;
+    const btTransform inObj = toBt(bodyToObject_ * cup.attach);
+    auto fixed = std::make_unique<btFixedConstraint>(*obj_, w_.ground, inObj, toBt(cup.attach));
+    fixed->setJointFeedback(&cupFeedback_);
+    cup_ = fixed.get();
+    w_.world.addConstraint(cup_, true);
+    w_.constraints.push_back(std::move(fixed));
+    fingerPoses_.push_back(cup.attach);
+}
+
+void Trial::addFingertip(const PhysicsFingertip& tip, double mu) {
+    const double h = 0.5 * tip.size;
+    Finger f;
+    f.dir = tip.closing();
+    f.start = tip.start.translation();
+    Isometry pose = tip.start;
+    auto box = std::make_unique<btBoxShape>(btVector3(h, h, h));
+    // Walk outward along the closing line while the fingertip would overlap the collision model:
+    // a decomposition's pieces bulge past the mesh (up to hacd_concavity), and a fingertip
+    // started inside one is shot out.
+    {
+        btCollisionObject probe;
+        probe.setCollisionShape(box.get());
+        for (int k = 0; k < 60; ++k) {
+            pose.translation() = f.start;
+            probe.setWorldTransform(toBt(pose));
+            OverlapTest overlap;
+            w_.world.contactPairTest(&probe, obj_, overlap);
+            if (!overlap.hit)
+                break;
+            f.start -= f.dir * 0.0005;
+        }
+    }
+    pose.translation() = f.start;
+    box->setMargin(std::min(0.0005, 0.2 * h));
+    box->initializePolyhedralFeatures();
+    btVector3 inertia;
+    box->calculateLocalInertia(P_.finger_mass, inertia);
+    btRigidBody::btRigidBodyConstructionInfo ci(P_.finger_mass, nullptr, box.get(), inertia);
+    ci.m_friction = mu;
+    ci.m_spinningFriction = mu * P_.pad_radius;
+    // Bullet applies torsional friction only when rolling friction is on; a negligible rolling
+    // resistance switches it on.
+    ci.m_rollingFriction = 1e-9;
+    ci.m_restitution = 0.0;
+    ci.m_startWorldTransform = toBt(pose);
+    w_.shapes.push_back(std::move(box));
+    w_.bodies.push_back(std::make_unique<btRigidBody>(ci));
+    f.body = w_.bodies.back().get();
+    f.body->setFlags(f.body->getFlags() | BT_DISABLE_WORLD_GRAVITY);
+    // Friction anchors: a sticking contact keeps its points on both bodies and the solver
+    // corrects their drift, so static friction does not creep under a load.
+    f.body->setCollisionFlags(f.body->getCollisionFlags() |
+                              btCollisionObject::CF_HAS_FRICTION_ANCHOR);
+    f.body->setActivationState(DISABLE_DEACTIVATION);
+    w_.world.addRigidBody(f.body);
+    // Slider along the fingertip's x axis (= closing direction), no rotation.
+    auto slider = std::make_unique<btSliderConstraint>(w_.ground, *f.body, toBt(pose),
+                                                       btTransform::getIdentity(), true);
+    slider->setLowerAngLimit(0);
+    slider->setUpperAngLimit(0);
+    slider->setLowerLinLimit(-0.01);
+    slider->setUpperLinLimit(tip.travel);
+    slider->setRestitutionLimLin(0);
+    slider->setPoweredLinMotor(true);
+    slider->setTargetLinMotorVelocity(P_.close_speed);
+    slider->setMaxLinMotorForce(P_.grip_force);
+    f.slider = slider.get();
+    w_.world.addConstraint(f.slider, true);
+    w_.constraints.push_back(std::move(slider));
+    fingers_.push_back(f);
+    fingerPoses_.push_back(pose);
+}
+
+std::vector<bool> Trial::touching() const {
+    std::vector<bool> touching(fingers_.size(), false);
+    const int nm = w_.dispatcher.getNumManifolds();
+    for (int m = 0; m < nm; ++m) {
+        const btPersistentManifold* man = w_.dispatcher.getManifoldByIndexInternal(m);
+        for (std::size_t i = 0; i < fingers_.size(); ++i) {
+            const bool pair = (man->getBody0() == obj_ && man->getBody1() == fingers_[i].body) ||
+                              (man->getBody1() == obj_ && man->getBody0() == fingers_[i].body);
+            if (!pair)
+                continue;
+            for (int k = 0; k < man->getNumContacts(); ++k)
+                if (man->getContactPoint(k).getDistance() < 0.001)
+                    touching[i] = true;
+        }
+    }
+    return touching;
+}
+
+void Trial::settle(Settled& out) {
+    std::vector<bool> everTouched(fingers_.size(), false);
+    const double dt = P_.time_step;
+    const int settleSteps = (int)std::ceil(P_.settle_time / dt - 1e-9);
+    // The grip has settled once every fingertip touches and nothing has moved faster than
+    // 1 mm/s (or 1 deg/s) for 20 ms; the rest of settle_time is then skipped.
+    const int calmNeeded = std::max(5, (int)std::ceil(0.02 / dt));
+    int calm = 0;
+    for (int i = 0; i < settleSteps; ++i) {
+        advance(false);
+        const std::vector<bool> t = touching();
+        bool all = true;
+        for (std::size_t k = 0; k < t.size(); ++k) {
+            everTouched[k] = everTouched[k] || t[k];
+            all = all && t[k];
+        }
+        bool still = all && obj_->getLinearVelocity().length() < 1e-3 &&
+                     obj_->getAngularVelocity().length() < 1.0 * kPi / 180.0;
+        for (const Finger& f : fingers_)
+            still = still && f.body->getLinearVelocity().length() < 1e-3;
+        calm = still ? calm + 1 : 0;
+        if (calm >= calmNeeded)
+            break;
+    }
+    // Every fingertip must touch the object when the grip has settled: one that never did
+    // missed it; otherwise the squeeze pushed the object out of the grip.
+    const std::vector<bool> now = touching();
+    if (std::find(now.begin(), now.end(), false) != now.end()) {
+        const bool missed =
+            std::find(everTouched.begin(), everTouched.end(), false) != everTouched.end();
+        out.ok = false;
+        out.failure.success = false;
+        out.failure.result = missed ? "missed" : "escaped";
+    }
+    out.object = stateOf(*obj_);
+    for (const Finger& f : fingers_)
+        out.fingers.push_back(stateOf(*f.body));
+    out.lock = (fromBt(fingers_[0].body->getWorldTransform().getOrigin()) - fingers_[0].start)
+                   .dot(fingers_[0].dir);
+    out.step = step_;
+    out.time = time_;
+    out.frames = std::move(run_.frames);
+}
+
+bool Trial::cupBreaks(double mu) const {
+    // The wrench the cup exerts on the object, about the contact point.
+    const Vec3 f = fromBt(cupFeedback_.m_appliedForceBodyA);
+    const Vec3 comWorld = fromBt(obj_->getWorldTransform().getOrigin());
+    const Vec3 tau =
+        fromBt(cupFeedback_.m_appliedTorqueBodyA) + (comWorld - cupSpec_.contact).cross(f);
+    const Vec3& n = cupSpec_.normal;
+    const double pull = f.dot(n);
+    const double shear = (f - pull * n).norm();
+    const double suction = cupSpec_.cup.force;
+    return pull > suction || shear > mu * suction || tau.norm() > cupSpec_.cup.torqueLimit();
+}
+
+void Trial::hold(const Vec3& gravity, double mu) {
+    const double dt = P_.time_step;
+    const btTransform ref = obj_->getWorldTransform();
+    obj_->setGravity(toBt(Vec3(gravity * P_.gravity)));
+    const int holdSteps = (int)std::ceil(P_.hold_time / dt - 1e-9);
+    const double maxT = P_.max_translation, maxR = P_.max_rotation;
     int restSteps = 0;
     const int restNeeded = std::max(10, (int)std::ceil(0.05 / dt));
     // Speeds (m/s, deg/s) of the last restNeeded steps, a ring: the acceleration over the window.
     std::vector<std::pair<double, double>> speeds(std::size_t(restNeeded), {0.0, 0.0});
     // Once the outcome is decided it is frozen; a recorded trial keeps simulating for the
     // replay (the object falling, or holding to the end) without changing it.
-    bool decided = false, attached = cup != nullptr;
-    run.outcome.success = true;
-    run.outcome.result = "held";
+    TrialOutcome& out = run_.outcome;
+    bool decided = false, attached = cup_ != nullptr;
+    out.success = true;
+    out.result = "held";
     auto decide = [&](bool success, const char* result) {
-        run.outcome.success = success;
-        run.outcome.result = result;
+        out.success = success;
+        out.result = result;
         decided = true;
     };
     for (int i = 0; i < holdSteps; ++i) {
-        if (cup)
-            cupFeedback = btJointFeedback();
+        if (cup_)
+            cupFeedback_ = btJointFeedback();
         advance(true);
-        if (attached) {
-            // The wrench the cup exerts on the object, about the contact point.
-            const Vec3 f = fromBt(cupFeedback.m_appliedForceBodyA);
-            const Vec3 comWorld = fromBt(obj.getWorldTransform().getOrigin());
-            const Vec3 tau =
-                fromBt(cupFeedback.m_appliedTorqueBodyA) + (comWorld - c.contacts[0]).cross(f);
-            const double pull = f.dot(cupNormal);
-            const double shear = (f - pull * cupNormal).norm();
-            if (pull > suction || shear > mu * suction || tau.norm() > torqueLimit) {
-                w.world.removeConstraint(cup);
-                attached = false;
-                if (!decided)
-                    decide(false, "released");
-            }
+        if (attached && cupBreaks(mu)) {
+            w_.world.removeConstraint(cup_);
+            attached = false;
+            if (!decided)
+                decide(false, "released");
         }
-        const btTransform& now = obj.getWorldTransform();
+        const btTransform& now = obj_->getWorldTransform();
         const double dT = (now.getOrigin() - ref.getOrigin()).length();
         const double dR = rotationDeg(now, ref);
         if (!decided) {
-            run.outcome.translation = std::max(run.outcome.translation, dT);
-            run.outcome.rotation = std::max(run.outcome.rotation, dR);
+            out.translation = std::max(out.translation, dT);
+            out.rotation = std::max(out.rotation, dR);
             if (dT > maxT || dR > maxR)
                 decide(false, dT > maxT ? "slipped" : "rotated");
         }
@@ -468,8 +428,8 @@ TrialRun simulate(const GraspCandidate& c, const Vec3& gravityDir, const Collisi
             // within half the remaining tolerance, so the grasp holds. The acceleration term
             // keeps a slowly starting, unresisted spin from being called held.
             const double remaining = (holdSteps - i - 1) * dt;
-            const double v = obj.getLinearVelocity().length();
-            const double wdeg = obj.getAngularVelocity().length() * 180.0 / kPi;
+            const double v = obj_->getLinearVelocity().length();
+            const double wdeg = obj_->getAngularVelocity().length() * 180.0 / kPi;
             const std::size_t slot = std::size_t(i) % speeds.size();
             const bool full = i >= (int)speeds.size();
             const double window = double(speeds.size()) * dt;
@@ -483,25 +443,52 @@ TrialRun simulate(const GraspCandidate& c, const Vec3& gravityDir, const Collisi
             if (restSteps >= restNeeded)
                 decide(true, "held");
         }
-        if (decided && recordEvery <= 0)
+        if (decided && recordEvery_ <= 0)
             break;
-        if (decided && !run.outcome.success && dT > 5.0 * std::max(maxT, 0.01))
+        if (decided && !out.success && dT > 5.0 * std::max(maxT, 0.01))
             break; // the replay has shown the fall
     }
+}
+
+/// The friction coefficient of a trial with `hand`.
+double handFriction(const Config& cfg, const PhysicsHand& hand) {
+    return cfg.physics.friction >= 0 ? cfg.physics.friction : hand.friction;
+}
+
+/// One trial world. With `capture`, only the settle phase runs and its end state is stored;
+/// with `from`, the world starts in that state and only the hold phase runs.
+TrialRun simulate(const GraspCandidate& c, const PhysicsHand& hand, const Vec3& gravityDir,
+                  const CollisionModel& model, const Config& cfg, int recordEvery,
+                  const TaskContext& task, Settled* capture, const Settled* from) {
+    if (hand.empty())
+        throw Error("physics: candidate " + std::to_string(c.id) + " has no contacts");
+    const double mu = handFriction(cfg, hand);
+    TrialRun run;
+    run.outcome.gravity = gravityDir.normalized();
+    Trial trial(model, cfg, run, recordEvery, task);
+    trial.setUpHand(hand, mu);
+    trial.startFrom(from);
+    if (capture) {
+        trial.settle(*capture);
+        return run;
+    }
+    if (from)
+        trial.lockFirstFinger(from->lock);
+    trial.hold(run.outcome.gravity, mu);
     return run;
 }
 
-/// The settle phase of `c` (nothing for vacuum: the cup attaches at once).
-Settled settle(const GraspCandidate& c, const CollisionModel& model, const Config& cfg,
-               const std::string& gripper, int recordEvery, const TaskContext& task) {
+/// The settle phase of `c` (nothing for a cup: it attaches at once).
+Settled settle(const GraspCandidate& c, const PhysicsHand& hand, const CollisionModel& model,
+               const Config& cfg, int recordEvery, const TaskContext& task) {
     Settled s;
-    if (gripper != "vacuum") // the cup attaches at once: nothing to settle
-        simulate(c, Vec3::UnitZ(), model, cfg, gripper, recordEvery, task, &s, nullptr);
+    if (!hand.cup)
+        simulate(c, hand, Vec3::UnitZ(), model, cfg, recordEvery, task, &s, nullptr);
     return s;
 }
 
-TrialRun hold(const GraspCandidate& c, const Vec3& gravity, const CollisionModel& model,
-              const Config& cfg, const std::string& gripper, int recordEvery,
+TrialRun hold(const GraspCandidate& c, const PhysicsHand& hand, const Vec3& gravity,
+              const CollisionModel& model, const Config& cfg, int recordEvery,
               const TaskContext& task, const Settled& settled) {
     if (!settled.ok) {
         TrialRun r;
@@ -510,30 +497,80 @@ TrialRun hold(const GraspCandidate& c, const Vec3& gravity, const CollisionModel
         r.frames = settled.frames;
         return r;
     }
-    return simulate(c, gravity, model, cfg, gripper, recordEvery, task, nullptr, &settled);
+    return simulate(c, hand, gravity, model, cfg, recordEvery, task, nullptr, &settled);
+}
+
+/// The hand of the registered gripper `gripper` at `c`.
+PhysicsHand handOf(const GraspCandidate& c, const Config& cfg, const std::string& gripper) {
+    const Gripper* g = findGripper(gripper);
+    if (!g)
+        throw ConfigError("physics: unknown gripper \"" + gripper + "\"");
+    return g->physicsHand(c, cfg);
 }
 
 } // namespace
 
+double trialFriction(const Config& cfg, const std::string& gripper) {
+    if (cfg.physics.friction >= 0)
+        return cfg.physics.friction;
+    const Gripper* g = findGripper(gripper);
+    if (!g)
+        throw ConfigError("physics: unknown gripper \"" + gripper + "\"");
+    return g->friction(cfg);
+}
+
+std::vector<Vec3> gravityDirections(const Config& cfg) {
+    std::vector<Vec3> d;
+    if (cfg.physics.gravity_directions == "axes") {
+        for (int axis = 0; axis < 3; ++axis)
+            for (double s : {1.0, -1.0}) {
+                Vec3 v = Vec3::Zero();
+                v[axis] = s;
+                d.push_back(v);
+            }
+        return d;
+    }
+    const int n = cfg.physics.direction_count;
+    const double golden = kPi * (3.0 - std::sqrt(5.0));
+    for (int i = 0; i < n; ++i) {
+        const double z = 1.0 - (2.0 * i + 1.0) / n;
+        const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+        d.emplace_back(r * std::cos(golden * i), r * std::sin(golden * i), z);
+    }
+    return d;
+}
+
+TrialRun runTrial(const GraspCandidate& c, const PhysicsHand& hand, const Vec3& gravity,
+                  const CollisionModel& model, const Config& cfg, int recordEvery,
+                  const TaskContext& task) {
+    const Settled s = settle(c, hand, model, cfg, recordEvery, task);
+    return hold(c, hand, gravity, model, cfg, recordEvery, task, s);
+}
+
+std::vector<TrialRun> runTrials(const GraspCandidate& c, const PhysicsHand& hand,
+                                const CollisionModel& model, const Config& cfg, int recordEvery,
+                                const TaskContext& task) {
+    std::vector<TrialRun> runs;
+    const Settled s = settle(c, hand, model, cfg, recordEvery, task);
+    const std::vector<Vec3> dirs = gravityDirections(cfg);
+    for (std::size_t i = 0; i < dirs.size(); ++i) {
+        task.checkCancel();
+        runs.push_back(hold(c, hand, dirs[i], model, cfg, recordEvery, task, s));
+        task.progress(double(i + 1) / double(dirs.size()));
+    }
+    return runs;
+}
+
 TrialRun runTrial(const GraspCandidate& c, const Vec3& gravity, const CollisionModel& model,
                   const Config& cfg, const std::string& gripper, int recordEvery,
                   const TaskContext& task) {
-    const Settled s = settle(c, model, cfg, gripper, recordEvery, task);
-    return hold(c, gravity, model, cfg, gripper, recordEvery, task, s);
+    return runTrial(c, handOf(c, cfg, gripper), gravity, model, cfg, recordEvery, task);
 }
 
 std::vector<TrialRun> runTrials(const GraspCandidate& c, const CollisionModel& model,
                                 const Config& cfg, const std::string& gripper, int recordEvery,
                                 const TaskContext& task) {
-    std::vector<TrialRun> runs;
-    const Settled s = settle(c, model, cfg, gripper, recordEvery, task);
-    const std::vector<Vec3> dirs = gravityDirections(cfg);
-    for (std::size_t i = 0; i < dirs.size(); ++i) {
-        task.checkCancel();
-        runs.push_back(hold(c, dirs[i], model, cfg, gripper, recordEvery, task, s));
-        task.progress(double(i + 1) / double(dirs.size()));
-    }
-    return runs;
+    return runTrials(c, handOf(c, cfg, gripper), model, cfg, recordEvery, task);
 }
 
 } // namespace gf

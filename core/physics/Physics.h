@@ -6,6 +6,7 @@
 #include "core/common/Task.h"
 #include "core/common/Types.h"
 #include "core/grasp/Candidate.h"
+#include "core/grasp/Hand.h"
 #include "core/mesh/Mesh.h"
 #include "core/options/Config.h"
 
@@ -73,19 +74,31 @@ struct TrialRun {
     std::vector<TrialFrame> frames; ///< empty unless recorded
 };
 
-/// Run the trial of `c` with gravity along `gravity` (unit, object frame). Deterministic: the
-/// same inputs give the same outcome bit for bit, whatever thread runs it.
-/// `task` is polled every few hundred steps (throws Cancelled).
+/// Run the trial of `c` held by `hand` (its gripper's physicsHand) with gravity along `gravity`
+/// (unit, object frame). Deterministic: the same inputs give the same outcome bit for bit,
+/// whatever thread runs it. `task` is polled every few hundred steps (throws Cancelled). Throws
+/// Error when the hand is empty (the candidate has no usable contacts).
+TrialRun runTrial(const GraspCandidate& c, const PhysicsHand& hand, const Vec3& gravity,
+                  const CollisionModel& model, const Config& cfg, int recordEvery = 0,
+                  const TaskContext& task = noTask());
+
+/// Every direction of `c` in sequence (one settle, then one world per direction).
+std::vector<TrialRun> runTrials(const GraspCandidate& c, const PhysicsHand& hand,
+                                const CollisionModel& model, const Config& cfg, int recordEvery = 0,
+                                const TaskContext& task = noTask());
+
+/// runTrial with the hand of the registered gripper named `gripper` (ConfigError when unknown).
 TrialRun runTrial(const GraspCandidate& c, const Vec3& gravity, const CollisionModel& model,
                   const Config& cfg, const std::string& gripper, int recordEvery = 0,
                   const TaskContext& task = noTask());
 
-/// Every direction of `c` in sequence (one world each).
+/// runTrials with the hand of the registered gripper named `gripper` (ConfigError when unknown).
 std::vector<TrialRun> runTrials(const GraspCandidate& c, const CollisionModel& model,
                                 const Config& cfg, const std::string& gripper, int recordEvery = 0,
                                 const TaskContext& task = noTask());
 
-/// The friction coefficient of the trials: physics.friction, or the gripper's when it is -1.
+/// The friction coefficient of the trials: physics.friction, or the registered gripper's when it
+/// is -1 (ConfigError for an unknown gripper).
 double trialFriction(const Config& cfg, const std::string& gripper);
 
 } // namespace gf

@@ -7,6 +7,7 @@
 #include "core/grippers/Gripper.h"
 #include "core/grippers/ParallelJawGripper.h"
 #include "core/grippers/internal/CandidateCap.h"
+#include "core/grippers/internal/SelectionDriver.h"
 #include "core/mesh/Mesh.h"
 #include "core/mesh/Primitives.h"
 #include "core/metrics/Metric.h"
@@ -17,6 +18,7 @@
 
 #include <QtTest>
 
+#include "support/CandidateIds.h"
 #include "support/Fixtures.h"
 
 #include <algorithm>
@@ -71,8 +73,11 @@ void checkFunnel(const SelectionResult& r, long long samples, bool allSamples) {
     }
     QCOMPARE(r.funnel[4].out, r.survivedBeforeCap);
     QVERIFY((long long)r.candidates.size() <= r.survivedBeforeCap);
-    for (std::size_t i = 0; i < r.candidates.size(); ++i)
-        QCOMPARE(r.candidates[i].id, int(i));
+    gftest::checkIdsAndOrder(r);
+    // The id names the pair and its mode, whatever its position.
+    for (const GraspCandidate& c : r.candidates)
+        QCOMPARE(c.id, selection::candidateId("parallel_jaw", {{c.samples[0], c.samples[1], -1},
+                                                               c.mode == "expand" ? 1 : 0}));
 }
 
 /// Every kept candidate is self-consistent with the samples it was built from.

@@ -26,6 +26,7 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include "support/CandidateIds.h"
 #include "support/Fixtures.h"
 
 #include <algorithm>
@@ -362,10 +363,10 @@ private slots:
         QVERIFY(res.funnel[0].in < 1000);
         QVERIFY(res.survivedBeforeCap >= 200);
         QCOMPARE(int(res.candidates.size()), 50);
+        gftest::checkIdsAndOrder(res);
         const double cosMu = 1 / std::sqrt(1 + tf.friction * tf.friction);
         for (std::size_t i = 0; i < res.candidates.size(); ++i) {
             const GraspCandidate& c = res.candidates[i];
-            QCOMPARE(c.id, int(i));
             QCOMPARE(int(c.contacts.size()), 3);
             QCOMPARE(int(c.samples.size()), 3);
             const SurfaceSample& s = o.samples.samples[std::size_t(c.samples[0])];

@@ -8,6 +8,7 @@
 #include "core/geometry/RayScene.h"
 #include "core/grippers/Gripper.h"
 #include "core/grippers/VacuumGripper.h"
+#include "core/grippers/internal/SelectionDriver.h"
 #include "core/mesh/Mesh.h"
 #include "core/mesh/Primitives.h"
 #include "core/metrics/Metric.h"
@@ -23,11 +24,13 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include "support/CandidateIds.h"
 #include "support/Fixtures.h"
 
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <memory>
 
 using namespace gf;
@@ -84,8 +87,9 @@ void checkFunnel(const SelectionResult& r) {
     for (int k = 0; k + 1 < 4; ++k)
         QCOMPARE(r.funnel[std::size_t(k)].out, r.funnel[std::size_t(k) + 1].in);
     QCOMPARE(r.funnel[3].out, r.survivedBeforeCap);
-    for (std::size_t i = 0; i < r.candidates.size(); ++i)
-        QCOMPARE(r.candidates[i].id, int(i));
+    gftest::checkIdsAndOrder(r);
+    for (const GraspCandidate& c : r.candidates)
+        QCOMPARE(c.id, selection::candidateId("vacuum", {{c.samples[0], -1, -1}, 0}));
 }
 
 } // namespace
@@ -383,7 +387,10 @@ private slots:
         QVERIFY((names ==
                  std::vector<std::string>{"com_distance", "seal_quality", "wrench_resistance"}));
         QCOMPARE(doc["config"]["gripper"]["type"].get<std::string>(), std::string("vacuum"));
+        std::map<int, std::vector<CandidateId>> idsOf; // object id -> candidate ids
         for (const auto& o : doc["objects"]) {
+            for (const auto& c : o["candidates"])
+                idsOf[o["id"].get<int>()].push_back(c["id"].get<CandidateId>());
             QCOMPARE(o["gripper"].get<std::string>(), std::string("vacuum"));
             QCOMPARE(int(o["funnel"].size()), 4);
             QVERIFY(!o["candidates"].empty());
@@ -398,13 +405,15 @@ private slots:
         long long grasps = 0;
         for (const auto& im : doc["images"]) {
             QVERIFY(QFile::exists(dir.filePath(QString::fromStdString(im["file"]))));
+            const std::vector<CandidateId>& ids = idsOf[im["object_id"].get<int>()];
             for (const auto& g : im["grasps"]) {
                 QCOMPARE(int(g["contacts"].size()), 1);
                 QCOMPARE(int(g["pixels"].size()), 1);
                 QCOMPARE(int(g["visible"].size()), 1);
                 QVERIFY(g["visible"][0].get<bool>());
-                const int id = g["candidate"];
-                QVERIFY(id >= 0);
+                const CandidateId id = g["candidate"];
+                QVERIFY(id >= 0 && id <= kMaxCandidateId);
+                QVERIFY(std::find(ids.begin(), ids.end(), id) != ids.end());
                 ++grasps;
             }
         }
