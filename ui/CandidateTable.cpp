@@ -23,10 +23,13 @@ void CandidateModel::setData(std::shared_ptr<const SelectionResult> sel,
     beginResetModel();
     sel_ = std::move(sel);
     visible_ = std::move(visibleViews);
-    // Width and mode describe a jaw pair; a cup or a three-finger grasp has neither.
+    // The gripper says which columns describe its grasps (the jaw's width and mode; none for a
+    // cup or three fingers).
     columns_ = {"id"};
-    if (!sel_ || sel_->gripper == "parallel_jaw")
-        columns_.insert(columns_.end(), {"width", "mode"});
+    gripper_ = sel_ ? findGripper(sel_->gripper) : nullptr;
+    gripperColumns_ = gripper_ ? gripper_->columns() : std::vector<CandidateColumn>{};
+    for (const CandidateColumn& c : gripperColumns_)
+        columns_.push_back(c.name);
     if (sel_) {
         // Metric columns in registry (catalogue) order, those present on the candidates.
         for (const auto& m : metricRegistry()) {
@@ -68,9 +71,21 @@ double CandidateModel::value(int row, int column) const {
     if (name == "views")
         return std::size_t(row) < visible_.size() ? visible_[std::size_t(row)]
                                                   : std::numeric_limits<double>::quiet_NaN();
-    if (name == "mode")
-        return c.mode == "expand" ? 1 : 0;
+    if (gripperColumn(name))
+        return gripper_->columnValue(c, name);
     return candidateValue(c, name);
+}
+
+const CandidateColumn* CandidateModel::gripperColumn(const std::string& name) const {
+    for (const CandidateColumn& c : gripperColumns_)
+        if (c.name == name)
+            return &c;
+    return nullptr;
+}
+
+bool CandidateModel::textColumn(const std::string& name) const {
+    const CandidateColumn* c = gripperColumn(name);
+    return c && c->text;
 }
 
 QVariant CandidateModel::data(const QModelIndex& index, int role) const {
@@ -80,22 +95,24 @@ QVariant CandidateModel::data(const QModelIndex& index, int role) const {
     const std::string& name = columns_[std::size_t(col)];
     const GraspCandidate& c = sel_->candidates[std::size_t(r)];
     if (role == Qt::DisplayRole) {
-        if (name == "mode")
-            return QString::fromStdString(c.mode);
+        if (textColumn(name))
+            return QString::fromStdString(gripper_->columnText(c, name));
         const double v = value(r, col);
         if (!std::isfinite(v))
             return name == "views" ? QStringLiteral("…") : QStringLiteral("–");
-        if (name == "id" || name == "views")
+        if (name == "id")
+            return QString::number(qlonglong(c.id));
+        if (name == "views")
             return int(v);
         return QString::number(v, 'g', 4);
     }
     if (role == Qt::UserRole) { // sort key
-        if (name == "mode")
-            return QString::fromStdString(c.mode);
+        if (textColumn(name))
+            return QString::fromStdString(gripper_->columnText(c, name));
         const double v = value(r, col);
         return std::isfinite(v) ? QVariant(v) : QVariant(-std::numeric_limits<double>::infinity());
     }
-    if (role == Qt::TextAlignmentRole && name != "mode")
+    if (role == Qt::TextAlignmentRole && !textColumn(name))
         return int(Qt::AlignRight | Qt::AlignVCenter);
     return {};
 }
@@ -104,20 +121,21 @@ QVariant CandidateModel::headerData(int section, Qt::Orientation o, int role) co
     if (o != Qt::Horizontal || section < 0 || section >= int(columns_.size()))
         return {};
     const std::string& name = columns_[std::size_t(section)];
+    const CandidateColumn* gc = gripperColumn(name);
     if (role == Qt::DisplayRole)
-        return QString::fromStdString(name == "width" ? "width (m)" : name);
+        return QString::fromStdString(gc ? gc->header : name);
     if (role == Qt::ToolTipRole) {
+        if (gc)
+            return QString::fromStdString(gc->tooltip);
         if (const Metric* m = findMetric(name))
             return QString::fromStdString(m->info().definition);
         if (name == "views")
             return QStringLiteral("Number of rendered views in which the grasp is visible");
-        if (name == "width")
-            return QStringLiteral("Distance between the contacts |p2 - p1|");
     }
     return {};
 }
 
-int CandidateModel::rowOfId(int id) const {
+int CandidateModel::rowOfId(CandidateId id) const {
     if (!sel_)
         return -1;
     for (std::size_t i = 0; i < sel_->candidates.size(); ++i)
@@ -126,7 +144,7 @@ int CandidateModel::rowOfId(int id) const {
     return -1;
 }
 
-int CandidateModel::idOfRow(int row) const {
+CandidateId CandidateModel::idOfRow(int row) const {
     return sel_ && row >= 0 && row < rowCount() ? sel_->candidates[std::size_t(row)].id : -1;
 }
 
@@ -213,7 +231,7 @@ void CandidateTable::updateFilterColumns() {
     const QSignalBlocker b(column_);
     column_->clear();
     for (const auto& c : model_->columns())
-        if (c != "id" && c != "mode")
+        if (c != "id" && !model_->textColumn(c))
             column_->addItem(QString::fromStdString(c));
     const int i = column_->findText(keep);
     column_->setCurrentIndex(i >= 0 ? i : 0);
@@ -253,7 +271,7 @@ void CandidateTable::setVisibleViews(std::vector<int> visibleViews) {
     model_->setVisibleViews(std::move(visibleViews));
 }
 
-void CandidateTable::selectCandidate(int id) {
+void CandidateTable::selectCandidate(CandidateId id) {
     syncing_ = true;
     const int row = model_->rowOfId(id);
     const QModelIndex p = row >= 0 ? proxy_->mapFromSource(model_->index(row, 0)) : QModelIndex();
@@ -267,7 +285,7 @@ void CandidateTable::selectCandidate(int id) {
     syncing_ = false;
 }
 
-int CandidateTable::selectedCandidate() const {
+CandidateId CandidateTable::selectedCandidate() const {
     const QModelIndex cur = view_->selectionModel()->currentIndex();
     if (!cur.isValid() || !view_->selectionModel()->isRowSelected(cur.row(), {}))
         return -1;

@@ -1,8 +1,10 @@
-// The candidate table: id, width and mode (parallel jaw only), each metric, visible-in-N-views;
+// The candidate table: id, the gripper's own columns (Gripper::columns(), e.g. the parallel jaw's
+// width and mode), each metric, visible-in-N-views;
 // sortable by any column (QSortFilterProxyModel) and filtered by a metric range.
 #pragma once
 
 #include "core/grasp/Candidate.h"
+#include "core/grippers/Gripper.h"
 
 #include <QAbstractTableModel>
 #include <QSortFilterProxyModel>
@@ -30,16 +32,21 @@ public:
     int columnCount(const QModelIndex& = {}) const override;
     QVariant data(const QModelIndex& index, int role) const override;
     QVariant headerData(int section, Qt::Orientation o, int role) const override;
-    /// Column names: "id", "width", "mode" (parallel jaw only), metrics..., "views".
+    /// Column names: "id", the gripper's columns (e.g. "width", "mode"), metrics..., "views".
     const std::vector<std::string>& columns() const { return columns_; }
-    int rowOfId(int id) const;
-    int idOfRow(int row) const;
+    int rowOfId(CandidateId id) const;
+    CandidateId idOfRow(int row) const;
     double value(int row, int column) const;
+    /// Whether column `name` is shown as text (a gripper's text column, e.g. the jaw's mode).
+    bool textColumn(const std::string& name) const;
 
 private:
     std::shared_ptr<const SelectionResult> sel_;
     std::vector<int> visible_;
     std::vector<std::string> columns_;
+    const Gripper* gripper_ = nullptr; ///< the selection's gripper (null when unregistered)
+    std::vector<CandidateColumn> gripperColumns_;
+    const CandidateColumn* gripperColumn(const std::string& name) const;
 };
 
 class RangeFilterProxy : public QSortFilterProxyModel {
@@ -64,8 +71,8 @@ public:
     void setData(std::shared_ptr<const SelectionResult> sel, std::vector<int> visibleViews);
     void setVisibleViews(std::vector<int> visibleViews);
     /// Select the row of candidate `id` (no candidateSelected signal); -1 clears.
-    void selectCandidate(int id);
-    int selectedCandidate() const;
+    void selectCandidate(CandidateId id);
+    CandidateId selectedCandidate() const;
     QTableView* view() const { return view_; }
     CandidateModel* model() const { return model_; }
     RangeFilterProxy* proxy() const { return proxy_; }
@@ -74,7 +81,7 @@ public:
     int shownRows() const;
 
 signals:
-    void candidateSelected(int id);
+    void candidateSelected(CandidateId id);
 
 private:
     void updateFilterColumns();

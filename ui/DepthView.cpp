@@ -34,7 +34,7 @@ void DepthView::setNoisy(bool noisy) {
     rebuild();
 }
 
-void DepthView::setSelected(int candidate) {
+void DepthView::setSelected(CandidateId candidate) {
     selected_ = candidate;
     update();
 }
@@ -153,7 +153,7 @@ void DepthView::paintEvent(QPaintEvent*) {
 void DepthView::mousePressEvent(QMouseEvent* e) {
     if (!view_ || image_.isNull())
         return;
-    int best = -1;
+    CandidateId best = -1;
     double bestD = 10.0; // pixels on screen
     for (const ViewGrasp& g : view_->grasps)
         for (const Vec2& px : g.pixels) {

@@ -18,13 +18,13 @@ public:
     explicit DepthView(QWidget* parent = nullptr);
     void setView(std::shared_ptr<const ViewResult> view);
     void setNoisy(bool noisy);
-    void setSelected(int candidate);
+    void setSelected(CandidateId candidate);
     const QImage& image() const { return image_; }
     std::shared_ptr<const ViewResult> view() const { return view_; }
     QSize sizeHint() const override { return {480, 300}; }
 
 signals:
-    void candidateClicked(int id);
+    void candidateClicked(CandidateId id);
 
 protected:
     void paintEvent(QPaintEvent*) override;
@@ -37,7 +37,7 @@ private:
 
     std::shared_ptr<const ViewResult> view_;
     bool noisy_ = true;
-    int selected_ = -1;
+    CandidateId selected_ = -1;
     QImage image_;
     QRectF crop_; ///< image region shown: the returns' bounding box with a margin
     float zmin_ = 0, zmax_ = 1;

@@ -1,6 +1,8 @@
 #include "ui/MainWindow.h"
 
 #include "core/common/Error.h"
+#include "core/geometry/RayScene.h"
+#include "core/grippers/Gripper.h"
 #include "core/metrics/Metric.h"
 #include "core/options/Options.h"
 #include "ui/CandidateTable.h"
@@ -113,7 +115,7 @@ MainWindow::MainWindow(const Config& cfg, const std::vector<ObjectSource>& objec
     });
     connect(controller_, &Controller::logMessage, this, &MainWindow::log);
     connect(view3d_, &VtkView::clicked, this, [this](QPoint p) {
-        const int id = scene_->pick(p);
+        const CandidateId id = scene_->pick(p);
         if (id >= 0)
             selectCandidate(id);
     });
@@ -422,8 +424,15 @@ void MainWindow::adaptColorMetric(const std::string& gripper) {
         return;
     shownGripper_ = gripper;
     auto applies = [&](const std::string& m) {
-        if (m == "width")
-            return gripper == "parallel_jaw";
+        if (m == "width") { // a numeric column of the gripper's (the jaw's width)
+            const Gripper* g = findGripper(gripper);
+            if (!g)
+                return false;
+            const auto cols = g->columns();
+            return std::any_of(cols.begin(), cols.end(), [](const CandidateColumn& c) {
+                return c.name == "width" && !c.text;
+            });
+        }
         const Metric* metric = findMetric(m);
         if (!metric)
             return false;
@@ -550,7 +559,7 @@ void MainWindow::setCamera(int index) {
     showViews();
 }
 
-void MainWindow::selectCandidate(int id) {
+void MainWindow::selectCandidate(CandidateId id) {
     selected_ = id;
     {
         const int cur = controller_->current();
@@ -577,35 +586,20 @@ void MainWindow::selectCandidate(int id) {
                 QString m;
                 for (const auto& [k, v] : c.metrics)
                     m += QStringLiteral(", %1 %2").arg(QString::fromStdString(k)).arg(v, 0, 'g', 3);
-                const Config& cfg = controller_->config();
-                if (const CupPose* cup = scene_->selectedCup()) {
-                    const CupAnalysis& a = cup->analysis;
-                    status_->setText(tr("Candidate %1: cup radius %2 m, %3 of %4 ring rays hit, "
-                                        "plane deviation %5 mm, tilt %6 deg%7")
-                                         .arg(id)
-                                         .arg(cup->lipRadius)
-                                         .arg(int(a.ringHit.size()) - a.ringMisses)
-                                         .arg(a.ringHit.size())
-                                         .arg(1000 * a.maxDeviation, 0, 'f', 3)
-                                         .arg(a.normalAngle, 0, 'f', 2)
-                                         .arg(m));
-                } else if (c.contacts.size() == 3) {
-                    status_->setText(
-                        tr("Candidate %1: three fingers (length %2 m, aperture %3 m), approach "
-                           "from the %4 side of the contact plane%5")
-                            .arg(id)
-                            .arg(cfg.gripper.three_finger.finger_length)
-                            .arg(cfg.gripper.three_finger.max_aperture)
-                            .arg(c.approach.dot(c.axis) >= 0 ? "+" : "-")
-                            .arg(m));
-                } else {
-                    status_->setText(tr("Candidate %1: width %2 m (jaw max %3 m, depth %4 m), %5%6")
-                                         .arg(id)
-                                         .arg(c.width, 0, 'f', 4)
-                                         .arg(cfg.gripper.parallel_jaw.max_width)
-                                         .arg(cfg.gripper.parallel_jaw.jaw_depth)
-                                         .arg(QString::fromStdString(c.mode), m));
+                // What the gripper says about its grasp (the jaw's width and mode, the cup's seal
+                // measured against the scene, the three fingers' side).
+                const ObjectState& o = controller_->object(cur);
+                const Gripper* g = findGripper(o.selection->gripper);
+                const RayScene* scene = o.prepared ? o.prepared->scene.get() : nullptr;
+                std::string what = o.selection->gripper;
+                try {
+                    if (g)
+                        what = g->summary(c, controller_->config(), scene);
+                } catch (const Error& e) { // bad parameters: the selection said so already
+                    what += std::string(" (") + e.what() + ")";
                 }
+                status_->setText(
+                    tr("Candidate %1: %2%3").arg(id).arg(QString::fromStdString(what), m));
             }
 }
 

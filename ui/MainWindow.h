@@ -65,7 +65,7 @@ public:
     void cancelExport();
     /// PNG of the 3D view (depth = false) or of the depth view.
     bool saveScreenshot(const QString& file, bool depth);
-    void selectCandidate(int id);
+    void selectCandidate(CandidateId id);
     void setCamera(int index);
     /// Last measured time from a parameter change to the candidates on screen (ms), and the
     /// same without the debounce interval; -1 before the first measurement.
@@ -121,7 +121,7 @@ private:
     QMenu* recentMenu_ = nullptr;
     std::vector<QDockWidget*> docks_;
     int cameraIndex_ = 0;
-    int selected_ = -1;
+    CandidateId selected_ = -1;
     const void* shownSelection_ = nullptr;
     const void* shownPoses_ = nullptr;
     std::string shownGripper_;                                ///< gripper of the shown selection

@@ -361,6 +361,8 @@ void Scene3D::setObject(std::shared_ptr<const PreparedObject> prepared,
 void Scene3D::showTrialFrame(const TrialFrame& frame, const std::string& gripper, double fingerSize,
                              double cupRadius, const Vec3& gravity) {
     vtkRenderer* ren = view_->renderer();
+    const Gripper* g = findGripper(gripper);
+    const bool suction = g && g->contactModel().kind == ContactKind::Suction;
     if (!replaying_) {
         replaying_ = true;
         hiddenForReplay_.clear();
@@ -380,7 +382,7 @@ void Scene3D::showTrialFrame(const TrialFrame& frame, const std::string& gripper
         trialFingers_.clear();
         for (std::size_t i = 0; i < frame.fingers.size(); ++i) {
             auto m = vtkSmartPointer<vtkPolyDataMapper>::New();
-            if (gripper == "vacuum") {
+            if (suction) {
                 // The cup: a disk of the lip's radius behind the contact, along the frame's x.
                 auto cyl = vtkSmartPointer<vtkCylinderSource>::New();
                 cyl->SetRadius(cupRadius);
@@ -529,7 +531,7 @@ void Scene3D::rebuildCandidates() {
     std::vector<Vec3> pts;
     std::vector<double> values, cellValues, pointValues;
     cellCandidate_.clear();
-    const double tick = cfg_.gripper.vacuum.cup_radius; // drawn length of a cup's axis tick
+    const double tick = tickLength(); // drawn length of a cup's axis tick
     if (selection_)
         for (const auto& c : selection_->candidates) {
             const std::size_t n = c.contacts.size();
@@ -704,8 +706,8 @@ void Scene3D::rebuildGripper() {
     // The selected candidate in the highlight colour, drawn like the others but thicker.
     std::vector<std::pair<Vec3, Vec3>> segs;
     if (n == 1)
-        segs.emplace_back(c->contacts[0], c->contacts[0] + cfg_.gripper.vacuum.cup_radius *
-                                                               c->normals[0].normalized());
+        segs.emplace_back(c->contacts[0],
+                          c->contacts[0] + tickLength() * c->normals[0].normalized());
     else if (n == 2)
         segs.emplace_back(c->contacts[0], c->contacts[1]);
     else
@@ -715,12 +717,55 @@ void Scene3D::rebuildGripper() {
     hl->SetVerts(pointCloud(c->contacts)->GetVerts());
     mapperOf(highlight_)->SetInputData(hl);
     highlight_->VisibilityOn();
-    if (n == 1)
-        drawCup(*c);
-    else if (n == 2)
-        drawParallelJaw(*c);
-    else
-        drawThreeFinger(*c);
+    // The gripper-view registry: the built-in grippers' own drawings by name; any other gripper
+    // is drawn from what it tells the physics (its hand), never as the built-in gripper with the
+    // same number of contacts.
+    using View = void (Scene3D::*)(const GraspCandidate&);
+    static const std::pair<const char*, View> views[] = {
+        {"parallel_jaw", &Scene3D::drawParallelJaw},
+        {"vacuum", &Scene3D::drawCup},
+        {"three_finger", &Scene3D::drawThreeFinger},
+    };
+    for (const auto& [name, view] : views)
+        if (selection_->gripper == name) {
+            (this->*view)(*c);
+            return;
+        }
+    drawHand(*c);
+}
+
+double Scene3D::tickLength() const {
+    // A one-contact candidate's tick is as long as its gripper's cup is wide.
+    const Gripper* g = selection_ ? findGripper(selection_->gripper) : nullptr;
+    const std::optional<SuctionCup> cup = g ? g->suctionCup(cfg_) : std::nullopt;
+    return cup && cup->radius > 0 ? cup->radius : 0.01;
+}
+
+void Scene3D::drawHand(const GraspCandidate& c) {
+    // A gripper without a view of its own: its hand as the physics trial holds the object, each
+    // fingertip a cube at its start pose (x = closing direction), or the cup as a flat box of its
+    // lip's diameter on the contact.
+    const Gripper* g = findGripper(selection_->gripper);
+    if (!g)
+        return;
+    PhysicsHand hand;
+    try {
+        hand = g->physicsHand(c, cfg_);
+    } catch (const Error&) {
+        return; // bad parameters: the selection failed with the same message
+    }
+    for (std::size_t i = 0; i < hand.fingers.size(); ++i) {
+        const PhysicsFingertip& f = hand.fingers[i];
+        const Mat3 r = f.start.linear();
+        addBox("finger" + std::to_string(i), r.col(0), r.col(1), r.col(2), f.start.translation(),
+               {f.size, f.size, f.size});
+    }
+    if (hand.cup) {
+        const Mat3 r = hand.cup->attach.linear();
+        const double d = 2 * hand.cup->cup.radius;
+        addBox("cup_body", r.col(0), r.col(1), r.col(2), hand.cup->contact - r.col(0) * (0.05 * d),
+               {0.1 * d, d, d});
+    }
 }
 
 void Scene3D::drawParallelJaw(const GraspCandidate& c) {
@@ -971,13 +1016,13 @@ void Scene3D::setColorMetric(const std::string& metric) {
     render();
 }
 
-void Scene3D::setSelected(int id) {
+void Scene3D::setSelected(CandidateId id) {
     selected_ = id;
     rebuildGripper();
     render();
 }
 
-int Scene3D::pick(QPoint pos) const {
+CandidateId Scene3D::pick(QPoint pos) const {
     if (!selection_ || !lines_->GetVisibility())
         return -1;
     const qreal dpr = view_->devicePixelRatioF();

@@ -1,11 +1,13 @@
 // The 3D scene of the inspector: VTK actors built from the core's results (mesh, samples,
 // candidates, rejected pairs or samples, the selected candidate's gripper, camera frustums, a
 // view's point cloud). It only converts core data into VTK data; every position comes from core.
-// Candidates are drawn by their number of contacts: a vacuum cup (1) as a tick along its axis, a
-// parallel-jaw pair (2) as the segment p1 p2, a three-finger triple (3) as its triangle. The
-// selected one is drawn as its gripper: the jaws; the cup with its lip, its ring rays and hits
-// and its fitted plane (VacuumGripper::cupPose, the filters' own code); or three fingers and a
-// palm (threeFingerHand).
+// Candidates are drawn by their contacts: one (a cup) as a tick along its axis as long as the
+// gripper's cup radius, two as the segment p1 p2, three as their triangle. The selected one is
+// drawn as its gripper through the gripper-view registry in Scene3D.cpp: the jaws; the cup with
+// its lip, its ring rays and hits and its fitted plane (VacuumGripper::cupPose, the filters' own
+// code); three fingers and a palm (threeFingerHand); any other gripper from the hand it gives the
+// physics (Gripper::physicsHand: fingertip cubes or the cup), never as a built-in gripper with
+// the same number of contacts.
 #pragma once
 
 #include "core/grippers/VacuumGripper.h"
@@ -64,11 +66,11 @@ public:
     /// Metric colouring the candidates ("" = width).
     void setColorMetric(const std::string& metric);
     /// Highlight candidate `id` and draw its gripper (jaws, cup or three fingers); -1 clears.
-    void setSelected(int id);
-    int selected() const { return selected_; }
+    void setSelected(CandidateId id);
+    CandidateId selected() const { return selected_; }
 
     /// The kept candidate under a widget position (device-independent pixels), or -1.
-    int pick(QPoint pos) const;
+    CandidateId pick(QPoint pos) const;
     /// Widget position of a world point (tests: click on a candidate).
     QPoint project(const Vec3& world) const;
 
@@ -120,6 +122,10 @@ private:
     void drawParallelJaw(const GraspCandidate& c);
     void drawCup(const GraspCandidate& c);
     void drawThreeFinger(const GraspCandidate& c);
+    /// The selected candidate of a gripper without a view of its own, from its PhysicsHand.
+    void drawHand(const GraspCandidate& c);
+    /// Drawn length of a one-contact candidate's tick: its gripper's cup radius.
+    double tickLength() const;
     vtkActor* addGripperActor(const std::string& role, vtkPolyData* pd);
     /// A box of `size` (along x, y, z) centred at `center` in the frame (x, y, z).
     vtkActor* addBox(const std::string& role, const Vec3& x, const Vec3& y, const Vec3& z,
@@ -131,7 +137,7 @@ private:
     std::shared_ptr<const SelectionResult> selection_;
     Config cfg_;
     std::string metric_;
-    int selected_ = -1;
+    CandidateId selected_ = -1;
     int activeCamera_ = -1;
     bool showRejected_ = false, showSamples_ = true, curvatureColors_ = false, showCameras_ = true;
     int shownCandidates_ = 0, shownRejected_ = 0;
@@ -140,7 +146,7 @@ private:
     vtkSmartPointer<vtkActor> mesh_, samplesActor_, lines_, contacts_, rejected_, highlight_;
     std::vector<std::pair<std::string, vtkSmartPointer<vtkActor>>> gripper_;
     std::vector<vtkSmartPointer<vtkActor>> frustums_;
-    std::vector<int> cellCandidate_; ///< candidate id of each cell of lines_ (picking)
+    std::vector<CandidateId> cellCandidate_; ///< candidate id of each cell of lines_ (picking)
     std::optional<CupPose> cup_;
     double cupMs_ = -1;
     vtkSmartPointer<vtkActor> cloud_;

@@ -1,6 +1,7 @@
 #include "ui/TrialPanel.h"
 
 #include "core/common/Error.h"
+#include "core/grippers/Gripper.h"
 #include "core/options/Options.h"
 #include "ui/Scene3D.h"
 
@@ -290,8 +291,10 @@ void TrialPanel::showFrame(int index) {
     const auto [d, f] = timeline_[std::size_t(index)];
     const TrialRun& run = runs_[std::size_t(d)];
     const TrialFrame& fr = run.frames[std::size_t(f)];
-    scene_->showTrialFrame(fr, cfg_.gripper.type, cfg_.physics.finger_size,
-                           cfg_.gripper.vacuum.cup_radius, run.outcome.gravity);
+    const Gripper* g = findGripper(cfg_.gripper.type);
+    const std::optional<SuctionCup> cup = g ? g->suctionCup(cfg_) : std::nullopt;
+    scene_->showTrialFrame(fr, cfg_.gripper.type, cfg_.physics.finger_size, cup ? cup->radius : 0.0,
+                           run.outcome.gravity);
     {
         const QSignalBlocker block(list_);
         list_->setCurrentRow(d);

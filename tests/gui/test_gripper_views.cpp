@@ -3,7 +3,10 @@
 // as a cup (lip of cup_radius, ring_samples ring hits, the fitted plane, the shaft) from the
 // core's own cup analysis; with three_finger the selected triple is drawn as three fingers on
 // its contacts plus a palm; the funnel lists each gripper's filters and the colour metric
-// follows the gripper. Window and 3D-view captures go to $GF_SCREENSHOT_DIR when set.
+// follows the gripper. A gripper registered at run time with two contacts is drawn from its
+// physics hand (two fingertips, no jaws) with no width column. Window and 3D-view captures go to
+// $GF_SCREENSHOT_DIR when set.
+#include "core/grippers/ParallelJawGripper.h"
 #include "core/grippers/ThreeFingerGripper.h"
 #include "core/grippers/VacuumGripper.h"
 #include "core/pipeline/ObjectSession.h"
@@ -69,6 +72,18 @@ int changedPixels(const QImage& a, const QImage& b, const QRect& r, int tol = 24
         }
     return n;
 }
+
+/// A two-contact gripper the inspector has no view for: the parallel jaw's search under another
+/// name, with no table columns and a hand of two fingertips closing along the axis.
+class Tweezers : public ParallelJawGripper {
+public:
+    std::string name() const override { return "tweezers"; }
+    std::string description() const override { return "Tweezers: two fingertips"; }
+    std::vector<CandidateColumn> columns() const override { return {}; }
+    std::string summary(const GraspCandidate& c, const Config&, const RayScene*) const override {
+        return "tweezers across " + std::to_string(c.contacts.size()) + " contacts";
+    }
+};
 
 } // namespace
 
@@ -158,7 +173,7 @@ private:
         QTRY_VERIFY_WITH_TIMEOUT(gftest::selectionShown(*w_, pred), 60000);
     }
 
-    void clickRow(int id) { gftest::clickCandidateRow(*w_, id); }
+    void clickRow(CandidateId id) { gftest::clickCandidateRow(*w_, id); }
 
     Vec3 cameraPosition() const {
         double p[3];
@@ -236,14 +251,14 @@ private:
     }
 
     /// The kept cup whose face looks most directly at the camera, nearest its face's centre.
-    int frontCup() const {
+    CandidateId frontCup() const {
         const auto& cands = selection().candidates;
         const Vec3 cam = cameraPosition();
         const Vec3 mid = 0.5 * (prepared().mesh.mesh.bboxMin() + prepared().mesh.mesh.bboxMax());
         double best = -2;
         for (const auto& c : cands)
             best = std::max(best, c.normals[0].dot((cam - c.contacts[0]).normalized()));
-        int id = -1;
+        CandidateId id = -1;
         double bestDist = 1e9;
         for (const auto& c : cands) {
             const Vec3 n = c.normals[0];
@@ -261,6 +276,8 @@ private:
 
 private slots:
     void initTestCase() {
+        // A gripper registered at run time, before the window lists gripper.type's choices.
+        registerGripper([] { return std::make_unique<Tweezers>(); });
         QVERIFY(tmp_.isValid());
         dir_ = qEnvironmentVariableIsSet("GF_SCREENSHOT_DIR")
                    ? qEnvironmentVariable("GF_SCREENSHOT_DIR")
@@ -318,7 +335,7 @@ private slots:
     void selectedCupIsDrawn() {
         QCOMPARE(w_->scene()->gripperParts(), 0);
         w_->scene()->resetCamera();
-        const int id = frontCup();
+        const CandidateId id = frontCup();
         QVERIFY(id >= 0);
         const QImage before = w_->view3d()->grabFramebuffer();
         clickRow(id);
@@ -373,7 +390,7 @@ private slots:
                    w_->controller()->config().gripper.vacuum.cup_radius == 0.007;
         });
         QCOMPARE(w_->scene()->gripperParts(), 0); // a new selection clears the old one
-        const int id2 = frontCup();
+        const CandidateId id2 = frontCup();
         QVERIFY(id2 >= 0);
         clickRow(id2);
         for (const auto& k : selection().candidates)
@@ -414,7 +431,7 @@ private slots:
         // The hand coming from the camera's side, so the palm is in view.
         w_->scene()->resetCamera();
         const Vec3 cam = cameraPosition();
-        int id = -1;
+        CandidateId id = -1;
         double best = 2;
         for (const auto& c : sel.candidates) {
             const double a = c.approach.dot((cam - c.center).normalized());
@@ -503,12 +520,43 @@ private slots:
         QCOMPARE(w_->findChild<QComboBox*>("colorMetric")->currentText(), QString("epsilon"));
         const auto& cols = w_->table()->model()->columns();
         QVERIFY(std::find(cols.begin(), cols.end(), "width") != cols.end());
-        const int id = selection().candidates.front().id;
+        const CandidateId id = selection().candidates.front().id;
         clickRow(id);
         QCOMPARE(w_->scene()->gripperParts(), 4);
         QVERIFY(!w_->scene()->selectedCup());
         for (const char* role : {"finger0", "finger1", "palm", "wrist"})
             checkVisible(role);
+    }
+
+    void newTwoContactGripperIsDrawnFromItsHand() {
+        // Two contacts like the parallel jaw, but no jaws, palm or width column: the view, the
+        // table and the status line come from what the gripper says.
+        switchGripper("tweezers");
+        QVERIFY(!selection().candidates.empty());
+        const auto& cols = w_->table()->model()->columns();
+        QVERIFY(std::find(cols.begin(), cols.end(), "width") == cols.end());
+        QVERIFY(std::find(cols.begin(), cols.end(), "mode") == cols.end());
+        QVERIFY(std::find(cols.begin(), cols.end(), "epsilon") != cols.end());
+        const GraspCandidate c = selection().candidates.front();
+        clickRow(c.id);
+        QCOMPARE(w_->scene()->gripperRoles(), (std::vector<std::string>{"finger0", "finger1"}));
+        QVERIFY(!w_->scene()->gripperActor("palm"));
+        // Each fingertip cube sits where the physics hand starts it.
+        const PhysicsHand hand =
+            findGripper("tweezers")->physicsHand(c, w_->controller()->config());
+        QCOMPARE(int(hand.fingers.size()), 2);
+        for (int i = 0; i < 2; ++i) {
+            checkVisible("finger" + std::to_string(i));
+            // The actor's world bounds (its user matrix places the cube): centred on the start.
+            const double* b = w_->scene()->gripperActor("finger" + std::to_string(i))->GetBounds();
+            const Vec3 mid(0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]), 0.5 * (b[4] + b[5]));
+            QVERIFY((mid - hand.fingers[std::size_t(i)].start.translation()).norm() < 1e-9);
+        }
+        const auto labels = w_->statusBar()->findChildren<QLabel*>();
+        QVERIFY(std::any_of(labels.begin(), labels.end(), [](QLabel* l) {
+            return l->text().contains("tweezers across 2 contacts");
+        }));
+        switchGripper("parallel_jaw");
     }
 
     void cleanupTestCase() { w_.reset(); }

@@ -187,7 +187,7 @@ private slots:
         const QModelIndex idx = view->model()->index(2, 0);
         view->scrollTo(idx);
         QTest::mouseClick(view->viewport(), Qt::LeftButton, {}, view->visualRect(idx).center());
-        const int id = view->model()->data(idx).toInt();
+        const CandidateId id = view->model()->data(idx).toLongLong();
         QTRY_COMPARE(w_->scene()->selected(), id);
         QCOMPARE(w_->table()->selectedCandidate(), id);
         // The highlight and the gripper are drawn: the framebuffer changes.

@@ -85,7 +85,7 @@ private slots:
         w_->controller()->setCurrent(2); // the cylinder
         QTRY_VERIFY_WITH_TIMEOUT(w_->funnel()->keptShown() > 0 && !w_->controller()->busy(), 20000);
         const GraspCandidate& c0 = w_->controller()->object(2).selection->candidates.front();
-        const int id = c0.id;
+        const CandidateId id = c0.id;
         qInfo("c0 p1 %g %g %g p2 %g %g %g axis %g %g %g approach %g %g %g", c0.contacts[0].x(),
               c0.contacts[0].y(), c0.contacts[0].z(), c0.contacts[1].x(), c0.contacts[1].y(),
               c0.contacts[1].z(), c0.axis.x(), c0.axis.y(), c0.axis.z(), c0.approach.x(),

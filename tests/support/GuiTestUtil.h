@@ -24,11 +24,11 @@ template <class Pred> bool selectionShown(gf::ui::MainWindow& w, Pred pred, bool
 }
 
 /// Click the table row of candidate `id` (scrolled into view) and wait until it is selected.
-inline void clickCandidateRow(gf::ui::MainWindow& w, int id) {
+inline void clickCandidateRow(gf::ui::MainWindow& w, gf::CandidateId id) {
     QTableView* view = w.table()->view();
     QModelIndex idx;
     for (int r = 0; r < view->model()->rowCount(); ++r)
-        if (view->model()->data(view->model()->index(r, 0)).toInt() == id)
+        if (view->model()->data(view->model()->index(r, 0)).toLongLong() == id)
             idx = view->model()->index(r, 0);
     QVERIFY2(idx.isValid(), qPrintable(QString("no row for candidate %1").arg(id)));
     view->scrollTo(idx);
@@ -39,9 +39,9 @@ inline void clickCandidateRow(gf::ui::MainWindow& w, int id) {
 }
 
 /// The candidate id shown in table row `row`.
-inline int candidateInRow(gf::ui::MainWindow& w, int row) {
+inline gf::CandidateId candidateInRow(gf::ui::MainWindow& w, int row) {
     QTableView* view = w.table()->view();
-    return view->model()->data(view->model()->index(row, 0)).toInt();
+    return view->model()->data(view->model()->index(row, 0)).toLongLong();
 }
 
 } // namespace gftest
