@@ -1,5 +1,6 @@
-// The candidate table: id, width and mode (parallel jaw only), each metric, visible-in-N-views;
-// sortable by any column (QSortFilterProxyModel) and filtered by a metric range. The filter is
+// The candidate table: id, the gripper's own columns (Gripper::columns(), e.g. the parallel jaw's
+// width and mode), each metric, visible-in-N-views; sortable by any column
+// (QSortFilterProxyModel) and filtered by a metric range. The filter is
 // the user's choice of column and range: it keeps its column across recomputes, also while a
 // result arrives without that column (the filtered candidates come before their metrics); it
 // then waits and shows every row until the values are there. The shown candidates are offered
@@ -7,6 +8,7 @@
 #pragma once
 
 #include "core/grasp/Candidate.h"
+#include "core/grippers/Gripper.h"
 
 #include <QAbstractTableModel>
 #include <QSortFilterProxyModel>
@@ -35,16 +37,21 @@ public:
     int columnCount(const QModelIndex& = {}) const override;
     QVariant data(const QModelIndex& index, int role) const override;
     QVariant headerData(int section, Qt::Orientation o, int role) const override;
-    /// Column names: "id", "width", "mode" (parallel jaw only), metrics..., "views".
+    /// Column names: "id", the gripper's columns (e.g. "width", "mode"), metrics..., "views".
     const std::vector<std::string>& columns() const { return columns_; }
-    int rowOfId(int id) const;
-    int idOfRow(int row) const;
+    int rowOfId(CandidateId id) const;
+    CandidateId idOfRow(int row) const;
     double value(int row, int column) const;
+    /// Whether column `name` is shown as text (a gripper's text column, e.g. the jaw's mode).
+    bool textColumn(const std::string& name) const;
 
 private:
     std::shared_ptr<const SelectionResult> sel_;
     std::vector<int> visible_;
     std::vector<std::string> columns_;
+    const Gripper* gripper_ = nullptr; ///< the selection's gripper (null when unregistered)
+    std::vector<CandidateColumn> gripperColumns_;
+    const CandidateColumn* gripperColumn(const std::string& name) const;
 };
 
 class RangeFilterProxy : public QSortFilterProxyModel {
@@ -70,8 +77,8 @@ public:
     void setData(std::shared_ptr<const SelectionResult> sel, std::vector<int> visibleViews);
     void setVisibleViews(std::vector<int> visibleViews);
     /// Select the row of candidate `id` (no candidateSelected signal); -1 clears.
-    void selectCandidate(int id);
-    int selectedCandidate() const;
+    void selectCandidate(CandidateId id);
+    CandidateId selectedCandidate() const;
     QTableView* view() const { return view_; }
     CandidateModel* model() const { return model_; }
     RangeFilterProxy* proxy() const { return proxy_; }
@@ -83,10 +90,10 @@ public:
     /// True while the filter is on and its column is not in the current result.
     bool filterPending() const;
     /// Ids of the rows the filter lets through; nullopt when every row is shown.
-    std::optional<std::vector<int>> shownIds() const;
+    std::optional<std::vector<CandidateId>> shownIds() const;
 
 signals:
-    void candidateSelected(int id);
+    void candidateSelected(CandidateId id);
     /// The set of shown candidates changed (filter edited, or new data).
     void shownChanged();
 

@@ -35,12 +35,12 @@ void DepthView::setNoisy(bool noisy) {
     rebuild();
 }
 
-void DepthView::setSelected(int candidate) {
+void DepthView::setSelected(CandidateId candidate) {
     selected_ = candidate;
     update();
 }
 
-void DepthView::setShownCandidates(std::optional<std::vector<int>> ids) {
+void DepthView::setShownCandidates(std::optional<std::vector<CandidateId>> ids) {
     if (ids)
         std::sort(ids->begin(), ids->end());
     if (ids == shownIds_)
@@ -49,7 +49,7 @@ void DepthView::setShownCandidates(std::optional<std::vector<int>> ids) {
     update();
 }
 
-bool DepthView::shown(int candidate) const {
+bool DepthView::shown(CandidateId candidate) const {
     return !shownIds_ || std::binary_search(shownIds_->begin(), shownIds_->end(), candidate);
 }
 
@@ -182,7 +182,7 @@ void DepthView::paintEvent(QPaintEvent*) {
 void DepthView::mousePressEvent(QMouseEvent* e) {
     if (!view_ || image_.isNull())
         return;
-    int best = -1;
+    CandidateId best = -1;
     double bestD = 10.0; // pixels on screen
     for (const ViewGrasp& g : view_->grasps)
         for (const Vec2& px : g.pixels) {

@@ -21,9 +21,9 @@ public:
     explicit DepthView(QWidget* parent = nullptr);
     void setView(std::shared_ptr<const ViewResult> view);
     void setNoisy(bool noisy);
-    void setSelected(int candidate);
+    void setSelected(CandidateId candidate);
     /// Draw only the grasps of these candidate ids (sorted); nullopt draws all.
-    void setShownCandidates(std::optional<std::vector<int>> ids);
+    void setShownCandidates(std::optional<std::vector<CandidateId>> ids);
     /// Grasps drawn by the last paint.
     int drawnGrasps() const { return drawn_; }
     const QImage& image() const { return image_; }
@@ -31,7 +31,7 @@ public:
     QSize sizeHint() const override { return {480, 300}; }
 
 signals:
-    void candidateClicked(int id);
+    void candidateClicked(CandidateId id);
 
 protected:
     void paintEvent(QPaintEvent*) override;
@@ -42,13 +42,13 @@ private:
     QRectF imageRect() const;
     QPointF toWidget(double u, double v) const;
 
-    bool shown(int candidate) const;
+    bool shown(CandidateId candidate) const;
 
     std::shared_ptr<const ViewResult> view_;
-    std::optional<std::vector<int>> shownIds_;
+    std::optional<std::vector<CandidateId>> shownIds_;
     int drawn_ = 0;
     bool noisy_ = true;
-    int selected_ = -1;
+    CandidateId selected_ = -1;
     QImage image_;
     QRectF crop_; ///< image region shown: the returns' bounding box with a margin
     float zmin_ = 0, zmax_ = 1;

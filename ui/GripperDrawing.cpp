@@ -1,6 +1,7 @@
 #include "ui/GripperDrawing.h"
 
 #include "core/common/Error.h"
+#include "core/grippers/Gripper.h"
 #include "core/grippers/ThreeFingerGripper.h"
 #include "ui/VtkGeometry.h"
 
@@ -164,6 +165,30 @@ void drawThreeFinger(GripperDrawing& d, const GraspCandidate& c, const PreparedO
         0.6);
 }
 
+/// A gripper without a drawing of its own, from what it tells the physics (its hand): each
+/// fingertip a cube at its start pose (x = closing direction), or the cup as a flat box of its
+/// lip's diameter on the contact; never as a built-in gripper with the same number of contacts.
+void drawHand(GripperDrawing& d, const Gripper& g, const GraspCandidate& c, const Config& cfg) {
+    PhysicsHand hand;
+    try {
+        hand = g.physicsHand(c, cfg);
+    } catch (const Error&) {
+        return; // bad parameters: the selection failed with the same message
+    }
+    for (std::size_t i = 0; i < hand.fingers.size(); ++i) {
+        const PhysicsFingertip& f = hand.fingers[i];
+        const Mat3 r = f.start.linear();
+        d.addBox("finger" + std::to_string(i), r.col(0), r.col(1), r.col(2), f.start.translation(),
+                 {f.size, f.size, f.size});
+    }
+    if (hand.cup) {
+        const Mat3 r = hand.cup->attach.linear();
+        const double dia = 2 * hand.cup->cup.radius;
+        d.addBox("cup_body", r.col(0), r.col(1), r.col(2),
+                 hand.cup->contact - r.col(0) * (0.05 * dia), {0.1 * dia, dia, dia});
+    }
+}
+
 /// Gripper name -> its drawing.
 const std::map<std::string, DrawFn>& drawings() {
     static const std::map<std::string, DrawFn> d = {
@@ -190,10 +215,15 @@ bool GripperDrawing::draw(const std::string& gripper, const GraspCandidate& c,
                           const PreparedObject& object, const Config& cfg) {
     clear();
     auto it = drawings().find(gripper);
-    if (it == drawings().end())
-        return false;
-    it->second(*this, c, object, cfg);
-    return true;
+    if (it != drawings().end()) {
+        it->second(*this, c, object, cfg);
+        return true;
+    }
+    if (const Gripper* g = findGripper(gripper)) {
+        drawHand(*this, *g, c, cfg);
+        return !parts_.empty();
+    }
+    return false;
 }
 
 std::vector<std::string> GripperDrawing::drawnGrippers() {

@@ -1,6 +1,7 @@
 // The selected candidate drawn as its gripper in the 3D view: the parallel-jaw fingers, palm and
 // wrist at its approach; the vacuum cup with its lip, ring rays and hits and fitted seal plane
 // (VacuumGripper::cupPose, the filters' own code); three fingers and a palm (threeFingerHand).
+// Any other gripper is drawn from its Gripper::physicsHand() (fingertip cubes or the cup).
 // The drawing is chosen by the selection's gripper name, never by the number of contacts. Each
 // gripper's drawing is one function of the .cpp that adds named parts ("roles") through this
 // class; Scene3D owns one GripperDrawing and knows nothing gripper-specific.
@@ -35,11 +36,12 @@ public:
 
     /// Remove every part.
     void clear();
-    /// Draw `c` as `gripper`'s hand on `object` under `cfg` (replacing what was drawn). False
-    /// when that gripper has no drawing (nothing is drawn then).
+    /// Draw `c` as `gripper`'s hand on `object` under `cfg` (replacing what was drawn): its own
+    /// drawing, or for a gripper without one the hand it gives the physics. False when nothing
+    /// could be drawn (an unknown gripper, or no usable hand).
     bool draw(const std::string& gripper, const GraspCandidate& c, const PreparedObject& object,
               const Config& cfg);
-    /// Grippers that have a drawing.
+    /// Grippers that have a drawing of their own.
     static std::vector<std::string> drawnGrippers();
 
     void setVisible(bool on);

@@ -1,9 +1,9 @@
 // The inspector's main window (docs/DESIGN.md 4.2): a VTK 3D view in the centre; docks for the
 // object list, the generated parameter panel, the selection funnel with a metric histogram, the
 // physics trials, the candidate table, the depth view of a chosen camera and a log; a status bar
-// with a progress indicator. It lays the window out and wires the Controller's results into the views;
-// it computes nothing itself. The actions and menus are built by MainActions, the export runs
-// in ExportRunner.
+// with a progress indicator. It lays the window out and wires the Controller's results into the
+// views; it computes nothing itself. The actions and menus are built by MainActions, the export
+// runs in ExportRunner.
 //
 // The window fits a 1280 x 800 screen (its minimum size is smaller) and the dock layout is saved
 // on close and restored at the next start (QSettings "window/geometry", "window/state").
@@ -74,7 +74,7 @@ public:
     void cancelExport();
     /// PNG of the 3D view (depth = false) or of the depth view.
     bool saveScreenshot(const QString& file, bool depth);
-    void selectCandidate(int id);
+    void selectCandidate(CandidateId id);
     void setCamera(int index);
     /// Back to the default dock layout.
     void resetLayout();
@@ -135,7 +135,7 @@ private:
     std::vector<QDockWidget*> docks_;
     QByteArray defaultState_; ///< the dock layout as built (Reset window layout)
     int cameraIndex_ = 0;
-    int selected_ = -1;
+    CandidateId selected_ = -1;
     const void* shownSelection_ = nullptr;
     std::string shownGripper_;                                ///< gripper of the shown selection
     std::map<std::string, std::string> colorMetricOfGripper_; ///< last colour metric per gripper

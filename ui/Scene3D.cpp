@@ -1,5 +1,6 @@
 #include "ui/Scene3D.h"
 
+#include "core/grippers/Gripper.h"
 #include "core/metrics/Metric.h"
 #include "ui/GripperDrawing.h"
 #include "ui/TrialReplay.h"
@@ -253,7 +254,14 @@ void Scene3D::render() {
     view_->requestRender();
 }
 
-bool Scene3D::shown(int id) const {
+double Scene3D::tickLength() const {
+    // A one-contact candidate's tick is as long as its gripper's cup is wide.
+    const Gripper* g = selection_ ? findGripper(selection_->gripper) : nullptr;
+    const std::optional<SuctionCup> cup = g ? g->suctionCup(cfg_) : std::nullopt;
+    return cup && cup->radius > 0 ? cup->radius : 0.01;
+}
+
+bool Scene3D::shown(CandidateId id) const {
     return !shownIds_ || std::binary_search(shownIds_->begin(), shownIds_->end(), id);
 }
 
@@ -454,7 +462,7 @@ void Scene3D::rebuildCandidates() {
     std::vector<Vec3> pts;
     std::vector<double> values, cellValues, pointValues;
     cellCandidate_.clear();
-    const double tick = cfg_.gripper.vacuum.cup_radius; // drawn length of a cup's axis tick
+    const double tick = tickLength(); // drawn length of a cup's axis tick
     if (selection_)
         for (const auto& c : selection_->candidates) {
             const std::size_t n = c.contacts.size();
@@ -509,7 +517,7 @@ void Scene3D::rebuildCandidates() {
     applyVisibility();
 }
 
-void Scene3D::setShownCandidates(std::optional<std::vector<int>> ids) {
+void Scene3D::setShownCandidates(std::optional<std::vector<CandidateId>> ids) {
     if (ids)
         std::sort(ids->begin(), ids->end());
     if (ids == shownIds_)
@@ -632,8 +640,8 @@ void Scene3D::rebuildGripper() {
         // The selected candidate in the highlight colour, drawn like the others but thicker.
         std::vector<std::pair<Vec3, Vec3>> segs;
         if (n == 1)
-            segs.emplace_back(c->contacts[0], c->contacts[0] + cfg_.gripper.vacuum.cup_radius *
-                                                                   c->normals[0].normalized());
+            segs.emplace_back(c->contacts[0],
+                              c->contacts[0] + tickLength() * c->normals[0].normalized());
         else if (n == 2)
             segs.emplace_back(c->contacts[0], c->contacts[1]);
         else
@@ -927,13 +935,13 @@ void Scene3D::setColorMetric(const std::string& metric) {
     render();
 }
 
-void Scene3D::setSelected(int id) {
+void Scene3D::setSelected(CandidateId id) {
     selected_ = id;
     rebuildGripper();
     render();
 }
 
-int Scene3D::pick(QPoint pos) const {
+CandidateId Scene3D::pick(QPoint pos) const {
     if (!selection_ || !lines_->GetVisibility())
         return -1;
     const qreal dpr = view_->devicePixelRatioF();

@@ -78,13 +78,13 @@ public:
     void setColorMetric(const std::string& metric);
     /// Draw only the candidates whose ids are listed (sorted; the candidate table's filter);
     /// nullopt draws all.
-    void setShownCandidates(std::optional<std::vector<int>> ids);
+    void setShownCandidates(std::optional<std::vector<CandidateId>> ids);
     /// Highlight candidate `id` and draw its gripper (jaws, cup or three fingers); -1 clears.
-    void setSelected(int id);
-    int selected() const { return selected_; }
+    void setSelected(CandidateId id);
+    CandidateId selected() const { return selected_; }
 
     /// The kept candidate under a widget position (device-independent pixels), or -1.
-    int pick(QPoint pos) const;
+    CandidateId pick(QPoint pos) const;
     /// Widget position of a world point (tests: click on a candidate).
     QPoint project(const Vec3& world) const;
 
@@ -155,7 +155,9 @@ private:
     /// (before every frame).
     void layoutOverlays();
     static void onStartRender(vtkObject*, unsigned long, void* clientData, void*);
-    bool shown(int id) const;
+    bool shown(CandidateId id) const;
+    /// Drawn length of a one-contact candidate's tick: its gripper's cup radius.
+    double tickLength() const;
 
     VtkView* view_;
     vtkRenderer* renderer_;                 ///< the 3D scene
@@ -165,8 +167,8 @@ private:
     std::shared_ptr<const SelectionResult> selection_;
     Config cfg_;
     std::string metric_;
-    std::optional<std::vector<int>> shownIds_;
-    int selected_ = -1;
+    std::optional<std::vector<CandidateId>> shownIds_;
+    CandidateId selected_ = -1;
     int activeCamera_ = -1;
     bool showRejected_ = false, showSamples_ = true, curvatureColors_ = false, showCameras_ = true;
     int shownCandidates_ = 0, shownRejected_ = 0, frustumCount_ = 0;
@@ -183,7 +185,7 @@ private:
     vtkSmartPointer<vtkProperty> meshProperty_;         ///< shared by every mesh actor
     vtkSmartPointer<vtkActor> samplesActor_, lines_, contacts_, rejected_, highlight_, cloud_,
         frustums_, activeFrustum_;
-    std::vector<int> cellCandidate_; ///< candidate id of each cell of lines_ (picking)
+    std::vector<CandidateId> cellCandidate_; ///< candidate id of each cell of lines_ (picking)
     std::unique_ptr<GripperDrawing> gripper_;
     std::unique_ptr<TrialReplay> replay_;
     vtkSmartPointer<vtkLookupTable> metricLut_, curvatureLut_, filterLut_;

@@ -1,5 +1,6 @@
 #include "ui/TrialReplay.h"
 
+#include "core/grippers/Gripper.h"
 #include "ui/GripperDrawing.h"
 #include "ui/VtkGeometry.h"
 
@@ -51,15 +52,16 @@ void TrialReplay::show(const TrialFrame& frame, const std::string& gripper, doub
                        double cupRadius, const Vec3& gravity, vtkActor* mesh,
                        const PreparedObject* object) {
     active_ = true;
+    const Gripper* g = findGripper(gripper);
+    const bool suction = g && g->contactModel().kind == ContactKind::Suction;
     if (fingers_.size() != frame.fingers.size()) {
         for (auto& a : fingers_)
             renderer_->RemoveActor(a);
         fingers_.clear();
         for (std::size_t i = 0; i < frame.fingers.size(); ++i) {
             auto a = makeActor();
-            mapperOf(a)->SetInputData(gripper == "vacuum"
-                                          ? replayCup(cupRadius)
-                                          : box(Vec3(fingerSize, fingerSize, fingerSize)));
+            mapperOf(a)->SetInputData(suction ? replayCup(cupRadius)
+                                              : box(Vec3(fingerSize, fingerSize, fingerSize)));
             a->PickableOff();
             a->GetProperty()->SetColor(GripperDrawing::kColor[0], GripperDrawing::kColor[1],
                                        GripperDrawing::kColor[2]);

@@ -73,7 +73,7 @@ struct LabelView {
     ViewFiles files;
     Mat4 T_world_camera = Mat4::Identity();
     std::string noise;
-    std::vector<int> candidates;            ///< candidate ids of the visible grasps
+    std::vector<int> candidates; ///< per visible grasp, its candidate's row in `candidates`
     std::vector<std::vector<Vec2>> pixels;  ///< per grasp, per contact
     std::vector<std::vector<char>> visible; ///< per grasp, per contact
 };

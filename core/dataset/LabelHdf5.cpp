@@ -97,7 +97,7 @@ public:
                      record.dump(-1, ' ', false, json::error_handler_t::replace));
         Hid g = group(file_id_, "grasps");
         const hsize_t n = k.n, c = hsize_t(k.c);
-        ints(g, "ids", k.id, {n});
+        ids(g, "ids", k.id, {n});
         doubles(g, "contacts", k.contacts, {n, c, 3});
         doubles(g, "normals", k.normals, {n, c, 3});
         doubles(g, "centers", k.center, {n, 3});
@@ -286,6 +286,10 @@ private:
               const std::vector<hsize_t>& dims) {
         write(loc, name, H5T_STD_I32LE, H5T_NATIVE_INT, dims, v.data());
     }
+    void ids(hid_t loc, const char* name, const std::vector<CandidateId>& v,
+             const std::vector<hsize_t>& dims) {
+        write(loc, name, H5T_STD_I64LE, H5T_NATIVE_INT64, dims, v.data());
+    }
     void longs(hid_t loc, const char* name, const std::vector<long long>& v,
                const std::vector<hsize_t>& dims) {
         write(loc, name, H5T_STD_I64LE, H5T_NATIVE_LLONG, dims, v.data());
@@ -413,6 +417,9 @@ public:
     }
     std::vector<double> doubles(const char* p) const { return read<double>(p, H5T_NATIVE_DOUBLE); }
     std::vector<int> ints(const char* p) const { return read<int>(p, H5T_NATIVE_INT); }
+    std::vector<CandidateId> ids(const char* p) const {
+        return read<CandidateId>(p, H5T_NATIVE_INT64);
+    }
     std::vector<long long> longs(const char* p) const {
         return read<long long>(p, H5T_NATIVE_LLONG);
     }
@@ -525,7 +532,7 @@ LabelData readHdf5Labels(const fs::path& file) {
             in.fail(std::string("object: ") + e.what());
         }
     }
-    const auto ids = in.ints("grasps/ids");
+    const auto ids = in.ids("grasps/ids");
     const std::size_t n = ids.size();
     const auto cdims = in.dims("grasps/contacts");
     const std::size_t c = cdims.size() == 3 ? std::size_t(cdims[1]) : 0;

@@ -104,7 +104,7 @@ public:
         out_.key("candidates").beginObject();
         out_.field("count", k.n).field("contacts_per_grasp", k.c);
         out_.key("id").beginArray();
-        for (int v : k.id)
+        for (CandidateId v : k.id)
             out_.value(v);
         out_.endArray();
         tensor("contacts", k.contacts, {k.c, 3});
@@ -416,7 +416,7 @@ LabelData readJsonLabels(const fs::path& file) {
         d.candidates.resize(n);
         for (std::size_t i = 0; i < n; ++i) {
             GraspCandidate& g = d.candidates[i];
-            g.id = c.at("id").at(i).get<int>();
+            g.id = c.at("id").at(i).get<CandidateId>();
             for (int m = 0; m < k; ++m) {
                 g.contacts.push_back(vec3(c.at("contacts").at(i).at(std::size_t(m))));
                 g.normals.push_back(vec3(c.at("normals").at(i).at(std::size_t(m))));

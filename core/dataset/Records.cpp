@@ -1,6 +1,7 @@
 #include "core/dataset/Records.h"
 
-#include "core/grippers/GripperFrame.h"
+#include "core/common/Error.h"
+#include "core/grippers/Gripper.h"
 #include "core/metrics/Metric.h"
 #include "core/render/Camera.h"
 
@@ -134,8 +135,11 @@ json cameraRecord(const Config& cfg) {
 }
 
 json gripperRecord(const Config& cfg) {
-    const GripperFrameInfo f = gripperFrameInfo(cfg.gripper.type);
-    json g = {{"type", f.type},
+    const Gripper* gripper = findGripper(cfg.gripper.type);
+    if (!gripper)
+        throw Error("unknown gripper type \"" + cfg.gripper.type + "\" (no gripper frame)");
+    const GripperFrameInfo f = gripper->frame();
+    json g = {{"type", cfg.gripper.type},
               {"frame",
                {{"origin", f.origin},
                 {"x", f.x},
@@ -149,18 +153,12 @@ json gripperRecord(const Config& cfg) {
               {"free_approaches", f.freeApproaches},
               {"graspnet", f.graspnet},
               {"acronym", f.acronym}};
-    if (cfg.gripper.type == "parallel_jaw") {
-        const auto& p = cfg.gripper.parallel_jaw;
-        g["approach_count"] = p.approach_count;
-        g["max_width"] = p.max_width;
-        g["finger_length"] = p.jaw_depth;
-    } else if (cfg.gripper.type == "vacuum") {
-        g["approach_count"] = 1;
-        g["cup_radius"] = cfg.gripper.vacuum.cup_radius;
-    } else if (cfg.gripper.type == "three_finger") {
-        g["approach_count"] = 2;
-        g["max_aperture"] = cfg.gripper.three_finger.max_aperture;
-        g["finger_length"] = cfg.gripper.three_finger.finger_length;
+    for (const auto& [name, value] : gripper->recordParameters(cfg)) {
+        // Counts are written as integers.
+        if (value == std::floor(value) && std::fabs(value) < 9007199254740992.0)
+            g[name] = (long long)value;
+        else
+            g[name] = value;
     }
     return g;
 }

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <fstream>
 #include <unistd.h>
+#include <unordered_map>
 
 namespace gf {
 
@@ -198,14 +199,14 @@ SingleJsonStats writeSingleJson(const fs::path& datasetDir, const fs::path& dest
                 out.field("noise", v.noise);
                 out.key("grasps").beginArray();
                 for (std::size_t g = 0; g < v.candidates.size(); ++g) {
-                    const int id = v.candidates[g];
-                    if (id < 0 || std::size_t(id) >= d.candidates.size())
+                    const int row = v.candidates[g];
+                    if (row < 0 || std::size_t(row) >= d.candidates.size())
                         throw IoError(e.label.string() + ": view " + std::to_string(v.index) +
-                                      " names candidate " + std::to_string(id) +
-                                      ", which does not exist");
-                    const GraspCandidate& c = d.candidates[std::size_t(id)];
+                                      " names candidate row " + std::to_string(row) + " of " +
+                                      std::to_string(d.candidates.size()));
+                    const GraspCandidate& c = d.candidates[std::size_t(row)];
                     out.beginObject();
-                    out.field("candidate", id);
+                    out.field("candidate", c.id);
                     out.key("contacts").beginArray();
                     for (const Vec3& p : c.contacts)
                         vec(out, Tcw * p, quantum::kPosition);
@@ -221,7 +222,7 @@ SingleJsonStats writeSingleJson(const fs::path& datasetDir, const fs::path& dest
                     out.key("approach");
                     vec(out, Tcw.linear() * c.approach, quantum::kUnit);
                     out.key("T_camera_gripper");
-                    mat(out, (Tcw * Isometry(d.T_object_gripper[std::size_t(id)])).matrix());
+                    mat(out, (Tcw * Isometry(d.T_object_gripper[std::size_t(row)])).matrix());
                     out.key("pixels").beginArray();
                     for (const Vec2& p : v.pixels[g])
                         out.beginArray().value(p.x()).value(p.y()).endArray();

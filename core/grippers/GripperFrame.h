@@ -1,8 +1,9 @@
-// The 6-DoF pose of a grasp: the gripper frame of each gripper type, placed on a candidate
-// (docs/DATASET.md, "Gripper frames"). Every frame has its origin at the tool centre point (TCP,
-// between the fingertips or at the cup's lip), +z along the approach (the direction in which the
-// gripper moves onto the object, so +z points from the gripper into the object) and x, y named
-// per type below; the frames are right-handed and orthonormal.
+// The 6-DoF pose of a grasp: the gripper frame of each gripper type, placed on a candidate by
+// Gripper::pose() and described by Gripper::frame() (docs/DATASET.md, "Gripper frames"). Every
+// frame has its origin at the tool centre point (TCP, between the fingertips or at the cup's lip),
+// +z along the approach (the direction in which the gripper moves onto the object, so +z points
+// from the gripper into the object) and x, y named per type below; the frames are right-handed and
+// orthonormal.
 //
 //   parallel_jaw  origin: the midpoint of the two contacts (the fingertips' centre when closed on
 //                 them); x: the grasp axis, contact 1 -> contact 2 (the jaws close along -x at
@@ -28,19 +29,26 @@
 
 namespace gf {
 
-/// The gripper frame of a candidate in the object frame; throws Error for an unknown type.
-Isometry gripperPose(const std::string& gripperType, const GraspCandidate& candidate);
+/// The start of every frame's z sentence: z is the approach.
+inline constexpr const char* kZIsApproach =
+    "the approach: the direction in which the gripper moves onto the object (from the gripper "
+    "into the object)";
 
-/// What a user needs to read the frame of one gripper type (exported in the manifest).
+/// What a user needs to read the frame of one gripper type (exported in the manifest); each
+/// gripper gives its own (Gripper::frame()).
 struct GripperFrameInfo {
-    std::string type;
     std::string origin, x, y, z; ///< one sentence each
-    std::string approach;        ///< the approach sign
-    std::string freeApproaches;  ///< what the indices of free_approaches refer to
-    std::string graspnet;        ///< how to convert to GraspNet-1Billion's gripper frame
-    std::string acronym;         ///< how to convert to ACRONYM's (Franka hand) gripper frame
+    /// The approach sign (the same for every gripper).
+    std::string approach = "+z points from the gripper towards the object; the gripper's body "
+                           "lies on the -z side of the origin";
+    std::string freeApproaches; ///< what the indices of free_approaches refer to
+    std::string graspnet;       ///< how to convert to GraspNet-1Billion's gripper frame
+    std::string acronym;        ///< how to convert to ACRONYM's (Franka hand) gripper frame
 };
-GripperFrameInfo gripperFrameInfo(const std::string& gripperType);
+
+/// The right-handed frame with its origin at `origin`, z exactly along `z` and x the part of
+/// `xHint` orthogonal to z (anyPerpendicular(z) when there is none).
+Isometry frameFromZ(const Vec3& origin, const Vec3& z, const Vec3& xHint);
 
 /// The unit approach direction `index` of the parallel jaw's approach circle around `axis`
 /// (approach_count directions): cos(t) e1 + sin(t) e2, t = 2 pi index / count, with

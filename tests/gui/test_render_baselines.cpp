@@ -97,10 +97,10 @@ private:
     }
 
     /// The candidate whose gripper comes from the camera's side (drawn in front of the object).
-    int facingCandidate(const Computed& c) const {
+    CandidateId facingCandidate(const Computed& c) const {
         double eye[3];
         view_->renderer()->GetActiveCamera()->GetPosition(eye);
-        int best = -1;
+        CandidateId best = -1;
         double bestDot = 2;
         for (const auto& k : c.selection->candidates) {
             const double d =
@@ -115,7 +115,7 @@ private:
 
     /// Select the facing candidate and frame it (F).
     void selectFacing(const Computed& c) {
-        const int id = facingCandidate(c);
+        const CandidateId id = facingCandidate(c);
         QVERIFY(id >= 0);
         scene_->setSelected(id);
         scene_->frameSelected();

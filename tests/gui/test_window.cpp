@@ -134,7 +134,7 @@ private:
         return out;
     }
 
-    int candidateNear(double minFraction) const {
+    CandidateId candidateNear(double minFraction) const {
         // A candidate in the middle of the epsilon range: neither end of the table.
         const auto& c = current().selection->candidates;
         return c[std::size_t(double(c.size()) * minFraction)].id;
@@ -489,7 +489,7 @@ private slots:
 
     void frameSelectedFramesTheSelection() {
         waitSettled();
-        const int id = candidateNear(0.3);
+        const CandidateId id = candidateNear(0.3);
         gftest::clickCandidateRow(*w_, id);
         QVERIFY(w_->scene()->gripperParts() > 0);
         // Move away: far and off to the side.

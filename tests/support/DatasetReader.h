@@ -27,7 +27,7 @@ using Vec2 = Eigen::Vector2d;
 using Mat4 = Eigen::Matrix4d;
 
 struct Candidate {
-    int id = -1;
+    long long id = -1; ///< 53-bit, content-derived
     std::vector<Vec3> contacts, normals;
     Vec3 center, axis, approach;
     Mat4 T_object_gripper;
@@ -43,7 +43,7 @@ struct Candidate {
 };
 
 struct ViewGrasp {
-    int candidate = -1;
+    int candidate = -1; ///< the candidate's row in Labels::candidates (not its id)
     std::vector<Vec2> pixels;
     std::vector<bool> visible;
 };
@@ -270,7 +270,7 @@ inline Labels readHdf5(const std::filesystem::path& file) {
     const auto ts = trials ? h.ints("grasps/trials/success") : std::vector<long long>();
     for (std::size_t i = 0; i < n; ++i) {
         Candidate c;
-        c.id = int(ids[i]);
+        c.id = ids[i];
         for (std::size_t m = 0; m < k; ++m) {
             c.contacts.emplace_back(C[(i * k + m) * 3], C[(i * k + m) * 3 + 1],
                                     C[(i * k + m) * 3 + 2]);

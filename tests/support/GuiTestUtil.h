@@ -50,11 +50,11 @@ inline bool settled(gf::ui::MainWindow& w) {
 }
 
 /// Click the table row of candidate `id` (scrolled into view) and wait until it is selected.
-inline void clickCandidateRow(gf::ui::MainWindow& w, int id) {
+inline void clickCandidateRow(gf::ui::MainWindow& w, gf::CandidateId id) {
     QTableView* view = w.table()->view();
     QModelIndex idx;
     for (int r = 0; r < view->model()->rowCount(); ++r)
-        if (view->model()->data(view->model()->index(r, 0)).toInt() == id)
+        if (view->model()->data(view->model()->index(r, 0)).toLongLong() == id)
             idx = view->model()->index(r, 0);
     QVERIFY2(idx.isValid(), qPrintable(QString("no row for candidate %1").arg(id)));
     view->scrollTo(idx);
@@ -65,9 +65,9 @@ inline void clickCandidateRow(gf::ui::MainWindow& w, int id) {
 }
 
 /// The candidate id shown in table row `row`.
-inline int candidateInRow(gf::ui::MainWindow& w, int row) {
+inline gf::CandidateId candidateInRow(gf::ui::MainWindow& w, int row) {
     QTableView* view = w.table()->view();
-    return view->model()->data(view->model()->index(row, 0)).toInt();
+    return view->model()->data(view->model()->index(row, 0)).toLongLong();
 }
 
 /// The whole window as on screen. QWidget::grab() leaves the 3D view empty (VTK draws into a

@@ -2,9 +2,10 @@
 // JSON and HDF5 label writers so that both formats hold exactly the same values.
 #pragma once
 
+#include "core/common/Error.h"
 #include "core/dataset/Records.h"
 #include "core/grasp/Candidate.h"
-#include "core/grippers/GripperFrame.h"
+#include "core/grippers/Gripper.h"
 #include "core/render/Visibility.h"
 
 #include <map>
@@ -14,16 +15,24 @@
 
 namespace gf::detail {
 
+/// The registered gripper an object's labels are for; throws for an unknown name.
+inline const Gripper& labelGripper(const std::string& gripper) {
+    const Gripper* g = findGripper(gripper);
+    if (!g)
+        throw Error("unknown gripper type \"" + gripper + "\"");
+    return *g;
+}
+
 inline int contactsPerGrasp(const std::string& gripper, const std::vector<GraspCandidate>& c) {
     if (!c.empty())
         return int(c.front().contacts.size());
-    return gripper == "vacuum" ? 1 : gripper == "three_finger" ? 3 : 2;
+    return labelGripper(gripper).contactCount();
 }
 
 struct CandidateColumns {
     std::size_t n = 0;
     int c = 2;                     ///< contacts per grasp
-    std::vector<int> id;           ///< n
+    std::vector<CandidateId> id;   ///< n
     std::vector<double> contacts;  ///< n * c * 3
     std::vector<double> normals;   ///< n * c * 3
     std::vector<double> center;    ///< n * 3
@@ -44,6 +53,7 @@ struct CandidateColumns {
 inline CandidateColumns candidateColumns(const std::string& gripper,
                                          const std::vector<GraspCandidate>& cands) {
     using namespace quantum;
+    const Gripper& hand = labelGripper(gripper);
     CandidateColumns k;
     k.n = cands.size();
     k.c = contactsPerGrasp(gripper, cands);
@@ -74,7 +84,7 @@ inline CandidateColumns candidateColumns(const std::string& gripper,
         push3(k.center, c.center, kPosition);
         push3(k.axis, c.axis, kUnit);
         push3(k.approach, c.approach, kUnit);
-        const Mat4 T = gripperPose(gripper, c).matrix();
+        const Mat4 T = hand.pose(c).matrix();
         for (int r = 0; r < 4; ++r)
             for (int col = 0; col < 4; ++col)
                 k.transform.push_back(roundTo(T(r, col), kMatrix));
@@ -106,7 +116,7 @@ inline CandidateColumns candidateColumns(const std::string& gripper,
 struct ViewColumns {
     std::size_t g = 0;
     int c = 2;
-    std::vector<int> candidate; ///< g
+    std::vector<int> candidate; ///< g, each grasp's candidate row (its index in the columns)
     std::vector<double> pixels; ///< g * c * 2
     std::vector<char> visible;  ///< g * c
 };
@@ -116,7 +126,7 @@ inline ViewColumns viewColumns(int contacts, const std::vector<ViewGrasp>& grasp
     v.g = grasps.size();
     v.c = contacts;
     for (const auto& g : grasps) {
-        v.candidate.push_back(g.candidate);
+        v.candidate.push_back(g.index);
         for (int i = 0; i < contacts; ++i) {
             const bool have = std::size_t(i) < g.pixels.size();
             v.pixels.push_back(have ? roundTo(g.pixels[std::size_t(i)].x(), quantum::kPixel) : NAN);

@@ -60,6 +60,7 @@ public:
         return done();
     }
     JsonOut& value(int v) { return value((long long)v); }
+    JsonOut& value(long v) { return value((long long)v); }
     JsonOut& value(std::size_t v) { return value((long long)v); }
     JsonOut& value(bool v) {
         separate();

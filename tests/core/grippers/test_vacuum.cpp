@@ -8,6 +8,7 @@
 #include "core/geometry/RayScene.h"
 #include "core/grippers/Gripper.h"
 #include "core/grippers/VacuumGripper.h"
+#include "core/grippers/internal/SelectionDriver.h"
 #include "core/mesh/Mesh.h"
 #include "core/mesh/Primitives.h"
 #include "core/metrics/Metric.h"
@@ -23,13 +24,16 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include "support/CandidateIds.h"
 #include "support/DatasetReader.h"
 #include "support/Fixtures.h"
 
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <memory>
+#include <set>
 
 using namespace gf;
 
@@ -85,8 +89,9 @@ void checkFunnel(const SelectionResult& r) {
     for (int k = 0; k + 1 < 4; ++k)
         QCOMPARE(r.funnel[std::size_t(k)].out, r.funnel[std::size_t(k) + 1].in);
     QCOMPARE(r.funnel[3].out, r.survivedBeforeCap);
-    for (std::size_t i = 0; i < r.candidates.size(); ++i)
-        QCOMPARE(r.candidates[i].id, int(i));
+    gftest::checkIdsAndOrder(r);
+    for (const GraspCandidate& c : r.candidates)
+        QCOMPARE(c.id, selection::candidateId("vacuum", {{c.samples[0], -1, -1}, 0}));
 }
 
 } // namespace
@@ -391,7 +396,10 @@ private slots:
             QCOMPARE(L.gripper, std::string("vacuum"));
             QCOMPARE(int(L.object["funnel"].size()), 4);
             QVERIFY(!L.candidates.empty());
+            std::set<long long> ids;
             for (const auto& c : L.candidates) {
+                QVERIFY(c.id >= 0 && c.id <= kMaxCandidateId); // 53-bit, content-derived
+                QVERIFY(ids.insert(c.id).second);
                 QCOMPARE(int(c.contacts.size()), 1);
                 QCOMPARE(int(c.normals.size()), 1);
                 QVERIFY(!c.hasWidth && c.mode.empty());
@@ -404,7 +412,7 @@ private slots:
                     QCOMPARE(int(g.pixels.size()), 1);
                     QCOMPARE(int(g.visible.size()), 1);
                     QVERIFY(g.visible[0]);
-                    QVERIFY(g.candidate >= 0);
+                    QVERIFY(g.candidate >= 0 && std::size_t(g.candidate) < L.candidates.size());
                     ++grasps;
                 }
             }
