@@ -244,6 +244,33 @@ const CliReference& cliReference() {
              "one label file at a time; DEST must not be DATASET",
              {makeFlag(
                  {FlagId::Help, "--help", "-h", "", "Print the usage of export-json, and exit"})}});
+        FlagDoc singleJson = makeFlag({FlagId::Help, "--single-json", "", "DIR",
+                                       "After merging, also write DIR/dataset.json, the "
+                                       "single-file JSON (as export-json)"});
+        r.subcommands.push_back(
+            {"merge",
+             "OUT SHARD...",
+             ValueKind::Directory,
+             "Combine the shard folders of a --shard K/N run into the dataset OUT, byte-identical "
+             "to a single run over the same inputs; every shard 0 .. N-1 must be given, complete, "
+             "and made by the same build with the same config and inputs, else nothing is "
+             "written and every reason is named (docs/CLUSTER.md). Exit status 0 merged (the "
+             "shards' failed objects are listed), 1 a shard's file is damaged or OUT cannot be "
+             "written, 2 the shards cannot be merged",
+             {makeFlag({FlagId::Help, "--dry-run", "", "",
+                        "Check the shards and print their status; write nothing"}),
+              singleJson,
+              makeFlag({FlagId::Help, "--help", "-h", "", "Print the usage of merge, and exit"})}});
+        r.subcommands.push_back(
+            {"status",
+             "PATH...",
+             ValueKind::Directory,
+             "Say which shards and objects of a sharded run are done, failed or missing, and print "
+             "the commands that finish it; PATH is a shard or dataset folder, or a cluster output "
+             "folder holding shards/K. Exit status 0 all done, 1 some objects failed, 2 shards "
+             "that conflict, 3 work left",
+             {makeFlag(
+                 {FlagId::Help, "--help", "-h", "", "Print the usage of status, and exit"})}});
         return r;
     }();
     return ref;

@@ -1,8 +1,10 @@
 #include "app/HeadlessCli.h"
 
 #include "app/Docs.h"
+#include "app/ShardCommands.h"
 
 #include "core/common/Error.h"
+#include "core/dataset/Merge.h"
 #include "core/dataset/OutputLock.h"
 #include "core/dataset/Publish.h"
 #include "core/dataset/SingleJson.h"
@@ -111,6 +113,9 @@ const std::vector<Flag>& flagTable() {
          "Objects processed in parallel (default: all cores); the output is the same"},
         {FlagId::Resume, "--resume", "", "",
          "Reuse every object already finished in the output with the same config and mesh"},
+        {FlagId::Shard, "--shard", "", "K/N",
+         "Export only shard K of N: the objects whose index in the sorted input list is K mod N "
+         "(docs/CLUSTER.md; combine the shards with graspforge merge)"},
         {FlagId::Seed, "--seed", "", "S", "Use S as sampling.seed"},
         {FlagId::Quiet, "--quiet", "", "", "Print only warnings, errors and failures"},
         {FlagId::ListPresets, "--list-presets", "", "",
@@ -147,6 +152,8 @@ std::string usage() {
                       "  graspforge --headless [OPTION ...]  export a dataset\n"
                       "  graspforge export-json DATASET DEST  DATASET as one JSON file,\n"
                       "                                      DEST/dataset.json\n"
+                      "  graspforge merge OUT SHARD ...      combine the shards of a --shard run\n"
+                      "  graspforge status PATH ...          what is done, failed or missing\n"
                       "\n"
                       "Options:\n";
     // Each flag with its placeholder, its help wrapped at 80 columns beside it.
@@ -183,6 +190,35 @@ std::string usage() {
 
 Arguments parseArguments(const std::vector<std::string>& args) {
     Arguments a;
+    if (!args.empty() && (args.front() == "merge" || args.front() == "status")) {
+        a.command = args.front();
+        const bool merge = a.command == "merge";
+        for (std::size_t i = 1; i < args.size(); ++i) {
+            const std::string& x = args[i];
+            if (x == "--help" || x == "-h")
+                a.help = true;
+            else if (merge && x == "--dry-run")
+                a.dryRun = true;
+            else if (merge && (x == "--single-json" || x.rfind("--single-json=", 0) == 0)) {
+                if (x.size() > 13)
+                    a.singleJson = x.substr(14);
+                else if (i + 1 < args.size())
+                    a.singleJson = args[++i];
+                if (a.singleJson.empty())
+                    throw ConfigError("merge: --single-json expects a folder");
+            } else if (x.rfind("-", 0) == 0 && x.size() > 1)
+                throw ConfigError(a.command + ": unknown option " + x);
+            else
+                a.positional.push_back(x);
+        }
+        if (!a.help && merge && a.positional.size() < 2)
+            throw ConfigError("merge expects the output folder and at least one shard folder "
+                              "(graspforge merge OUT SHARD...)");
+        if (!a.help && !merge && a.positional.empty())
+            throw ConfigError("status expects at least one dataset, shard or cluster output "
+                              "folder (graspforge status PATH...)");
+        return a;
+    }
     if (!args.empty() && args.front() == "export-json") {
         a.command = args.front();
         for (std::size_t i = 1; i < args.size(); ++i) {
@@ -259,6 +295,22 @@ Arguments parseArguments(const std::vector<std::string>& args) {
         case FlagId::Resume:
             a.resume = true;
             break;
+        case FlagId::Shard: {
+            const std::string v = val(arg);
+            const auto slash = v.find('/');
+            if (slash == std::string::npos)
+                throw ConfigError("--shard expects K/N (shard K of N, 0 <= K < N), got \"" + v +
+                                  "\"");
+            a.shardCount =
+                int(parseInteger("--shard " + v + ": N", v.substr(slash + 1), 1, 1000000));
+            a.shardIndex = int(parseInteger("--shard " + v + ": K", v.substr(0, slash), 0, 999999));
+            if (a.shardIndex >= a.shardCount)
+                throw ConfigError("--shard " + v + ": K must be in 0 .. " +
+                                  std::to_string(a.shardCount - 1) +
+                                  " (shards are numbered from 0)");
+            a.haveShard = true;
+            break;
+        }
         case FlagId::Seed:
             a.seed = parseInteger(arg, val(arg), 0, 9007199254740991LL);
             a.haveSeed = true;
@@ -335,6 +387,38 @@ std::vector<std::filesystem::path> presetPaths() {
     for (const auto& d : presetFolders())
         out.emplace_back(d);
     return out;
+}
+
+/// The arguments that rerun a shard (recorded in its manifest for `graspforge status`): the
+/// binary, the config layers and inputs as absolute paths, the output, --shard and --resume;
+/// not --jobs (the shard's bytes do not depend on it).
+std::vector<std::string> rerunCommand(const Arguments& a, const std::filesystem::path& output) {
+    namespace fs = std::filesystem;
+    auto abs = [](const std::string& p) {
+        std::error_code ec;
+        const fs::path x = fs::absolute(p, ec);
+        return ec ? p : x.lexically_normal().string();
+    };
+    std::error_code ec;
+    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    std::vector<std::string> c = {ec ? std::string("graspforge") : exe.string(), "--headless"};
+    if (!a.config.empty())
+        c.insert(c.end(), {"--config", abs(a.config)});
+    if (!a.preset.empty())
+        c.insert(c.end(), {"--preset", a.preset});
+    for (const auto& x : a.sets)
+        c.insert(c.end(), {"--set", x});
+    if (a.haveSeed)
+        c.insert(c.end(), {"--seed", std::to_string(a.seed)});
+    if (!a.inputs.empty()) {
+        c.push_back("--input");
+        for (const auto& in : a.inputs)
+            c.push_back(abs(in));
+    }
+    c.insert(c.end(),
+             {"--output", abs(output.string()), "--shard",
+              std::to_string(a.shardIndex) + "/" + std::to_string(a.shardCount), "--resume"});
+    return c;
 }
 
 } // namespace
@@ -417,6 +501,21 @@ int runHeadless(const Arguments& a) {
     }
     ExportOptions opts;
     opts.output = a.output.empty() ? "graspforge-out" : a.output;
+    ShardRecord shard;
+    if (a.haveShard) {
+        try {
+            objects = selectShard(objects, a.shardIndex, a.shardCount, shard);
+        } catch (const Error& e) {
+            std::cerr << "graspforge: " << e.what() << "\n";
+            return 2;
+        }
+        shard.command = rerunCommand(a, opts.output);
+        opts.shard = &shard;
+        if (objects.empty() && !a.quiet)
+            std::cerr << "graspforge: shard " << a.shardIndex << "/" << a.shardCount
+                      << " holds no object (" << shard.inputs
+                      << " inputs); writing an empty shard\n";
+    }
     opts.jobs = a.jobs;
     opts.resume = a.resume;
     opts.cancel = &gCancel;
@@ -593,6 +692,10 @@ int runHeadless(const Arguments& a) {
 }
 
 int runCommand(const Arguments& a) {
+    if (a.command == "merge")
+        return runMerge(a);
+    if (a.command == "status")
+        return runStatus(a);
     if (a.help) {
         std::cout << "Usage: graspforge export-json DATASET DEST\n"
                      "Writes DEST/dataset.json: the dataset in DATASET (its manifest and label "

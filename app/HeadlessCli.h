@@ -16,6 +16,7 @@ enum class FlagId {
     Output,
     Jobs,
     Resume,
+    Shard,
     Seed,
     Quiet,
     ListPresets,
@@ -57,12 +58,17 @@ struct Arguments {
     std::string output;
     int jobs = 0;
     bool resume = false;
+    bool haveShard = false;
+    int shardIndex = 0, shardCount = 1; ///< --shard K/N
     bool quiet = false;
     bool haveSeed = false;
     long long seed = 0;
     std::vector<std::string> positional; ///< GUI: files or folders to open
-    /// A command word before the flags ("export-json"); its operands are in `positional`.
+    /// A command word before the flags ("export-json", "merge", "status"); its operands are in
+    /// `positional`.
     std::string command;
+    bool dryRun = false;    ///< merge --dry-run
+    std::string singleJson; ///< merge --single-json FILE
 };
 
 /// Throws gf::ConfigError for bad usage (exit code 2).
@@ -79,8 +85,10 @@ int runHeadless(const Arguments& args);
 /// source tree's resources/presets.
 std::vector<std::string> presetFolders();
 
-/// `graspforge export-json DATASET DEST`: the single-file JSON of a dataset (docs/DATASET.md).
-/// Exit codes: 0 written, 1 the dataset cannot be read or DEST written, 2 bad usage.
+/// The subcommands: `graspforge export-json DATASET DEST` (the single-file JSON of a dataset,
+/// docs/DATASET.md; exit 0 written, 1 the dataset cannot be read or DEST written, 2 bad usage),
+/// `graspforge merge OUT SHARD...` and `graspforge status PATH...` (docs/CLUSTER.md, with their
+/// exit codes).
 int runCommand(const Arguments& args);
 /// Handles --help, --version, --print-*, --list-presets; returns -1 when none applies.
 int runInfoCommands(const Arguments& args);

@@ -1,5 +1,6 @@
 #include "core/dataset/Manifest.h"
 
+#include "core/common/Sha256.h"
 #include "core/dataset/Records.h"
 #include "core/options/Options.h"
 #include "internal/JsonOut.h"
@@ -13,9 +14,37 @@ namespace gf {
 
 namespace fs = std::filesystem;
 
+std::string shardInputsDigest(const std::vector<std::string>& sortedIds) {
+    std::string all;
+    for (const auto& id : sortedIds)
+        (all += id) += '\n';
+    return sha256Hex(all);
+}
+
+ManifestHeader manifestHeader(const Config& cfg, LabelFormat labels) {
+    ManifestHeader h;
+    h.generatorVersion = GRASPFORGE_VERSION;
+    h.labels = labels;
+    h.indent = cfg.export_.json_indent;
+    h.config = configToJson(resolvedConfig(cfg));
+    h.metrics = metricCatalogue(cfg);
+    h.camera = cameraRecord(cfg);
+    h.grippers = nlohmann::json::object();
+    h.grippers[cfg.gripper.type] = gripperRecord(cfg);
+    return h;
+}
+
 void writeManifest(const fs::path& file, const Config& cfg,
                    const std::vector<ObjectSummary>& objects,
-                   const std::vector<FailureRecord>& failures, bool complete, LabelFormat labels) {
+                   const std::vector<FailureRecord>& failures, bool complete, LabelFormat labels,
+                   const ShardRecord* shard) {
+    writeManifest(file, manifestHeader(cfg, labels), objects, failures, complete, shard);
+}
+
+void writeManifest(const fs::path& file, const ManifestHeader& header,
+                   const std::vector<ObjectSummary>& objects,
+                   const std::vector<FailureRecord>& failures, bool complete,
+                   const ShardRecord* shard) {
     fs::path tmp = file;
     tmp += temporarySuffix();
     std::FILE* f = std::fopen(tmp.c_str(), "wb");
@@ -31,7 +60,7 @@ void writeManifest(const fs::path& file, const Config& cfg,
                     err = errno;
                 }
             },
-            cfg.export_.json_indent);
+            header.indent);
         ManifestTotals t;
         t.objects = (long long)objects.size();
         t.failed = (long long)failures.size();
@@ -44,16 +73,28 @@ void writeManifest(const fs::path& file, const Config& cfg,
         out.field("format", kDatasetFormat).field("version", kDatasetVersion);
         out.field("layout", "manifest");
         out.key("generator").beginObject();
-        out.field("name", "graspforge").field("version", GRASPFORGE_VERSION);
+        out.field("name", "graspforge").field("version", header.generatorVersion);
         out.endObject();
         out.field("complete", complete);
-        out.field("label_format", labelFormatName(labels));
-        out.field("config", configToJson(resolvedConfig(cfg)));
-        out.field("metrics", metricCatalogue(cfg));
-        out.field("camera", cameraRecord(cfg));
-        out.key("grippers").beginObject();
-        out.field(cfg.gripper.type, gripperRecord(cfg));
-        out.endObject();
+        if (shard) {
+            out.key("shard").beginObject();
+            out.field("index", shard->index).field("count", shard->count);
+            out.field("inputs", shard->inputs).field("inputs_sha256", shard->inputsSha256);
+            out.key("ids").beginArray();
+            for (const auto& id : shard->ids)
+                out.value(id);
+            out.endArray();
+            out.key("command").beginArray();
+            for (const auto& a : shard->command)
+                out.value(a);
+            out.endArray();
+            out.endObject();
+        }
+        out.field("label_format", labelFormatName(header.labels));
+        out.field("config", header.config);
+        out.field("metrics", header.metrics);
+        out.field("camera", header.camera);
+        out.field("grippers", header.grippers);
         out.key("totals").beginObject();
         out.field("objects", t.objects).field("failed", t.failed);
         out.field("candidates", t.candidates).field("images", t.images);
@@ -113,8 +154,9 @@ void writeManifest(const fs::path& file, const Config& cfg,
     }
 }
 
-void writeEmptyManifest(const fs::path& file, const Config& cfg, LabelFormat labels) {
-    writeManifest(file, cfg, {}, {}, false, labels);
+void writeEmptyManifest(const fs::path& file, const Config& cfg, LabelFormat labels,
+                        const ShardRecord* shard) {
+    writeManifest(file, cfg, {}, {}, false, labels, shard);
 }
 
 } // namespace gf

@@ -176,4 +176,31 @@ void ObjectPublisher::discard() noexcept {
     pending_.clear();
 }
 
+int removeStaleTemporaries(const fs::path& out) {
+    int n = 0;
+    std::error_code ec;
+    for (const char* sub : {"depth", "points", "labels", ".graspforge"}) {
+        const fs::path dir = out / sub;
+        if (!fs::is_directory(dir, ec))
+            continue;
+        for (auto it = fs::recursive_directory_iterator(dir, ec);
+             !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+            std::error_code e2;
+            if (it->is_regular_file(e2) && isTemporaryName(it->path().filename().string())) {
+                fs::remove(it->path(), e2);
+                ++n;
+            }
+        }
+    }
+    for (auto it = fs::directory_iterator(out, ec); !ec && it != fs::directory_iterator();
+         it.increment(ec)) {
+        std::error_code e2;
+        if (it->is_regular_file(e2) && isTemporaryName(it->path().filename().string())) {
+            fs::remove(it->path(), e2);
+            ++n;
+        }
+    }
+    return n;
+}
+
 } // namespace gf

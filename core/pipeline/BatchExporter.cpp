@@ -369,34 +369,6 @@ ObjectOutcome exportObject(const ObjectSource& src, int index, int total, Shared
     return res;
 }
 
-/// Temporaries left by killed runs (we hold the lock: no live run owns any).
-int removeStaleTemporaries(const fs::path& out) {
-    int n = 0;
-    std::error_code ec;
-    for (const char* sub : {"depth", "points", "labels", ".graspforge"}) {
-        const fs::path dir = out / sub;
-        if (!fs::is_directory(dir, ec))
-            continue;
-        for (auto it = fs::recursive_directory_iterator(dir, ec);
-             !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-            std::error_code e2;
-            if (it->is_regular_file(e2) && isTemporaryName(it->path().filename().string())) {
-                fs::remove(it->path(), e2);
-                ++n;
-            }
-        }
-    }
-    for (auto it = fs::directory_iterator(out, ec); !ec && it != fs::directory_iterator();
-         it.increment(ec)) {
-        std::error_code e2;
-        if (it->is_regular_file(e2) && isTemporaryName(it->path().filename().string())) {
-            fs::remove(it->path(), e2);
-            ++n;
-        }
-    }
-    return n;
-}
-
 /// Bytes of memory this process may still use: the least of MemAvailable, the address-space
 /// limit and the cgroup limit.
 double availableMemory() {
@@ -583,6 +555,41 @@ std::vector<ObjectSource> collectInputs(const std::vector<std::string>& args) {
     return out;
 }
 
+std::vector<ObjectSource> selectShard(const std::vector<ObjectSource>& all, int index, int count,
+                                      ShardRecord& record) {
+    if (count < 1)
+        throw ConfigError("--shard " + std::to_string(index) + "/" + std::to_string(count) +
+                          ": the shard count must be at least 1");
+    if (index < 0 || index >= count)
+        throw ConfigError("--shard " + std::to_string(index) + "/" + std::to_string(count) +
+                          ": the shard index must be in 0 .. " + std::to_string(count - 1));
+    std::vector<const ObjectSource*> sorted;
+    for (const auto& o : all)
+        sorted.push_back(&o);
+    std::sort(sorted.begin(), sorted.end(), [](const ObjectSource* a, const ObjectSource* b) {
+        return a->datasetId() < b->datasetId();
+    });
+    std::vector<std::string> ids;
+    for (std::size_t k = 0; k < sorted.size(); ++k) {
+        ids.push_back(sorted[k]->datasetId());
+        if (k > 0 && ids[k] == ids[k - 1])
+            throw ConfigError("objects " + displayUtf8(sorted[k - 1]->sourceLabel()) + " and " +
+                              displayUtf8(sorted[k]->sourceLabel()) + " have the same id \"" +
+                              ids[k] + "\"");
+    }
+    record = ShardRecord{};
+    record.index = index;
+    record.count = count;
+    record.inputs = (long long)ids.size();
+    record.inputsSha256 = shardInputsDigest(ids);
+    std::vector<ObjectSource> out;
+    for (std::size_t k = std::size_t(index); k < sorted.size(); k += std::size_t(count)) {
+        out.push_back(*sorted[k]);
+        record.ids.push_back(ids[k]);
+    }
+    return out;
+}
+
 void checkOutputWritable(const fs::path& dir) {
     std::error_code ec;
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
@@ -667,7 +674,7 @@ ExportSummary runExport(const Config& cfg, const std::vector<ObjectSource>& obje
     sum.objects = int(objects.size());
     sum.dataset = opts.output / "dataset.json";
     // Before any object's files change: a manifest that lists nothing and says incomplete.
-    writeEmptyManifest(sum.dataset, cfg, format);
+    writeEmptyManifest(sum.dataset, cfg, format, opts.shard);
 
     Shared sh{cfg, opts, format};
     std::vector<ObjectOutcome> outcomes(objects.size());
@@ -707,7 +714,7 @@ ExportSummary runExport(const Config& cfg, const std::vector<ObjectSource>& obje
                                       return a.id < b.id;
                                   });
                         try {
-                            writeManifest(sum.dataset, cfg, sorted, {}, false, format);
+                            writeManifest(sum.dataset, cfg, sorted, {}, false, format, opts.shard);
                         } catch (const WriteError&) {
                             // The final manifest reports the failure.
                         }
@@ -785,7 +792,7 @@ ExportSummary runExport(const Config& cfg, const std::vector<ObjectSource>& obje
         sum.cancelled = false; // the run stopped on the write failure, not on a request
     sum.complete = !sum.cancelled && sum.writeError.empty() && sum.done + sum.failed == sum.objects;
     try {
-        writeManifest(sum.dataset, cfg, done, failures, sum.complete, format);
+        writeManifest(sum.dataset, cfg, done, failures, sum.complete, format, opts.shard);
         sum.manifestWritten = true;
     } catch (const WriteError& e) {
         if (sum.writeError.empty())

@@ -15,6 +15,7 @@
 #pragma once
 
 #include "core/dataset/LabelFile.h"
+#include "core/dataset/Manifest.h"
 #include "core/options/Config.h"
 #include "core/pipeline/ObjectSession.h"
 
@@ -65,7 +66,16 @@ struct ExportOptions {
     const std::atomic<bool>* cancel = nullptr;
     /// Seconds between refreshes of the manifest while the run goes on.
     double manifestInterval = 30;
+    /// Set for a shard (--shard K/N): recorded in the manifest (docs/CLUSTER.md); the objects
+    /// passed to runExport are then that shard's (selectShard).
+    const ShardRecord* shard = nullptr;
 };
+
+/// Shard `index` of `count` of `all` (docs/CLUSTER.md): the objects whose position in the list
+/// sorted by id is index mod count, and the record its manifest keeps (`command` left empty).
+/// Throws ConfigError when index or count is out of range or two objects share an id.
+std::vector<ObjectSource> selectShard(const std::vector<ObjectSource>& all, int index, int count,
+                                      ShardRecord& record);
 
 struct StageSeconds {
     double load = 0, prepare = 0, sample = 0, select = 0, collision = 0, evaluate = 0, render = 0,

@@ -341,11 +341,17 @@ private slots:
         QCOMPARE(complete(c, "graspforge --headless --input bunny.obj ", cwd), meshes);
         QCOMPARE(complete(c, "graspforge --input bunny.obj --quiet ", cwd), meshes);
         // The first word is also a subcommand.
-        QCOMPARE(complete(c, "graspforge ", cwd), sorted(meshes + QStringList{"export-json"}));
+        QCOMPARE(complete(c, "graspforge ", cwd),
+                 sorted(meshes + QStringList{"export-json", "merge", "status"}));
         QCOMPARE(complete(c, "graspforge b", cwd), QStringList{"bunny.obj"});
         // export-json takes two folders.
         QCOMPARE(complete(c, "graspforge export-json ", cwd), QStringList{"sub"});
         QCOMPARE(complete(c, "graspforge export-json sub ", cwd), QStringList{"sub"});
+        // merge and status take folders, merge its own flags.
+        QCOMPARE(complete(c, "graspforge merge ", cwd), QStringList{"sub"});
+        QCOMPARE(complete(c, "graspforge merge sub --", cwd),
+                 sorted({"--dry-run", "--single-json", "--help"}));
+        QCOMPARE(complete(c, "graspforge status ", cwd), QStringList{"sub"});
     }
 
     // KEY=VALUE (for a flag that takes config assignments): keys with '=', then the key's
@@ -376,7 +382,7 @@ private slots:
         const QString cwd = tmp_.filePath("run");
         QCOMPARE(complete(script, "graspforge rep", cwd), QStringList{"report"});
         QCOMPARE(complete(script, "graspforge ", cwd),
-                 sorted({"a.obj", "export-json", "out1", "report"}));
+                 sorted({"a.obj", "export-json", "merge", "out1", "report", "status"}));
         QCOMPARE(complete(script, "graspforge report ", cwd), QStringList{"out1"});
         QCOMPARE(complete(script, "graspforge report out1 -", cwd), sorted({"--open", "--format"}));
         QCOMPARE(complete(script, "graspforge report out1 --format ", cwd), sorted({"png", "svg"}));
@@ -393,6 +399,8 @@ private slots:
         // The real command line's subcommand is in its man page.
         QVERIFY(manPage().find(".SH COMMANDS\n.TP\n\\fBexport\\-json\\fR \\fIDATASET DEST\\fR\n") !=
                 std::string::npos);
+        QVERIFY(manPage().find(".TP\n\\fBmerge\\fR \\fIOUT SHARD...\\fR\n") != std::string::npos);
+        QVERIFY(manPage().find(".TP\n\\fBstatus\\fR \\fIPATH...\\fR\n") != std::string::npos);
     }
 
     void completionScriptIsValidBash() {
