@@ -39,9 +39,9 @@ int main(int argc, char** argv) {
 #ifdef GRASPFORGE_HAVE_GUI_APP
     // The inspector honours --config, --seed and the paths (positional or --input); the export
     // options only apply to --headless (the GUI's File > Export asks for its folder).
-    if (!a.output.empty() || a.jobs > 0 || a.resume || a.quiet)
-        std::cerr << "graspforge: --output, --jobs, --resume and --quiet apply to --headless "
-                     "only; ignored\n";
+    if (!a.output.empty() || a.jobs > 0 || a.resume || a.quiet || a.haveShard)
+        std::cerr << "graspforge: --output, --jobs, --resume, --shard and --quiet apply to "
+                     "--headless only; ignored\n";
     gf::ui::GuiArguments gui;
     gui.config = a.config;
     gui.paths = a.positional;

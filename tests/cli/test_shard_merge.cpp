@@ -8,6 +8,7 @@
 #include "core/mesh/Primitives.h"
 #include "support/CliRun.h"
 #include "support/DatasetReader.h"
+#include "support/JsonSchema.h"
 
 #include <QtTest>
 
@@ -45,6 +46,12 @@ QString compareDatasets(const QString& a, const QString& b) {
         if (slurpFile((a + "/" + f).toStdString()) != slurpFile((b + "/" + f).toStdString()))
             return f + " differs";
     return {};
+}
+
+QString schemaProblems(const json& doc) {
+    SchemaChecker c(json::parse(slurpFile(GF_SOURCE_DIR "/docs/dataset.schema.json")));
+    const auto p = c.check(doc);
+    return p.empty() ? QString() : QString::fromStdString(p.front());
 }
 
 QStringList exportArgs(const QString& cfg, const QString& in, const QString& out, int jobs) {
@@ -122,6 +129,7 @@ private slots:
             QCOMPARE(m["shard"]["ids"].get<std::vector<std::string>>(), want);
             QCOMPARE(int(m["objects"].size() + m["failures"].size()), int(want.size()));
             QVERIFY(m["complete"].get<bool>());
+            QCOMPARE(schemaProblems(m), QString());
             const auto cmd = m["shard"]["command"].get<std::vector<std::string>>();
             QVERIFY(std::find(cmd.begin(), cmd.end(), "--jobs") == cmd.end());
             QVERIFY(std::find(cmd.begin(), cmd.end(), QString("%1/3").arg(k).toStdString()) !=
@@ -137,6 +145,7 @@ private slots:
         QVERIFY2(r.err.contains("failed in shard 1: broken: "), qPrintable(r.err));
         QCOMPARE(compareDatasets(dir(tag + "-single"), merged), QString());
         QVERIFY(!loadJson(merged + "/dataset.json").contains("shard"));
+        QCOMPARE(schemaProblems(loadJson(merged + "/dataset.json")), QString());
         QCOMPARE(verifyDataset(merged.toStdString()), std::vector<std::string>());
         QVERIFY(temporaries(merged).isEmpty());
 
@@ -160,6 +169,7 @@ private slots:
             QVERIFY(m["objects"].empty());
             QVERIFY(m["shard"]["ids"].empty());
             QCOMPARE(m["totals"]["objects"].get<int>(), 0);
+            QCOMPARE(schemaProblems(m), QString());
         }
         Run r = runApp({"status", dir("empty-shards/2")});
         QCOMPARE(r.code, 0);
