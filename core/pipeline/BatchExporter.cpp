@@ -24,6 +24,9 @@
 #include <regex>
 #include <set>
 #include <sys/resource.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <thread>
 #include <unistd.h>
 
@@ -698,6 +701,13 @@ ExportSummary runExport(const Config& cfg, const std::vector<ObjectSource>& obje
                     opts.onEvent(
                         {ExportEvent::Started, int(k), int(objects.size()), id, "", {}, finished});
                 outcomes[i] = exportObject(objects[i], int(k), int(objects.size()), sh);
+#ifdef __GLIBC__
+                // The object's memory is free again, but scattered between the small records
+                // kept per object: glibc's arenas would keep it all (their top is pinned), and
+                // the process would grow with every object although its live heap does not
+                // (docs/PERFORMANCE.md, "Streaming"). malloc_trim hands the free pages back.
+                ::malloc_trim(0);
+#endif
                 ObjectOutcome& o = outcomes[i];
                 if (o.status == ObjectOutcome::WriteFailed)
                     sh.abort.store(true);
