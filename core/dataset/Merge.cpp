@@ -291,35 +291,38 @@ StatusReport analyse(const std::vector<fs::path>& dirs,
         for (std::size_t r = 0; r < read.size(); ++r) {
             const DatasetManifest& m = read[r];
             const ShardState& st = rep.shards[std::size_t(readIndex[r])];
-            if (!m.shard || &m == ref)
-                ;
-            else if (m.shard->count != ref->shard->count) {
-                sameCount = false;
-                conflict(shardName(st) + " is shard " + std::to_string(m.shard->index) + " of " +
-                         std::to_string(m.shard->count) + " but " + shardName(*refState) +
-                         " is one of " + std::to_string(ref->shard->count) +
-                         ": the shards come from runs with different shard counts");
-            } else if (m.header.generatorVersion != ref->header.generatorVersion) {
-                conflict(shardName(st) + " was made by graspforge " + m.header.generatorVersion +
-                         ", " + shardName(*refState) + " by graspforge " +
-                         ref->header.generatorVersion +
-                         ": every shard must be made by the same build");
-            } else if (m.header.labels != ref->header.labels) {
-                conflict(shardName(st) + " has " + labelFormatName(m.header.labels) +
-                         " label files, " + shardName(*refState) + " " +
-                         labelFormatName(ref->header.labels));
-            } else if (m.header.config != ref->header.config) {
-                conflict(shardName(st) + " was exported with another config than " +
-                         shardName(*refState) + " (" +
-                         firstDifference(m.header.config, ref->header.config, "") +
-                         "): every shard must run with the same config");
-            } else if (m.shard->inputs != ref->shard->inputs ||
-                       m.shard->inputsSha256 != ref->shard->inputsSha256) {
-                conflict(shardName(st) + " was cut from another input list (" +
-                         std::to_string(m.shard->inputs) + " objects) than " +
-                         shardName(*refState) + " (" + std::to_string(ref->shard->inputs) +
-                         " objects, or the same number with other ids): every shard must see the "
-                         "same --input");
+            // Every shard against the first.
+            if (m.shard && &m != ref) {
+                if (m.shard->count != ref->shard->count) {
+                    sameCount = false;
+                    conflict(shardName(st) + " is shard " + std::to_string(m.shard->index) +
+                             " of " + std::to_string(m.shard->count) + " but " +
+                             shardName(*refState) + " is one of " +
+                             std::to_string(ref->shard->count) +
+                             ": the shards come from runs with different shard counts");
+                } else if (m.header.generatorVersion != ref->header.generatorVersion) {
+                    conflict(shardName(st) + " was made by graspforge " +
+                             m.header.generatorVersion + ", " + shardName(*refState) +
+                             " by graspforge " + ref->header.generatorVersion +
+                             ": every shard must be made by the same build");
+                } else if (m.header.labels != ref->header.labels) {
+                    conflict(shardName(st) + " has " + labelFormatName(m.header.labels) +
+                             " label files, " + shardName(*refState) + " " +
+                             labelFormatName(ref->header.labels));
+                } else if (m.header.config != ref->header.config) {
+                    conflict(shardName(st) + " was exported with another config than " +
+                             shardName(*refState) + " (" +
+                             firstDifference(m.header.config, ref->header.config, "") +
+                             "): every shard must run with the same config");
+                } else if (m.shard->inputs != ref->shard->inputs ||
+                           m.shard->inputsSha256 != ref->shard->inputsSha256) {
+                    conflict(
+                        shardName(st) + " was cut from another input list (" +
+                        std::to_string(m.shard->inputs) + " objects) than " + shardName(*refState) +
+                        " (" + std::to_string(ref->shard->inputs) +
+                        " objects, or the same number with other ids): every shard must see the "
+                        "same --input");
+                }
             }
             if (!m.shard)
                 continue;

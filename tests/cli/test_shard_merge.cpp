@@ -276,6 +276,17 @@ private slots:
                                                "accounted for; missing: " +
                                                QString::fromStdString(dropped)),
                  QString());
+        // Another build (the generator version differs).
+        m = loadJson(cut + "/dataset.json");
+        m["complete"] = true;
+        m["objects"] = loadJson(shards[1] + "/dataset.json")["objects"];
+        m["generator"]["version"] = "0.0.1";
+        saveJson(cut + "/dataset.json", m);
+        QCOMPARE(refused({shards[0], cut}, "shard 1 (" + cut +
+                                               ") was made by graspforge 0.0.1, "
+                                               "shard 0 (" +
+                                               shards[0] + ") by graspforge "),
+                 QString());
         // Not a shard at all.
         QCOMPARE(runApp(exportArgs(cfg, in, dir("ref-plain"), 1)).code, 0);
         QCOMPARE(refused({dir("ref-plain")}, "not a shard"), QString());
