@@ -196,6 +196,7 @@ private slots:
             std::vector<std::string> args{f.name};
             if (!f.value.empty())
                 args.push_back(f.kind == ValueKind::Word     ? f.words.front()
+                               : f.value == "K/N"            ? "1/3" // --shard
                                : f.kind == ValueKind::Number ? "3"
                                                              : "x");
             try {
