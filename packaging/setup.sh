@@ -13,8 +13,10 @@ PACKAGES=(
   xvfb xauth mesa-utils libgl1-mesa-dri assimp-testmodels
   # the local Slurm cluster of tests/cluster
   slurm-wlm munge python3-yaml
-  # HDF5 label files (core/dataset/LabelHdf5.cpp); numpy and PIL for the README snippet test
-  libhdf5-dev python3-numpy python3-pil
+  # HDF5 label files (core/dataset/LabelHdf5.cpp); the Python package python/ and its tests
+  # (test_python: pytest, numpy, Pillow, h5py; pip, setuptools and wheel for `pip install ./python`)
+  libhdf5-dev python3-numpy python3-pil python3-h5py python3-pytest python3-pip python3-setuptools
+  python3-wheel python3-venv
   # the .deb and its checks (tests/packaging): dpkg-shlibdeps, lintian, desktop-file-validate,
   # bash-completion, man
   dpkg-dev lintian desktop-file-utils bash-completion man-db file

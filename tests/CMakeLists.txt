@@ -64,3 +64,16 @@ foreach(src IN LISTS GF_TEST_SOURCES)
   set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 900
     ENVIRONMENT "QT_QPA_PLATFORM=${gf_platform};GRASPFORGE_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/cache")
 endforeach()
+
+# The Python package (python/graspforge) is tested with pytest against real exports that its
+# fixtures make with the built binary, with Debian's python3 (numpy, Pillow, h5py, pytest from
+# packaging/setup.sh).
+find_program(GF_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT GF_SYSTEM_PYTHON)
+  message(FATAL_ERROR "test_python needs /usr/bin/python3 (packaging/setup.sh installs it)")
+endif()
+add_test(NAME test_python
+  COMMAND ${GF_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(test_python PROPERTIES LABELS python TIMEOUT 900
+  ENVIRONMENT "GRASPFORGE_APP=$<TARGET_FILE:graspforge>;PYTHONDONTWRITEBYTECODE=1;QT_QPA_PLATFORM=offscreen;GRASPFORGE_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/cache")

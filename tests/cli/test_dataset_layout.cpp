@@ -427,37 +427,6 @@ private slots:
         r = runApp({"export-json", out});
         QCOMPARE(r.code, 2);
     }
-
-    void readmeSnippetLoadsARealExport() {
-        // The README's Python block, run as is (Debian's python3 with numpy and PIL) from a
-        // folder holding out/: manifest -> one object's labels -> one image, visible contacts.
-        const std::string readme = slurpFile(GF_SOURCE_DIR "/README.md");
-        const std::string begin = "<!-- python-snippet:begin -->\n```python\n";
-        const auto b = readme.find(begin);
-        const auto e = readme.find("```\n<!-- python-snippet:end -->");
-        QVERIFY(b != std::string::npos && e != std::string::npos && e > b);
-        const std::string code = readme.substr(b + begin.size(), e - b - begin.size());
-        QVERIFY(code.find("import json") != std::string::npos);
-        const QString work = dir("snippet");
-        QDir().mkpath(work);
-        writeText((work + "/snippet.py").toStdString(), code);
-        Run r = runApp({"--headless", "--config",
-                        writeConfig(tmp_.path(), {{"render", {{"views", 3}}}}, "snippet.json"),
-                        "--output", work + "/out", "--quiet"});
-        QVERIFY2(r.code == 0, qPrintable(r.err));
-        r = runProgram(GF_PYTHON, {"snippet.py"}, work);
-        QVERIFY2(r.code == 0, qPrintable(r.err + r.out));
-        // One line per visible contact: candidate id, width, epsilon, depth at its pixel, z.
-        const QStringList lines = r.out.split('\n', Qt::SkipEmptyParts);
-        QVERIFY2(lines.size() >= 5, qPrintable(r.out));
-        for (const QString& line : lines) {
-            const QStringList f = line.split(' ', Qt::SkipEmptyParts);
-            QCOMPARE(f.size(), 5);
-            const double depth = f[3].toDouble(), z = f[4].toDouble();
-            // A visible contact lies on the depth image (within render.depth_tolerance).
-            QVERIFY2(depth > 0 && std::abs(depth - z) < 0.004, qPrintable(line));
-        }
-    }
 };
 
 QTEST_GUILESS_MAIN(TestDatasetLayout)
