@@ -3,9 +3,11 @@
 # include "app/X.h" (staged, like core's public headers).
 file(GLOB GF_APP_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
 gf_stage_headers(${GF_STAGED_INCLUDES}/app app ${GF_APP_HEADERS})
-add_library(graspforge_cli STATIC HeadlessCli.cpp Docs.cpp)
+add_library(graspforge_cli STATIC HeadlessCli.cpp Docs.cpp Report.cpp)
 target_include_directories(graspforge_cli PUBLIC ${GF_STAGED_INCLUDES}/app)
-target_link_libraries(graspforge_cli PUBLIC graspforge_core)
+# `graspforge report` draws with QPainter on QImage (Qt GUI, offscreen platform: no display).
+find_package(Qt6 REQUIRED COMPONENTS Gui)
+target_link_libraries(graspforge_cli PUBLIC graspforge_core PRIVATE Qt6::Gui)
 # Last folder searched for --preset (after $GRASPFORGE_PRESET_DIR and the installed
 # <prefix>/share/graspforge/presets): the source tree, so a build runs without installing.
 target_compile_definitions(graspforge_cli PRIVATE

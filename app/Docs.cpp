@@ -244,6 +244,16 @@ const CliReference& cliReference() {
              "one label file at a time; DEST must not be DATASET",
              {makeFlag(
                  {FlagId::Help, "--help", "-h", "", "Print the usage of export-json, and exit"})}});
+        r.subcommands.push_back(
+            {"report",
+             "DATASET",
+             ValueKind::Directory,
+             "Write DATASET/report.html and its pictures under DATASET/report/: the selection "
+             "funnel per object and in total, a histogram of every metric, a contact sheet of "
+             "each object's depth views with the visible grasps drawn, the objects with zero "
+             "candidates and why, and the failures; needs no display",
+             {makeFlag(
+                 {FlagId::Help, "--help", "-h", "", "Print the usage of report, and exit"})}});
         return r;
     }();
     return ref;

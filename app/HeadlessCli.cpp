@@ -1,4 +1,5 @@
 #include "app/HeadlessCli.h"
+#include "app/Report.h"
 
 #include "app/Docs.h"
 
@@ -113,6 +114,8 @@ const std::vector<Flag>& flagTable() {
          "Reuse every object already finished in the output with the same config and mesh"},
         {FlagId::Seed, "--seed", "", "S", "Use S as sampling.seed"},
         {FlagId::Quiet, "--quiet", "", "", "Print only warnings, errors and failures"},
+        {FlagId::Report, "--report", "", "",
+         "After the export, write OUT/report.html with pictures (as graspforge report OUT)"},
         {FlagId::ListPresets, "--list-presets", "", "",
          "Print the presets (name and title), and exit"},
         {FlagId::PrintDefaultConfig, "--print-default-config", "", "",
@@ -147,6 +150,7 @@ std::string usage() {
                       "  graspforge --headless [OPTION ...]  export a dataset\n"
                       "  graspforge export-json DATASET DEST  DATASET as one JSON file,\n"
                       "                                      DEST/dataset.json\n"
+                      "  graspforge report DATASET          DATASET/report.html with pictures\n"
                       "\n"
                       "Options:\n";
     // Each flag with its placeholder, its help wrapped at 80 columns beside it.
@@ -181,7 +185,65 @@ std::string usage() {
     return out;
 }
 
+namespace {
+
+/// `graspforge report DATASET [--help]`
+Arguments parseReportCommand(const std::vector<std::string>& args) {
+    Arguments a;
+    a.command = args.front();
+    for (std::size_t i = 1; i < args.size(); ++i) {
+        if (args[i] == "--help" || args[i] == "-h")
+            a.help = true;
+        else if (args[i].rfind("-", 0) == 0 && args[i].size() > 1)
+            throw ConfigError("report: unknown option " + args[i]);
+        else
+            a.positional.push_back(args[i]);
+    }
+    if (!a.help && a.positional.size() != 1)
+        throw ConfigError("report expects one dataset folder (graspforge report DATASET)");
+    return a;
+}
+
+/// Why each zero-candidate object has none, under the summary's warning.
+void printZeroCandidateReasons(const std::filesystem::path& dataset) {
+    try {
+        for (const auto& line : zeroCandidateReasons(dataset))
+            std::cerr << "    " << line << "\n";
+    } catch (const std::exception& e) {
+        std::cerr << "    (cannot read their funnels: " << e.what() << ")\n";
+    }
+}
+
+int writeReportAndSay(const std::filesystem::path& dataset) {
+    try {
+        const ReportStats st = writeReport(dataset);
+        std::cerr << "graspforge: report of " << st.objects << " objects (" << st.zeroCandidates
+                  << " with zero candidates, " << st.failures << " failed), " << st.files.size() - 1
+                  << " pictures -> " << st.files.front().string() << "\n";
+        return 0;
+    } catch (const std::exception& e) {
+        std::cerr << "graspforge: report: " << e.what() << "\n";
+        return 1;
+    }
+}
+
+} // namespace
+
+int runReportCommand(const Arguments& a) {
+    if (a.help) {
+        std::cout << "Usage: graspforge report DATASET\n"
+                     "Writes DATASET/report.html and its pictures under DATASET/report/: the "
+                     "selection funnel,\nmetric histograms, contact sheets of the depth views "
+                     "with the visible grasps, the objects\nwith zero candidates and why, and "
+                     "the failures. Needs no display.\n";
+        return 0;
+    }
+    return writeReportAndSay(a.positional[0]);
+}
+
 Arguments parseArguments(const std::vector<std::string>& args) {
+    if (!args.empty() && args.front() == "report")
+        return parseReportCommand(args);
     Arguments a;
     if (!args.empty() && args.front() == "export-json") {
         a.command = args.front();
@@ -266,6 +328,9 @@ Arguments parseArguments(const std::vector<std::string>& args) {
         case FlagId::Quiet:
             a.quiet = true;
             break;
+        case FlagId::Report:
+            a.report = true;
+            break;
         case FlagId::ListPresets:
             a.listPresets = true;
             break;
@@ -340,7 +405,7 @@ std::vector<std::filesystem::path> presetPaths() {
 } // namespace
 
 int runInfoCommands(const Arguments& a) {
-    if (a.help) {
+    if (a.help && a.command.empty()) { // a subcommand's --help is its own (runCommand)
         std::cout << usage();
         return 0;
     }
@@ -572,6 +637,8 @@ int runHeadless(const Arguments& a) {
             if (sum.noCandidates.size() > 20)
                 std::cerr << " ...";
             std::cerr << "\n";
+            if (sum.noCandidates.size() <= 20)
+                printZeroCandidateReasons(sum.dataset.parent_path());
         }
     }
     if (!sum.writeError.empty()) {
@@ -589,10 +656,14 @@ int runHeadless(const Arguments& a) {
                      "with --resume to continue.\n";
         return 130;
     }
+    if (a.report && writeReportAndSay(sum.dataset.parent_path()) != 0)
+        return 1;
     return sum.failed > 0 ? 1 : 0;
 }
 
 int runCommand(const Arguments& a) {
+    if (a.command == "report")
+        return runReportCommand(a);
     if (a.help) {
         std::cout << "Usage: graspforge export-json DATASET DEST\n"
                      "Writes DEST/dataset.json: the dataset in DATASET (its manifest and label "

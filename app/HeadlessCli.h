@@ -18,6 +18,7 @@ enum class FlagId {
     Resume,
     Seed,
     Quiet,
+    Report,
     ListPresets,
     PrintDefaultConfig,
     PrintSchema,
@@ -58,6 +59,7 @@ struct Arguments {
     int jobs = 0;
     bool resume = false;
     bool quiet = false;
+    bool report = false; ///< --report: write OUT/report.html after the export
     bool haveSeed = false;
     long long seed = 0;
     std::vector<std::string> positional; ///< GUI: files or folders to open
@@ -82,6 +84,9 @@ std::vector<std::string> presetFolders();
 /// `graspforge export-json DATASET DEST`: the single-file JSON of a dataset (docs/DATASET.md).
 /// Exit codes: 0 written, 1 the dataset cannot be read or DEST written, 2 bad usage.
 int runCommand(const Arguments& args);
+/// `graspforge report OUT`: OUT/report.html and its pictures (app/Report.h). Exit codes: 0
+/// written, 1 the dataset cannot be read or the report written.
+int runReportCommand(const Arguments& args);
 /// Handles --help, --version, --print-*, --list-presets; returns -1 when none applies.
 int runInfoCommands(const Arguments& args);
 

@@ -17,6 +17,8 @@ PACKAGES=(
   # (test_python: pytest, numpy, Pillow, h5py; pip, setuptools and wheel for `pip install ./python`)
   libhdf5-dev python3-numpy python3-pil python3-h5py python3-pytest python3-pip python3-setuptools
   python3-wheel python3-venv
+  # the report's text (QPainter on the offscreen platform finds fonts through fontconfig)
+  fonts-dejavu-core
   # the .deb and its checks (tests/packaging): dpkg-shlibdeps, lintian, desktop-file-validate,
   # bash-completion, man
   dpkg-dev lintian desktop-file-utils bash-completion man-db file

@@ -35,6 +35,11 @@ foreach(src IN LISTS GF_TEST_SOURCES)
     add_dependencies(${name} graspforge)
     target_compile_definitions(${name} PRIVATE GF_APP_PATH="$<TARGET_FILE:graspforge>")
   endif()
+  if(name STREQUAL "test_report")
+    # reads the report's PNGs back (QImage) for their pixel statistics
+    find_package(Qt6 REQUIRED COMPONENTS Gui)
+    target_link_libraries(${name} PRIVATE Qt6::Gui)
+  endif()
   if(name STREQUAL "test_layers")
     target_compile_definitions(${name} PRIVATE GF_LAYER_MANIFEST="${CMAKE_BINARY_DIR}/layers.txt"
       GF_CXX_COMPILER="${CMAKE_CXX_COMPILER}")
