@@ -343,24 +343,22 @@ class Grasp:
     for all contacts; `visible` always gives the per-contact flags of all C contacts."""
 
     def __init__(self, view, row, all_contacts):
-        obj = view.object
-        cand = obj.candidates
-        i = int(view._data["candidates"][row])
+        cand = view.object.candidates
+        cam = view._camera_columns()
+        i = int(cam["ids"][row])
         self.view = view
         self.candidate = i
         self.visible = view._data["visible"][row].copy()
         self.contact_index = (np.arange(self.visible.shape[0]) if all_contacts
                               else np.flatnonzero(self.visible))
-        T_cw = view.T_camera_world
-        R = T_cw[:3, :3]
         self.T_object_gripper = cand.T_object_gripper[i]
-        self.T_camera_gripper = T_cw @ self.T_object_gripper
-        self.contacts = _transform_points(T_cw, cand.contacts[i][self.contact_index])
-        self.normals = cand.normals[i][self.contact_index] @ R.T
+        self.T_camera_gripper = cam["T_camera_gripper"][row]
+        self.contacts = cam["contacts"][row][self.contact_index]
+        self.normals = cam["normals"][row][self.contact_index]
         self.pixels = view._data["pixels"][row][self.contact_index]
-        self.center = _transform_points(T_cw, cand.center[i])
-        self.axis = R @ cand.axis[i]
-        self.approach = R @ cand.approach[i]
+        self.center = cam["center"][row]
+        self.axis = cam["axis"][row]
+        self.approach = cam["approach"][row]
         self.width = None if cand.width is None else float(cand.width[i])
         self.mode = None if cand.mode is None else cand.mode[i]
         self.metrics = MetricDict({k: float(v[i]) for k, v in cand.metrics.items()})
@@ -419,6 +417,26 @@ class View:
 
     def __len__(self):
         return int(self._data["candidates"].shape[0])
+
+    def _camera_columns(self):
+        """The view's candidates in the camera frame, as columns (computed once per view)."""
+        cam = self._data.get("_camera")
+        if cam is None:
+            cand = self.object.candidates
+            ids = self._data["candidates"]
+            T = self.T_camera_world
+            R, t = T[:3, :3], T[:3, 3]
+            cam = {
+                "ids": ids,
+                "T_camera_gripper": T @ cand.T_object_gripper[ids],
+                "contacts": cand.contacts[ids] @ R.T + t,
+                "normals": cand.normals[ids] @ R.T,
+                "center": cand.center[ids] @ R.T + t,
+                "axis": cand.axis[ids] @ R.T,
+                "approach": cand.approach[ids] @ R.T,
+            }
+            self._data["_camera"] = cam
+        return cam
 
     def __repr__(self):
         return f"View(object={self.object.id!r}, index={self.index}, grasps={len(self)})"
@@ -700,7 +718,7 @@ class ViewDataset:
         view = obj.views[k]
         cand = obj.candidates
         ids = view.candidate_ids
-        T_cw = view.T_camera_world
+        cam = view._camera_columns()
         item = {
             "object_id": obj.id,
             "view": view.index,
@@ -708,8 +726,8 @@ class ViewDataset:
             "K": view.K.copy(),
             "T_world_camera": view.T_world_camera.copy(),
             "candidate": ids.copy(),
-            "T_camera_gripper": T_cw @ cand.T_object_gripper[ids],
-            "contacts": cand.contacts[ids] @ T_cw[:3, :3].T + T_cw[:3, 3],
+            "T_camera_gripper": cam["T_camera_gripper"].copy(),
+            "contacts": cam["contacts"].copy(),
             "pixels": view._data["pixels"].copy(),
             "visible": view._data["visible"].copy(),
             "metrics": {k2: v[ids] for k2, v in cand.metrics.items()},
