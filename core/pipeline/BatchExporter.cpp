@@ -237,6 +237,8 @@ ObjectOutcome exportObject(const ObjectSource& src, int index, int total, Shared
         setStage("load");
         auto obj = session.prepared(cfg, task);
         res.warnings = obj->mesh.report.warnings;
+        for (auto& w : sizeWarnings(cfg, obj->mesh.mesh, obj->scale))
+            res.warnings.push_back(std::move(w));
         setStage("sample");
         auto samples = session.samples(cfg, task);
         setStage("select");

@@ -9,8 +9,10 @@
 #include "core/metrics/Metric.h"
 #include "core/options/Options.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 namespace gf {
 namespace {
@@ -52,6 +54,61 @@ TriMesh builtinMesh(const std::string& shape) {
     throw Error("unknown built-in shape \"" + shape + "\" (expected sphere, cube or cylinder)");
 }
 
+double meshUnitScale(const std::string& units, const TriMesh& raw) {
+    if (units == "m")
+        return 1.0;
+    if (units == "cm")
+        return 0.01;
+    if (units == "mm")
+        return 0.001;
+    if (units == "in")
+        return 0.0254;
+    if (units != "auto")
+        throw ConfigError("config: mesh.units must be m, cm, mm, in or auto, got \"" + units +
+                          "\"");
+    // Graspable objects are 1 cm to 1 m across: a file whose coordinates span more than 3 units
+    // is in millimetres (the unit of CAD exports and of YCB-style scans), else in metres.
+    // Centimetre files are ambiguous with both and need mesh.units = cm.
+    if (raw.vertices.empty())
+        return 1.0;
+    const double extent = (raw.bboxMax() - raw.bboxMin()).maxCoeff();
+    return std::isfinite(extent) && extent > 3.0 ? 0.001 : 1.0;
+}
+
+std::vector<std::string> sizeWarnings(const Config& cfg, const TriMesh& mesh, double scale) {
+    std::vector<std::string> out;
+    if (mesh.vertices.empty())
+        return out;
+    Vec3 e = mesh.bboxMax() - mesh.bboxMin();
+    std::sort(e.data(), e.data() + 3);
+    auto m = [](double v) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.3g m", v);
+        return std::string(buf);
+    };
+    char sc[32];
+    std::snprintf(sc, sizeof sc, "%.3g", scale);
+    const std::string hint = " (scale " + std::string(sc) + "; check mesh.units and mesh.scale)";
+    const std::string& type = cfg.gripper.type;
+    if (e[2] < 0.005)
+        out.push_back("implausibly small for a grasp: " + m(e[2]) + " across" + hint);
+    else if (e[2] > 5.0)
+        out.push_back("implausibly large for a grasp: " + m(e[2]) + " across" + hint);
+    if (type == "parallel_jaw" && e[0] > cfg.gripper.parallel_jaw.max_width)
+        out.push_back("too big for the jaw: smallest bounding-box extent " + m(e[0]) +
+                      " > gripper.parallel_jaw.max_width " + m(cfg.gripper.parallel_jaw.max_width) +
+                      hint);
+    else if (type == "three_finger" && e[0] > 2 * cfg.gripper.three_finger.max_aperture)
+        out.push_back("too big for the fingers: smallest bounding-box extent " + m(e[0]) +
+                      " > 2 x gripper.three_finger.max_aperture " +
+                      m(2 * cfg.gripper.three_finger.max_aperture) + hint);
+    else if (type == "vacuum" && e[1] < 2 * cfg.gripper.vacuum.cup_radius)
+        out.push_back("narrower than the cup: " + m(e[1]) +
+                      " across < 2 x gripper.vacuum.cup_radius " +
+                      m(2 * cfg.gripper.vacuum.cup_radius) + hint);
+    return out;
+}
+
 std::shared_ptr<const PreparedObject> ObjectSession::prepared(const Config& cfg,
                                                               const TaskContext& task) {
     const std::string h = configHash(cfg, Stage::Prepare);
@@ -76,7 +133,7 @@ std::shared_ptr<const PreparedObject> ObjectSession::prepared(const Config& cfg,
     obj->loadSeconds = secondsSince(t0);
     const auto t1 = std::chrono::steady_clock::now();
     PrepareOptions po;
-    po.scale = cfg.mesh.scale;
+    po.scale = meshUnitScale(cfg.mesh.units, raw) * cfg.mesh.scale;
     if (cfg.mesh.fit_size > 0 && !raw.vertices.empty()) {
         const double extent = (raw.bboxMax() - raw.bboxMin()).maxCoeff();
         if (!(extent > 0) || !std::isfinite(extent))

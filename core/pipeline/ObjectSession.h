@@ -45,11 +45,19 @@ std::vector<ObjectSource> demoObjects();
 /// The mesh of a built-in shape; throws Error for an unknown name.
 TriMesh builtinMesh(const std::string& shape);
 
+/// Metres per mesh unit for mesh.units ("m", "cm", "mm", "in", or "auto": 1 when the largest
+/// bounding-box extent of `raw` is at most 3 units, else 0.001). Throws ConfigError for another.
+double meshUnitScale(const std::string& units, const TriMesh& raw);
+/// Warnings for an object whose size (the prepared mesh, metres) is implausible for the gripper
+/// of `cfg` or for any grasp: too big for the jaw or the fingers, narrower than the cup, smaller
+/// than 5 mm or larger than 5 m across. Each names the size, the limit and the keys to check.
+std::vector<std::string> sizeWarnings(const Config& cfg, const TriMesh& mesh, double scale);
+
 struct PreparedObject {
     PreparedMesh mesh;
     std::string sha256;     ///< of the file bytes, or of the generated mesh for built-ins
     std::uint64_t seed = 0; ///< object seed: deriveSeed(sampling.seed, sha256 prefix)
-    double scale = 1.0;     ///< the scale applied (mesh.scale, or from mesh.fit_size)
+    double scale = 1.0;     ///< the scale applied (mesh.units x mesh.scale, or mesh.fit_size)
     std::unique_ptr<RayScene> scene;
     double loadSeconds = 0, prepareSeconds = 0;
 };

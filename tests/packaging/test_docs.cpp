@@ -131,6 +131,8 @@ QStringList sorted(QStringList l) {
 // generators on what the parser does not have yet.
 CliReference extendedReference() {
     CliReference ref = cliReference();
+    // The hypothetical "report" below (with flags of its own) stands in for the real one.
+    std::erase_if(ref.subcommands, [](const SubcommandDoc& s) { return s.name == "report"; });
     FlagDoc set;
     set.name = "--set";
     set.value = "KEY=VALUE";
@@ -341,11 +343,14 @@ private slots:
         QCOMPARE(complete(c, "graspforge --headless --input bunny.obj ", cwd), meshes);
         QCOMPARE(complete(c, "graspforge --input bunny.obj --quiet ", cwd), meshes);
         // The first word is also a subcommand.
-        QCOMPARE(complete(c, "graspforge ", cwd), sorted(meshes + QStringList{"export-json"}));
+        QCOMPARE(complete(c, "graspforge ", cwd),
+                 sorted(meshes + QStringList{"export-json", "report"}));
         QCOMPARE(complete(c, "graspforge b", cwd), QStringList{"bunny.obj"});
         // export-json takes two folders.
         QCOMPARE(complete(c, "graspforge export-json ", cwd), QStringList{"sub"});
         QCOMPARE(complete(c, "graspforge export-json sub ", cwd), QStringList{"sub"});
+        // report takes one.
+        QCOMPARE(complete(c, "graspforge report ", cwd), QStringList{"sub"});
     }
 
     // KEY=VALUE (for a flag that takes config assignments): keys with '=', then the key's
