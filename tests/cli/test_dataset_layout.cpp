@@ -381,8 +381,11 @@ private slots:
         const Run r = runApp({"--headless", "--config", writeConfig(tmp_.path(), {}, "big.json"),
                               "--input", d, "--output", dir("big-out"), "--quiet"});
         QCOMPARE(r.code, 0);
-        QVERIFY2(r.err.contains("zero grasp candidates") && r.err.contains("crate") &&
-                     !r.err.contains(" small"),
+        // Only the crate is named (the small box is fine): in the list, and with its reason.
+        QVERIFY2(r.err.contains("zero grasp candidates") &&
+                     r.err.contains("removed them): crate\n") && r.err.contains("    crate: ") &&
+                     r.err.contains("smallest bounding-box extent 0.5 m > max_width 0.07 m") &&
+                     !r.err.contains("small:"),
                  qPrintable(r.err));
     }
 
