@@ -75,7 +75,7 @@ def _metric_column(values, n, path, name):
 
 class Candidates:
     """An object's grasp candidates, once, in the object frame, as columns sharing one index (the
-    candidate id). N candidates, C = contacts_per_grasp contacts each (2 parallel jaw, 1 vacuum,
+    candidate's row; `ids` holds the content-derived ids). N candidates, C = contacts_per_grasp contacts each (2 parallel jaw, 1 vacuum,
     3 three finger)."""
 
     def __init__(self, **columns):
@@ -338,16 +338,18 @@ def _transform_points(T, p):
 
 
 class Grasp:
-    """One candidate as a view sees it, in the camera frame. `contacts`, `normals` and `pixels`
+    """One candidate as a view sees it, in the camera frame; `candidate` is its row in the
+    object's candidate columns, `candidate_id` its content-derived id. `contacts`, `normals` and `pixels`
     hold the visible contacts only (their indices in `contact_index`) unless the view was asked
     for all contacts; `visible` always gives the per-contact flags of all C contacts."""
 
     def __init__(self, view, row, all_contacts):
         cand = view.object.candidates
         cam = view._camera_columns()
-        i = int(cam["ids"][row])
+        i = int(cam["rows"][row])
         self.view = view
-        self.candidate = i
+        self.candidate = i  # the candidate's row in obj.candidates (what the label file stores)
+        self.candidate_id = int(cand.ids[i])  # its content-derived id
         self.visible = view._data["visible"][row].copy()
         self.contact_index = (np.arange(self.visible.shape[0]) if all_contacts
                               else np.flatnonzero(self.visible))
@@ -411,9 +413,15 @@ class View:
         return self.camera.K
 
     @property
-    def candidate_ids(self):
-        """The ids of the candidates this view lists (per render.visibility)."""
+    def candidate_rows(self):
+        """The rows (in the object's candidate columns) of the candidates this view lists (per
+        render.visibility)."""
         return self._data["candidates"]
+
+    @property
+    def candidate_ids(self):
+        """The content-derived ids of the candidates this view lists."""
+        return self.object.candidates.ids[self._data["candidates"]]
 
     def __len__(self):
         return int(self._data["candidates"].shape[0])
@@ -427,7 +435,7 @@ class View:
             T = self.T_camera_world
             R, t = T[:3, :3], T[:3, 3]
             cam = {
-                "ids": ids,
+                "rows": ids,
                 "T_camera_gripper": T @ cand.T_object_gripper[ids],
                 "contacts": cand.contacts[ids] @ R.T + t,
                 "normals": cand.normals[ids] @ R.T,
@@ -689,7 +697,7 @@ class ViewDataset:
     """A torch-style dataset over every view of a dataset (indexable, len; it needs no torch and
     works as the dataset of a torch.utils.data.DataLoader). Item i is a dict of numpy arrays:
     depth (H x W, m), K, T_world_camera, object_id, view, and the view's grasps in the camera
-    frame: candidate (G), T_camera_gripper (G x 4 x 4), contacts (G x C x 3), pixels (G x C x 2),
+    frame: candidate (G rows into the object's candidate columns), candidate_id, T_camera_gripper (G x 4 x 4), contacts (G x C x 3), pixels (G x C x 2),
     visible (G x C), width (G, parallel jaw), metrics {name: G}. The length comes from the
     manifest's view counts, so it reads no label file."""
 
@@ -717,7 +725,7 @@ class ViewDataset:
         obj, k = self.locate(int(index))
         view = obj.views[k]
         cand = obj.candidates
-        ids = view.candidate_ids
+        ids = view.candidate_rows
         cam = view._camera_columns()
         item = {
             "object_id": obj.id,
@@ -726,6 +734,7 @@ class ViewDataset:
             "K": view.K.copy(),
             "T_world_camera": view.T_world_camera.copy(),
             "candidate": ids.copy(),
+            "candidate_id": cand.ids[ids],
             "T_camera_gripper": cam["T_camera_gripper"].copy(),
             "contacts": cam["contacts"].copy(),
             "pixels": view._data["pixels"].copy(),

@@ -27,7 +27,7 @@ def raw_labels(root, obj):
                  for v in L["views"]]
         metrics = {k: np.array([np.nan if x is None else x for x in col], float)
                    for k, col in c["metrics"].items()}
-        return dict(views=views, contacts=np.array(c["contacts"]),
+        return dict(views=views, contacts=np.array(c["contacts"]), ids=list(c["id"]),
                     T_object_gripper=np.array(c["T_object_gripper"]), metrics=metrics,
                     status=list(c["status"]), width=c.get("width"))
     import h5py
@@ -43,6 +43,7 @@ def raw_labels(root, obj):
                           png, exr))
         metrics = {k: f["grasps/qualities/" + k][()] for k in f["grasps/qualities"]}
         return dict(views=views, contacts=f["grasps/contacts"][()],
+                    ids=[int(x) for x in f["grasps/ids"][()]],
                     T_object_gripper=f["grasps/transforms"][()], metrics=metrics,
                     status=list(f["grasps/status"].asstr()[()]),
                     width=f["grasps/widths"][()] if "grasps/widths" in f else None)
@@ -129,7 +130,8 @@ def test_grasps_match_the_label_files(export):
             assert view.files.get("png") == png and view.files.get("exr") == exr
             np.testing.assert_array_equal(view.T_world_camera, T_wc)
             grasps = view.grasps(all_contacts=True)
-            assert [g.candidate for g in grasps] == ids
+            assert [g.candidate for g in grasps] == ids  # rows
+            assert [g.candidate_id for g in grasps] == [raw["ids"][i] for i in ids]
             T_cw = np.linalg.inv(T_wc)
             for g, px, vis in zip(grasps, pixels, visible):
                 i = g.candidate
@@ -168,6 +170,7 @@ def test_json_and_hdf5_label_files_read_the_same(exports):
         assert oa.report == ob.report
         for va, vb in zip(oa.views, ob.views):
             assert va.files == vb.files
+            np.testing.assert_array_equal(va.candidate_rows, vb.candidate_rows)
             np.testing.assert_array_equal(va.candidate_ids, vb.candidate_ids)
 
 
@@ -267,7 +270,8 @@ def test_candidate_statuses(tmp_path, exports):
     path = root / entry.label_path
     L = json.loads(path.read_text())
     # Mark every other candidate pruned, as `graspforge prune` or the inspector's review would.
-    L["candidates"]["status"] = ["pruned" if i % 2 else "kept" for i in L["candidates"]["id"]]
+    L["candidates"]["status"] = ["pruned" if row % 2 else "kept"
+                                 for row in range(len(L["candidates"]["id"]))]
     path.write_text(json.dumps(L))
     ds = graspforge.open(root)
     obj = ds.objects[0]
