@@ -1,4 +1,5 @@
 #include "app/HeadlessCli.h"
+#include "app/Report.h"
 
 #include "app/Docs.h"
 #include "app/ShardCommands.h"
@@ -118,6 +119,8 @@ const std::vector<Flag>& flagTable() {
          "(docs/CLUSTER.md; combine the shards with graspforge merge)"},
         {FlagId::Seed, "--seed", "", "S", "Use S as sampling.seed"},
         {FlagId::Quiet, "--quiet", "", "", "Print only warnings, errors and failures"},
+        {FlagId::Report, "--report", "", "",
+         "After the export, write OUT/report.html with pictures (as graspforge report OUT)"},
         {FlagId::ListPresets, "--list-presets", "", "",
          "Print the presets (name and title), and exit"},
         {FlagId::PrintDefaultConfig, "--print-default-config", "", "",
@@ -154,6 +157,7 @@ std::string usage() {
                       "                                      DEST/dataset.json\n"
                       "  graspforge merge OUT SHARD ...      combine the shards of a --shard run\n"
                       "  graspforge status PATH ...          what is done, failed or missing\n"
+                      "  graspforge report DATASET          DATASET/report.html with pictures\n"
                       "\n"
                       "Options:\n";
     // Each flag with its placeholder, its help wrapped at 80 columns beside it.
@@ -188,7 +192,65 @@ std::string usage() {
     return out;
 }
 
+namespace {
+
+/// `graspforge report DATASET [--help]`
+Arguments parseReportCommand(const std::vector<std::string>& args) {
+    Arguments a;
+    a.command = args.front();
+    for (std::size_t i = 1; i < args.size(); ++i) {
+        if (args[i] == "--help" || args[i] == "-h")
+            a.help = true;
+        else if (args[i].rfind("-", 0) == 0 && args[i].size() > 1)
+            throw ConfigError("report: unknown option " + args[i]);
+        else
+            a.positional.push_back(args[i]);
+    }
+    if (!a.help && a.positional.size() != 1)
+        throw ConfigError("report expects one dataset folder (graspforge report DATASET)");
+    return a;
+}
+
+/// Why each zero-candidate object has none, under the summary's warning.
+void printZeroCandidateReasons(const std::filesystem::path& dataset) {
+    try {
+        for (const auto& line : zeroCandidateReasons(dataset))
+            std::cerr << "    " << line << "\n";
+    } catch (const std::exception& e) {
+        std::cerr << "    (cannot read their funnels: " << e.what() << ")\n";
+    }
+}
+
+int writeReportAndSay(const std::filesystem::path& dataset) {
+    try {
+        const ReportStats st = writeReport(dataset);
+        std::cerr << "graspforge: report of " << st.objects << " objects (" << st.zeroCandidates
+                  << " with zero candidates, " << st.failures << " failed), " << st.files.size() - 1
+                  << " pictures -> " << st.files.front().string() << "\n";
+        return 0;
+    } catch (const std::exception& e) {
+        std::cerr << "graspforge: report: " << e.what() << "\n";
+        return 1;
+    }
+}
+
+} // namespace
+
+int runReportCommand(const Arguments& a) {
+    if (a.help) {
+        std::cout << "Usage: graspforge report DATASET\n"
+                     "Writes DATASET/report.html and its pictures under DATASET/report/: the "
+                     "selection funnel,\nmetric histograms, contact sheets of the depth views "
+                     "with the visible grasps, the objects\nwith zero candidates and why, and "
+                     "the failures. Needs no display.\n";
+        return 0;
+    }
+    return writeReportAndSay(a.positional[0]);
+}
+
 Arguments parseArguments(const std::vector<std::string>& args) {
+    if (!args.empty() && args.front() == "report")
+        return parseReportCommand(args);
     Arguments a;
     if (!args.empty() && (args.front() == "merge" || args.front() == "status")) {
         a.command = args.front();
@@ -318,6 +380,9 @@ Arguments parseArguments(const std::vector<std::string>& args) {
         case FlagId::Quiet:
             a.quiet = true;
             break;
+        case FlagId::Report:
+            a.report = true;
+            break;
         case FlagId::ListPresets:
             a.listPresets = true;
             break;
@@ -424,7 +489,7 @@ std::vector<std::string> rerunCommand(const Arguments& a, const std::filesystem:
 } // namespace
 
 int runInfoCommands(const Arguments& a) {
-    if (a.help) {
+    if (a.help && a.command.empty()) { // a subcommand's --help is its own (runCommand)
         std::cout << usage();
         return 0;
     }
@@ -671,6 +736,8 @@ int runHeadless(const Arguments& a) {
             if (sum.noCandidates.size() > 20)
                 std::cerr << " ...";
             std::cerr << "\n";
+            if (sum.noCandidates.size() <= 20)
+                printZeroCandidateReasons(sum.dataset.parent_path());
         }
     }
     if (!sum.writeError.empty()) {
@@ -688,6 +755,8 @@ int runHeadless(const Arguments& a) {
                      "with --resume to continue.\n";
         return 130;
     }
+    if (a.report && writeReportAndSay(sum.dataset.parent_path()) != 0)
+        return 1;
     return sum.failed > 0 ? 1 : 0;
 }
 
@@ -696,6 +765,8 @@ int runCommand(const Arguments& a) {
         return runMerge(a);
     if (a.command == "status")
         return runStatus(a);
+    if (a.command == "report")
+        return runReportCommand(a);
     if (a.help) {
         std::cout << "Usage: graspforge export-json DATASET DEST\n"
                      "Writes DEST/dataset.json: the dataset in DATASET (its manifest and label "

@@ -19,6 +19,7 @@ enum class FlagId {
     Shard,
     Seed,
     Quiet,
+    Report,
     ListPresets,
     PrintDefaultConfig,
     PrintSchema,
@@ -61,6 +62,7 @@ struct Arguments {
     bool haveShard = false;
     int shardIndex = 0, shardCount = 1; ///< --shard K/N
     bool quiet = false;
+    bool report = false; ///< --report: write OUT/report.html after the export
     bool haveSeed = false;
     long long seed = 0;
     std::vector<std::string> positional; ///< GUI: files or folders to open
@@ -90,6 +92,9 @@ std::vector<std::string> presetFolders();
 /// `graspforge merge OUT SHARD...` and `graspforge status PATH...` (docs/CLUSTER.md, with their
 /// exit codes).
 int runCommand(const Arguments& args);
+/// `graspforge report OUT`: OUT/report.html and its pictures (app/Report.h). Exit codes: 0
+/// written, 1 the dataset cannot be read or the report written.
+int runReportCommand(const Arguments& args);
 /// Handles --help, --version, --print-*, --list-presets; returns -1 when none applies.
 int runInfoCommands(const Arguments& args);
 

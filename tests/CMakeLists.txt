@@ -35,6 +35,11 @@ foreach(src IN LISTS GF_TEST_SOURCES)
     add_dependencies(${name} graspforge)
     target_compile_definitions(${name} PRIVATE GF_APP_PATH="$<TARGET_FILE:graspforge>")
   endif()
+  if(name STREQUAL "test_report")
+    # reads the report's PNGs back (QImage) for their pixel statistics
+    find_package(Qt6 REQUIRED COMPONENTS Gui)
+    target_link_libraries(${name} PRIVATE Qt6::Gui)
+  endif()
   if(name STREQUAL "test_layers")
     target_compile_definitions(${name} PRIVATE GF_LAYER_MANIFEST="${CMAKE_BINARY_DIR}/layers.txt"
       GF_CXX_COMPILER="${CMAKE_CXX_COMPILER}")
@@ -64,3 +69,16 @@ foreach(src IN LISTS GF_TEST_SOURCES)
   set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 900
     ENVIRONMENT "QT_QPA_PLATFORM=${gf_platform};GRASPFORGE_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/cache")
 endforeach()
+
+# The Python package (python/graspforge) is tested with pytest against real exports that its
+# fixtures make with the built binary, with Debian's python3 (numpy, Pillow, h5py, pytest from
+# packaging/setup.sh).
+find_program(GF_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT GF_SYSTEM_PYTHON)
+  message(FATAL_ERROR "test_python needs /usr/bin/python3 (packaging/setup.sh installs it)")
+endif()
+add_test(NAME test_python
+  COMMAND ${GF_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(test_python PROPERTIES LABELS python TIMEOUT 900
+  ENVIRONMENT "GRASPFORGE_APP=$<TARGET_FILE:graspforge>;PYTHONDONTWRITEBYTECODE=1;QT_QPA_PLATFORM=offscreen;GRASPFORGE_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/cache")
