@@ -111,7 +111,7 @@ gf_add_module(metrics DEPS common options mesh geometry grasp grippers physics
 gf_add_module(render DEPS common options mesh geometry grasp
   PRIVATE_LIBS TBB::tbb)
 gf_add_module(dataset DEPS common options mesh grasp sampling grippers metrics render
-  PRIVATE_LIBS OpenEXR::OpenEXR PNG::PNG HDF5::HDF5)
+  PRIVATE_LIBS OpenEXR::OpenEXR PNG::PNG HDF5::HDF5 TBB::tbb)
 gf_add_module(pipeline DEPS common options mesh geometry grasp sampling grippers physics metrics
   render dataset
   PRIVATE_LIBS TBB::tbb)

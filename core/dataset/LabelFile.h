@@ -52,19 +52,31 @@ struct LabelSummary {
     std::vector<FileRecord> files;
 };
 
+/// What a label file holds beyond the candidates when it is rewritten from a file that was read
+/// (a review) instead of from the stages' results: the stored poses (recomputing them from the
+/// rounded contacts could move their last digit) and the reviewed flags.
+struct LabelExtras {
+    const std::vector<Mat4>* T_object_gripper = nullptr; ///< else gripperPose() of each
+    const std::vector<char>* reviewed = nullptr;         ///< else none reviewed
+};
+
 class LabelWriter {
 public:
     virtual ~LabelWriter() = default;
     /// Write to `file` (normally a temporary name). Throws WriteError.
     static std::unique_ptr<LabelWriter>
     create(LabelFormat format, const std::filesystem::path& file, int jsonIndent = -1);
+    /// Each view's grasps carry their candidate's status, so `candidates` must hold them.
     virtual void begin(const LabelIdentity& who, const nlohmann::json& objectRecord,
-                       const std::vector<GraspCandidate>& candidates) = 0;
+                       const std::vector<GraspCandidate>& candidates,
+                       const LabelExtras& extras = {}) = 0;
     virtual void addView(int index, const ViewFiles& files, const Isometry& T_world_camera,
                          const std::string& noise, const std::vector<ViewGrasp>& grasps) = 0;
-    /// The files the label references and the counts; closes the file (a kill leaves it
-    /// incomplete under its temporary name, which the next run removes).
-    virtual void finish(const std::vector<FileRecord>& files, const LabelCounts& counts) = 0;
+    /// The files the label references, the counts and the review history (a JSON list of
+    /// docs/DATASET.md's review entries; nothing is written while it is empty); closes the file
+    /// (a kill leaves it incomplete under its temporary name, which the next run removes).
+    virtual void finish(const std::vector<FileRecord>& files, const LabelCounts& counts,
+                        const nlohmann::json& review = nlohmann::json::array()) = 0;
 };
 
 /// One view as read back.
@@ -76,6 +88,7 @@ struct LabelView {
     std::vector<int> candidates; ///< per visible grasp, its candidate's row in `candidates`
     std::vector<std::vector<Vec2>> pixels;  ///< per grasp, per contact
     std::vector<std::vector<char>> visible; ///< per grasp, per contact
+    std::vector<std::string> status;        ///< per grasp (2.1; empty when read from 2.0)
 };
 
 /// A whole label file as read back (one object).
@@ -86,11 +99,20 @@ struct LabelData {
     std::vector<Mat4> T_object_gripper;
     std::vector<char> reviewed;
     std::vector<LabelView> views;
+    nlohmann::json review = nlohmann::json::array(); ///< the review entries, oldest first
 };
 
 /// Throws IoError naming the file (and what is wrong) for a missing or malformed file.
 LabelSummary readLabelSummary(const std::filesystem::path& file);
 LabelData readLabels(const std::filesystem::path& file);
+/// Versions of the label files and manifests this build reads ("2.0", "2.1").
+bool isReadableVersion(const std::string& version);
+
+/// Write `data` as a label file the way the exporter writes one, so that a file read and written
+/// back unchanged keeps its bytes (apart from the version, when it was older): the review saves
+/// through this. The counts written are data.summary.counts. Throws WriteError.
+void writeLabelFile(const LabelData& data, LabelFormat format, const std::filesystem::path& file,
+                    int jsonIndent = -1);
 
 namespace detail {
 std::unique_ptr<LabelWriter> createHdf5Writer(const std::filesystem::path& file);

@@ -82,9 +82,10 @@ public:
     }
 
     void begin(const LabelIdentity& who, const json& record,
-               const std::vector<GraspCandidate>& cands) override {
-        const detail::CandidateColumns k = detail::candidateColumns(who.gripper, cands);
+               const std::vector<GraspCandidate>& cands, const LabelExtras& extras) override {
+        const detail::CandidateColumns k = detail::candidateColumns(who.gripper, cands, extras);
         c_ = k.c;
+        status_ = detail::statusByRow(cands);
         attr(file_id_, "format", kLabelsFormat);
         attr(file_id_, "version", kDatasetVersion);
         attr(file_id_, "id", who.id);
@@ -157,13 +158,14 @@ public:
         vCand_ = extendible(views_, "grasp_candidates", H5T_STD_I32LE, {}, 4096);
         vPix_ = extendible(views_, "grasp_pixels", H5T_IEEE_F64LE, {hsize_t(c_), 2}, 1024);
         vVis_ = extendible(views_, "grasp_visible", H5T_STD_U8LE, {hsize_t(c_)}, 4096);
+        vStatus_ = extendible(views_, "grasp_status", str_, {}, 4096);
         const long long zero = 0;
         append(vOffsets_, H5T_NATIVE_LLONG, 1, &zero, 0);
     }
 
     void addView(int index, const ViewFiles& files, const Isometry& T, const std::string& noise,
                  const std::vector<ViewGrasp>& grasps) override {
-        const detail::ViewColumns v = detail::viewColumns(c_, grasps);
+        const detail::ViewColumns v = detail::viewColumns(c_, grasps, status_);
         append(vIndex_, H5T_NATIVE_INT, 1, &index, views_n_);
         const std::vector<double> m = detail::matrixRows(T);
         append(vT_, H5T_NATIVE_DOUBLE, 1, m.data(), views_n_);
@@ -180,6 +182,10 @@ public:
             append(vPix_, H5T_NATIVE_DOUBLE, v.g, v.pixels.data(), grasps_n_);
             std::vector<unsigned char> vis(v.visible.begin(), v.visible.end());
             append(vVis_, H5T_NATIVE_UCHAR, v.g, vis.data(), grasps_n_);
+            std::vector<const char*> st;
+            for (const auto& x : v.status)
+                st.push_back(x.c_str());
+            append(vStatus_, str_, v.g, st.data(), grasps_n_);
         }
         grasps_n_ += v.g;
         ++views_n_;
@@ -187,7 +193,11 @@ public:
         append(vOffsets_, H5T_NATIVE_LLONG, 1, &off, views_n_);
     }
 
-    void finish(const std::vector<FileRecord>& files, const LabelCounts& counts) override {
+    void finish(const std::vector<FileRecord>& files, const LabelCounts& counts,
+                const json& review) override {
+        if (review.is_array() && !review.empty())
+            stringScalar(file_id_, "review",
+                         review.dump(-1, ' ', false, json::error_handler_t::replace));
         Hid g = group(file_id_, "files");
         std::vector<std::string> paths, shas;
         std::vector<long long> sizes;
@@ -217,6 +227,7 @@ public:
         vCand_.reset();
         vPix_.reset();
         vVis_.reset();
+        vStatus_.reset();
         views_.reset();
         str_.reset();
         errno = 0;
@@ -365,8 +376,9 @@ private:
 
     fs::path file_;
     Hid file_id_, str_, views_;
-    Hid vIndex_, vT_, vFiles_[kFileKinds], vNoise_, vOffsets_, vCand_, vPix_, vVis_;
+    Hid vIndex_, vT_, vFiles_[kFileKinds], vNoise_, vOffsets_, vCand_, vPix_, vVis_, vStatus_;
     int c_ = 2;
+    detail::StatusByRow status_;
     std::size_t views_n_ = 0, grasps_n_ = 0;
 };
 
@@ -477,6 +489,9 @@ LabelSummary summaryOf(const Hdf5In& in, const fs::path& file) {
         throw IoError(file.string() + ": not a GraspForge label file (format \"" + s.format +
                       "\")");
     s.version = in.attr("version");
+    if (!isReadableVersion(s.version))
+        throw IoError(file.string() + ": label file version \"" + s.version +
+                      "\" is not one this build reads (2.0, 2.1)");
     s.identity.id = in.attr("id");
     s.identity.name = in.attr("name");
     s.identity.source = in.attr("source");
@@ -626,9 +641,12 @@ LabelData readHdf5Labels(const fs::path& file) {
     const auto vCand = in.ints("views/grasp_candidates");
     const auto vPix = in.doubles("views/grasp_pixels");
     const auto vVis = in.bytes("views/grasp_visible");
+    const bool haveStatus = in.has("views/grasp_status"); // 2.1
+    const auto vStatus = haveStatus ? in.strings("views/grasp_status") : std::vector<std::string>();
     const std::size_t V = vIndex.size();
     if (vT.size() != V * 16 || vNoise.size() != V || vPng.size() != V || vOff.size() != V + 1 ||
-        vPix.size() != vCand.size() * c * 2 || vVis.size() != vCand.size() * c)
+        vPix.size() != vCand.size() * c * 2 || vVis.size() != vCand.size() * c ||
+        (haveStatus && vStatus.size() != vCand.size()))
         in.fail("views/* differ in length");
     for (std::size_t v = 0; v < V; ++v) {
         LabelView lv;
@@ -649,8 +667,20 @@ LabelData readHdf5Labels(const fs::path& file) {
             }
             lv.pixels.push_back(std::move(px));
             lv.visible.push_back(std::move(vis));
+            if (haveStatus)
+                lv.status.push_back(vStatus[q]);
         }
         d.views.push_back(std::move(lv));
+    }
+    if (in.has("review")) {
+        const auto text = in.strings("review");
+        try {
+            d.review = text.size() == 1 ? json::parse(text[0]) : json();
+        } catch (const std::exception& e) {
+            in.fail(std::string("review: ") + e.what());
+        }
+        if (!d.review.is_array())
+            in.fail("review is not a list");
     }
     return d;
 }

@@ -92,9 +92,10 @@ public:
     }
 
     void begin(const LabelIdentity& who, const json& record,
-               const std::vector<GraspCandidate>& cands) override {
-        const detail::CandidateColumns k = detail::candidateColumns(who.gripper, cands);
+               const std::vector<GraspCandidate>& cands, const LabelExtras& extras) override {
+        const detail::CandidateColumns k = detail::candidateColumns(who.gripper, cands, extras);
         contacts_ = k.c;
+        status_ = detail::statusByRow(cands);
         out_.beginObject();
         out_.field("format", kLabelsFormat).field("version", kDatasetVersion);
         out_.field("id", who.id).field("name", who.name).field("source", who.source);
@@ -175,7 +176,7 @@ public:
 
     void addView(int index, const ViewFiles& files, const Isometry& T, const std::string& noise,
                  const std::vector<ViewGrasp>& grasps) override {
-        const detail::ViewColumns v = detail::viewColumns(contacts_, grasps);
+        const detail::ViewColumns v = detail::viewColumns(contacts_, grasps, status_);
         out_.beginObject();
         out_.field("view", index);
         out_.field("file", files.primary());
@@ -204,14 +205,21 @@ public:
             out_.endArray();
         }
         out_.endArray();
+        out_.key("status").beginArray();
+        for (const auto& st : v.status)
+            out_.value(st);
+        out_.endArray();
         out_.endObject(); // grasps
         out_.endObject();
     }
 
-    void finish(const std::vector<FileRecord>& files, const LabelCounts& counts) override {
+    void finish(const std::vector<FileRecord>& files, const LabelCounts& counts,
+                const json& review) override {
         out_.endArray(); // views
         out_.field("files", detail::filesJson(files));
         out_.field("counts", detail::countsJson(counts));
+        if (review.is_array() && !review.empty())
+            out_.field("review", review);
         out_.endObject();
         out_.finish();
         std::FILE* f = f_;
@@ -261,6 +269,7 @@ private:
     std::FILE* f_ = nullptr;
     detail::JsonOut out_;
     int contacts_ = 2;
+    detail::StatusByRow status_;
 };
 
 // SAX handler building a DOM of the top-level members of a label file except the large ones,
@@ -369,6 +378,9 @@ LabelSummary summaryFromJson(const json& j, const std::string& where) {
     if (s.format != kLabelsFormat)
         throw IoError(where + ": not a GraspForge label file (format \"" + s.format + "\")");
     s.version = j.at("version").get<std::string>();
+    if (!isReadableVersion(s.version))
+        throw IoError(where + ": label file version \"" + s.version +
+                      "\" is not one this build reads (2.0, 2.1)");
     s.identity.id = j.at("id").get<std::string>();
     s.identity.name = j.at("name").get<std::string>();
     s.identity.source = j.at("source").get<std::string>();
@@ -469,8 +481,12 @@ LabelData readJsonLabels(const fs::path& file) {
                 lv.pixels.push_back(std::move(px));
                 lv.visible.push_back(std::move(vis));
             }
+            if (g.contains("status"))
+                lv.status = g["status"].get<std::vector<std::string>>();
             d.views.push_back(std::move(lv));
         }
+        if (j.contains("review"))
+            d.review = j["review"];
     } catch (const IoError&) {
         throw;
     } catch (const std::exception& e) {
@@ -516,6 +532,45 @@ LabelData readLabels(const fs::path& file) {
     if (isHdf5File(file))
         return detail::readHdf5Labels(file);
     return readJsonLabels(file);
+}
+
+bool isReadableVersion(const std::string& version) {
+    return version == "2.0" || version == kDatasetVersion;
+}
+
+void writeLabelFile(const LabelData& d, LabelFormat format, const fs::path& file, int indent) {
+    auto w = LabelWriter::create(format, file, indent);
+    LabelExtras extras;
+    extras.T_object_gripper = &d.T_object_gripper;
+    extras.reviewed = &d.reviewed;
+    if (d.T_object_gripper.size() != d.candidates.size() ||
+        d.reviewed.size() != d.candidates.size())
+        throw WriteError(file.string() + ": the labels to write are inconsistent (" +
+                         std::to_string(d.candidates.size()) + " candidates, " +
+                         std::to_string(d.T_object_gripper.size()) + " poses, " +
+                         std::to_string(d.reviewed.size()) + " reviewed flags)");
+    w->begin(d.summary.identity, d.object, d.candidates, extras);
+    for (const LabelView& v : d.views) {
+        std::vector<ViewGrasp> grasps(v.candidates.size());
+        for (std::size_t g = 0; g < grasps.size(); ++g) {
+            // Views name candidate rows; the writer takes the row and the candidate's id.
+            const int row = v.candidates[g];
+            grasps[g].index = row;
+            grasps[g].candidate = row >= 0 && std::size_t(row) < d.candidates.size()
+                                      ? d.candidates[std::size_t(row)].id
+                                      : -1;
+            grasps[g].pixels = v.pixels[g];
+            for (char vis : v.visible[g]) {
+                ContactVisibility cv;
+                cv.inFront = cv.inImage = cv.rayHit = cv.onDepth = vis != 0;
+                grasps[g].visibility.push_back(cv);
+            }
+        }
+        Isometry T;
+        T.matrix() = v.T_world_camera;
+        w->addView(v.index, v.files, T, v.noise, grasps);
+    }
+    w->finish(d.summary.files, d.summary.counts, d.review);
 }
 
 } // namespace gf

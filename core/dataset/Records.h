@@ -20,7 +20,7 @@ namespace gf {
 inline constexpr const char* kDatasetFormat = "graspforge-dataset";
 inline constexpr const char* kLabelsFormat = "graspforge-labels";
 inline constexpr const char* kSingleJsonFormat = "graspforge-dataset-single";
-inline constexpr const char* kDatasetVersion = "2.0";
+inline constexpr const char* kDatasetVersion = "2.1";
 
 namespace quantum {
 inline constexpr double kPosition = 1e-7; ///< metres

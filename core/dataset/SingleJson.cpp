@@ -235,6 +235,7 @@ SingleJsonStats writeSingleJson(const fs::path& datasetDir, const fs::path& dest
                         out.field("width", c.width);
                     out.key("metrics");
                     metrics(out, c.metrics);
+                    out.field("status", c.status);
                     out.endObject();
                     ++st.grasps;
                 }

@@ -118,7 +118,7 @@ private slots:
         const auto problems = schemaProblems(ds, "dataset.schema.json");
         QVERIFY2(problems.empty(), problems.empty() ? "" : problems.front().c_str());
         QCOMPARE(ds["format"].get<std::string>(), std::string("graspforge-dataset"));
-        QCOMPARE(ds["version"].get<std::string>(), std::string("2.0"));
+        QCOMPARE(ds["version"].get<std::string>(), std::string("2.1"));
         QCOMPARE(ds["objects"].size(), std::size_t(3));
         QCOMPARE(ds["complete"].get<bool>(), true);
         QCOMPARE(ds["config"]["sampling"]["count"].get<int>(), 300);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "core/common/Error.h"
+#include "core/dataset/LabelFile.h"
 #include "core/dataset/Records.h"
 #include "core/grasp/Candidate.h"
 #include "core/grippers/Gripper.h"
@@ -51,7 +52,8 @@ struct CandidateColumns {
 };
 
 inline CandidateColumns candidateColumns(const std::string& gripper,
-                                         const std::vector<GraspCandidate>& cands) {
+                                         const std::vector<GraspCandidate>& cands,
+                                         const LabelExtras& extras = {}) {
     using namespace quantum;
     const Gripper& hand = labelGripper(gripper);
     CandidateColumns k;
@@ -71,7 +73,8 @@ inline CandidateColumns candidateColumns(const std::string& gripper,
         out.push_back(roundTo(v.y(), q));
         out.push_back(roundTo(v.z(), q));
     };
-    for (const auto& c : cands) {
+    for (std::size_t ci = 0; ci < cands.size(); ++ci) {
+        const GraspCandidate& c = cands[ci];
         k.id.push_back(c.id);
         for (int i = 0; i < k.c; ++i) {
             const Vec3 p = std::size_t(i) < c.contacts.size() ? c.contacts[std::size_t(i)]
@@ -84,7 +87,8 @@ inline CandidateColumns candidateColumns(const std::string& gripper,
         push3(k.center, c.center, kPosition);
         push3(k.axis, c.axis, kUnit);
         push3(k.approach, c.approach, kUnit);
-        const Mat4 T = hand.pose(c).matrix();
+        const Mat4 T = extras.T_object_gripper ? extras.T_object_gripper->at(ci)
+                                               : Mat4(hand.pose(c).matrix());
         for (int r = 0; r < 4; ++r)
             for (int col = 0; col < 4; ++col)
                 k.transform.push_back(roundTo(T(r, col), kMatrix));
@@ -108,7 +112,7 @@ inline CandidateColumns candidateColumns(const std::string& gripper,
             k.trials.push_back(std::move(t));
         }
         k.status.push_back(c.status);
-        k.reviewed.push_back(0);
+        k.reviewed.push_back(extras.reviewed && extras.reviewed->at(ci) ? 1 : 0);
     }
     return k;
 }
@@ -116,17 +120,32 @@ inline CandidateColumns candidateColumns(const std::string& gripper,
 struct ViewColumns {
     std::size_t g = 0;
     int c = 2;
-    std::vector<int> candidate; ///< g, each grasp's candidate row (its index in the columns)
-    std::vector<double> pixels; ///< g * c * 2
-    std::vector<char> visible;  ///< g * c
+    std::vector<int> candidate;      ///< g, each grasp's candidate row (its index in the columns)
+    std::vector<std::string> status; ///< g: the candidate's status
+    std::vector<double> pixels;      ///< g * c * 2
+    std::vector<char> visible;       ///< g * c
 };
 
-inline ViewColumns viewColumns(int contacts, const std::vector<ViewGrasp>& grasps) {
+/// The status of each candidate by row, for the views' grasps (which name candidate rows).
+using StatusByRow = std::vector<std::string>;
+
+inline StatusByRow statusByRow(const std::vector<GraspCandidate>& cands) {
+    StatusByRow m;
+    for (const auto& c : cands)
+        m.push_back(c.status);
+    return m;
+}
+
+inline ViewColumns viewColumns(int contacts, const std::vector<ViewGrasp>& grasps,
+                               const StatusByRow& status) {
     ViewColumns v;
     v.g = grasps.size();
     v.c = contacts;
     for (const auto& g : grasps) {
         v.candidate.push_back(g.index);
+        v.status.push_back(g.index >= 0 && std::size_t(g.index) < status.size()
+                               ? status[std::size_t(g.index)]
+                               : std::string("kept"));
         for (int i = 0; i < contacts; ++i) {
             const bool have = std::size_t(i) < g.pixels.size();
             v.pixels.push_back(have ? roundTo(g.pixels[std::size_t(i)].x(), quantum::kPixel) : NAN);

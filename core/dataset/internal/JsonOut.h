@@ -79,35 +79,10 @@ public:
         buf_ += "null";
         return done();
     }
-    /// A value from a (small) DOM, e.g. the config or one object record.
-    JsonOut& value(const nlohmann::json& j) {
-        switch (j.type()) {
-        case nlohmann::json::value_t::object:
-            beginObject();
-            for (auto it = j.begin(); it != j.end(); ++it) {
-                key(it.key());
-                value(it.value());
-            }
-            return endObject();
-        case nlohmann::json::value_t::array:
-            beginArray();
-            for (const auto& e : j)
-                value(e);
-            return endArray();
-        case nlohmann::json::value_t::string:
-            return value(std::string_view(j.get_ref<const std::string&>()));
-        case nlohmann::json::value_t::boolean:
-            return value(j.get<bool>());
-        case nlohmann::json::value_t::number_integer:
-            return value(j.get<long long>());
-        case nlohmann::json::value_t::number_unsigned:
-            return value((long long)j.get<unsigned long long>());
-        case nlohmann::json::value_t::number_float:
-            return value(j.get<double>());
-        default:
-            return null();
-        }
-    }
+    /// A value from a (small) DOM, e.g. the config or one object record; an ordered_json keeps
+    /// its keys in the order they were read (a manifest rewritten by the review).
+    JsonOut& value(const nlohmann::json& j) { return dom(j); }
+    JsonOut& value(const nlohmann::ordered_json& j) { return dom(j); }
     template <class T> JsonOut& field(std::string_view k, const T& v) {
         key(k);
         return value(v);
@@ -126,6 +101,35 @@ public:
     }
 
 private:
+    template <class J> JsonOut& dom(const J& j) {
+        switch (j.type()) {
+        case J::value_t::object:
+            beginObject();
+            for (auto it = j.begin(); it != j.end(); ++it) {
+                key(it.key());
+                value(it.value());
+            }
+            return endObject();
+        case J::value_t::array:
+            beginArray();
+            for (const auto& e : j)
+                value(e);
+            return endArray();
+        case J::value_t::string:
+            return value(std::string_view(j.template get_ref<const std::string&>()));
+        case J::value_t::boolean:
+            return value(j.template get<bool>());
+        case J::value_t::number_integer:
+            return value(j.template get<long long>());
+        case J::value_t::number_unsigned:
+            return value((long long)j.template get<unsigned long long>());
+        case J::value_t::number_float:
+            return value(j.template get<double>());
+        default:
+            return null();
+        }
+    }
+
     static constexpr std::size_t kFlush = 1 << 18;
 
     struct Level {
