@@ -3,7 +3,7 @@
 # include "app/X.h" (staged, like core's public headers).
 file(GLOB GF_APP_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
 gf_stage_headers(${GF_STAGED_INCLUDES}/app app ${GF_APP_HEADERS})
-add_library(graspforge_cli STATIC HeadlessCli.cpp Docs.cpp)
+add_library(graspforge_cli STATIC HeadlessCli.cpp PruneCli.cpp Docs.cpp)
 target_include_directories(graspforge_cli PUBLIC ${GF_STAGED_INCLUDES}/app)
 target_link_libraries(graspforge_cli PUBLIC graspforge_core)
 # Last folder searched for --preset (after $GRASPFORGE_PRESET_DIR and the installed

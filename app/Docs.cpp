@@ -244,6 +244,31 @@ const CliReference& cliReference() {
              "one label file at a time; DEST must not be DATASET",
              {makeFlag(
                  {FlagId::Help, "--help", "-h", "", "Print the usage of export-json, and exit"})}});
+        // The flags of prune are parsed by parsePruneArguments() (app/PruneCli.cpp).
+        r.subcommands.push_back(
+            {"prune",
+             "DATASET",
+             ValueKind::Directory,
+             "Prune the kept candidates of the dataset in DATASET that a rule matches (their "
+             "status becomes pruned, their records stay) and save the review: only the changed "
+             "label files and the manifest are rewritten",
+             {{"--where",
+               "",
+               "RULE",
+               "The rule, e.g. \"epsilon < 0.002\" or \"simulated_success < 0.5 or width > "
+               "0.065\" (metrics and fields; and, or, not, parentheses)",
+               ValueKind::Number,
+               {},
+               false},
+              {"--object", "", "ID", "Only this object (repeatable)", ValueKind::Number, {}, false},
+              {"--dry-run",
+               "",
+               "",
+               "Print what would be pruned, change nothing",
+               ValueKind::None,
+               {},
+               false},
+              makeFlag({FlagId::Help, "--help", "-h", "", "Print the usage of prune, and exit"})}});
         return r;
     }();
     return ref;

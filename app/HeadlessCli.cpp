@@ -1,6 +1,7 @@
 #include "app/HeadlessCli.h"
 
 #include "app/Docs.h"
+#include "app/PruneCli.h"
 
 #include "core/common/Error.h"
 #include "core/dataset/OutputLock.h"
@@ -111,6 +112,9 @@ const std::vector<Flag>& flagTable() {
          "Objects processed in parallel (default: all cores); the output is the same"},
         {FlagId::Resume, "--resume", "", "",
          "Reuse every object already finished in the output with the same config and mesh"},
+        {FlagId::OverwriteReview, "--overwrite-review", "", "",
+         "Replace labels in the output that hold a review (pruned or reviewed candidates); "
+         "without it such an export is refused"},
         {FlagId::Seed, "--seed", "", "S", "Use S as sampling.seed"},
         {FlagId::Quiet, "--quiet", "", "", "Print only warnings, errors and failures"},
         {FlagId::ListPresets, "--list-presets", "", "",
@@ -183,6 +187,8 @@ std::string usage() {
 
 Arguments parseArguments(const std::vector<std::string>& args) {
     Arguments a;
+    if (!args.empty() && args.front() == "prune")
+        return parsePruneArguments(args);
     if (!args.empty() && args.front() == "export-json") {
         a.command = args.front();
         for (std::size_t i = 1; i < args.size(); ++i) {
@@ -258,6 +264,9 @@ Arguments parseArguments(const std::vector<std::string>& args) {
             break;
         case FlagId::Resume:
             a.resume = true;
+            break;
+        case FlagId::OverwriteReview:
+            a.overwriteReview = true;
             break;
         case FlagId::Seed:
             a.seed = parseInteger(arg, val(arg), 0, 9007199254740991LL);
@@ -419,6 +428,7 @@ int runHeadless(const Arguments& a) {
     opts.output = a.output.empty() ? "graspforge-out" : a.output;
     opts.jobs = a.jobs;
     opts.resume = a.resume;
+    opts.overwriteReview = a.overwriteReview;
     opts.cancel = &gCancel;
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
@@ -593,6 +603,8 @@ int runHeadless(const Arguments& a) {
 }
 
 int runCommand(const Arguments& a) {
+    if (a.command == "prune")
+        return runPrune(a);
     if (a.help) {
         std::cout << "Usage: graspforge export-json DATASET DEST\n"
                      "Writes DEST/dataset.json: the dataset in DATASET (its manifest and label "

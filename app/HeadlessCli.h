@@ -16,6 +16,7 @@ enum class FlagId {
     Output,
     Jobs,
     Resume,
+    OverwriteReview,
     Seed,
     Quiet,
     ListPresets,
@@ -57,12 +58,17 @@ struct Arguments {
     std::string output;
     int jobs = 0;
     bool resume = false;
+    bool overwriteReview = false;
     bool quiet = false;
     bool haveSeed = false;
     long long seed = 0;
     std::vector<std::string> positional; ///< GUI: files or folders to open
     /// A command word before the flags ("export-json"); its operands are in `positional`.
     std::string command;
+    /// `prune` (app/PruneCli.h): the rule, the objects it is limited to, --dry-run.
+    std::string where;
+    std::vector<std::string> objects;
+    bool dryRun = false;
 };
 
 /// Throws gf::ConfigError for bad usage (exit code 2).

@@ -9,6 +9,7 @@
 #include "core/dataset/OutputLock.h"
 #include "core/dataset/Publish.h"
 #include "core/dataset/Records.h"
+#include "core/dataset/Review.h"
 #include "core/options/Options.h"
 
 #include <tbb/parallel_for.h>
@@ -191,6 +192,68 @@ void removeUnlisted(const fs::path& dir, const std::set<std::string>& keep) {
     }
 }
 
+/// Reviewed label files under OUT/labels that this run would replace or drop from the manifest:
+/// every one, except (with --resume) those of input objects that will be reused unchanged.
+void refuseToLoseReview(const Config& cfg, const std::vector<ObjectSource>& objects,
+                        const ExportOptions& opts, LabelFormat format) {
+    if (opts.overwriteReview)
+        return;
+    const fs::path labels = opts.output / "labels";
+    std::error_code ec;
+    if (!fs::is_directory(labels, ec))
+        return;
+    std::map<std::string, const ObjectSource*> byId;
+    for (const auto& o : objects)
+        byId[o.datasetId()] = &o;
+    std::vector<std::string> conflicts;
+    std::size_t count = 0;
+    for (auto it = fs::recursive_directory_iterator(labels, ec);
+         !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        std::error_code e2;
+        const std::string name = it->path().filename().string();
+        if (!it->is_regular_file(e2) || isTemporaryName(name))
+            continue;
+        const std::string ext = it->path().extension().string();
+        if (ext != ".json" && ext != ".h5")
+            continue;
+        LabelSummary s;
+        try {
+            s = readLabelSummary(it->path());
+        } catch (const std::exception&) {
+            continue; // not a label file we wrote: the run does not read it either
+        }
+        if (s.counts.pruned == 0 && s.counts.reviewed == 0)
+            continue;
+        const std::string id = s.identity.id;
+        const std::string rel = labelPath(id, format);
+        if (opts.resume && byId.count(id) && fs::equivalent(it->path(), opts.output / rel, e2)) {
+            try {
+                ObjectSummary keep;
+                const std::string key = resumeKey(cfg, id, objectDigest(*byId[id], cfg));
+                if (tryResume(opts.output, rel, key, id, keep))
+                    continue; // reused as it is: its review stays
+            } catch (const std::exception&) {
+            }
+        }
+        if (++count <= 5)
+            conflicts.push_back(fs::relative(it->path(), opts.output, e2).generic_string() + " (" +
+                                std::to_string(s.counts.pruned) + " pruned, " +
+                                std::to_string(s.counts.reviewed) + " reviewed)");
+    }
+    if (count == 0)
+        return;
+    std::string list;
+    for (const auto& c : conflicts)
+        list += (list.empty() ? "" : ", ") + c;
+    if (count > conflicts.size())
+        list += " and " + std::to_string(count - conflicts.size()) + " more";
+    throw ReviewedLabelsError(
+        "output folder " + displayUtf8(opts.output.string()) + " holds reviewed labels that this " +
+        "export would replace: " + list +
+        ". Export into another folder, or pass --overwrite-review to replace them (--resume " +
+        "keeps the review of objects whose config and mesh are unchanged)");
+}
+
 struct Shared {
     const Config& cfg;
     const ExportOptions& opts;
@@ -259,12 +322,34 @@ ObjectOutcome exportObject(const ObjectSource& src, int index, int total, Shared
                           cfg.gripper.type};
         auto writer =
             LabelWriter::create(sh.format, pub.recordTemporary(labelRel), cfg.export_.json_indent);
-        writer->begin(who, objectRecord(obj->scale, obj->mesh, *samples, *sel), sel->candidates);
+        // The inspector's live review, carried by candidate id.
+        std::vector<GraspCandidate> reviewedCands;
+        std::vector<char> reviewed;
+        const std::map<long long, std::uint8_t>* overlay = nullptr;
+        if (opts.review)
+            if (const auto it = opts.review->find(id); it != opts.review->end())
+                overlay = &it->second;
+        if (overlay) {
+            reviewedCands = sel->candidates;
+            for (auto& c : reviewedCands) {
+                const auto st = overlay->find((long long)c.id);
+                const std::uint8_t bits = st == overlay->end() ? 0 : st->second;
+                c.status = (bits & kReviewPruned) ? "pruned" : "kept";
+                reviewed.push_back((bits & kReviewReviewed) ? 1 : 0);
+            }
+        }
+        const std::vector<GraspCandidate>& cands = overlay ? reviewedCands : sel->candidates;
+        LabelExtras extras;
+        if (overlay)
+            extras.reviewed = &reviewed;
+        writer->begin(who, objectRecord(obj->scale, obj->mesh, *samples, *sel), cands, extras);
         const CameraIntrinsics K = CameraIntrinsics::fromConfig(cfg.camera);
         LabelCounts counts;
-        counts.candidates = (long long)sel->candidates.size();
-        for (const auto& c : sel->candidates)
+        counts.candidates = (long long)cands.size();
+        for (const auto& c : cands)
             (c.status == "pruned" ? counts.pruned : counts.kept) += 1;
+        for (char r : reviewed)
+            counts.reviewed += r ? 1 : 0;
         counts.views = cfg.render.views;
         const std::string depthDir = "depth/" + id + "/";
         const std::string pointsDir = "points/" + id + "/";
@@ -664,6 +749,7 @@ ExportSummary runExport(const Config& cfg, const std::vector<ObjectSource>& obje
     ExportSummary sum;
     sum.lockTakenFrom = lock.previousPid();
     sum.staleTemporaries = removeStaleTemporaries(opts.output);
+    refuseToLoseReview(cfg, objects, opts, format);
     sum.objects = int(objects.size());
     sum.dataset = opts.output / "dataset.json";
     // Before any object's files change: a manifest that lists nothing and says incomplete.

@@ -19,8 +19,10 @@
 #include "core/pipeline/ObjectSession.h"
 
 #include <atomic>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -58,6 +60,13 @@ struct ExportOptions {
     std::filesystem::path output;
     int jobs = 0; ///< 0 = all cores
     bool resume = false;
+    /// Replace label files that hold a review (pruned or reviewed candidates). Without it a run
+    /// that would replace or drop one is refused before any work (ReviewedLabelsError).
+    bool overwriteReview = false;
+    /// Review states to write into the labels (the inspector's live review): per object id, per
+    /// candidate id, kReviewPruned | kReviewReviewed bits (core/dataset/Review.h). Candidates not
+    /// listed are kept and not reviewed.
+    const std::map<std::string, std::map<long long, std::uint8_t>>* review = nullptr;
     /// Called from worker threads (serialize in the callback if needed).
     std::function<void(const ExportEvent&)> onEvent;
     /// Fraction of the whole export in [0, 1]; worker threads.
@@ -65,6 +74,12 @@ struct ExportOptions {
     const std::atomic<bool>* cancel = nullptr;
     /// Seconds between refreshes of the manifest while the run goes on.
     double manifestInterval = 30;
+};
+
+/// The output folder holds reviewed labels the run would replace (bad usage: exit code 2).
+class ReviewedLabelsError : public ConfigError {
+public:
+    using ConfigError::ConfigError;
 };
 
 struct StageSeconds {
@@ -101,7 +116,9 @@ void checkOutputWritable(const std::filesystem::path& dir);
 /// to `jobs` parallel objects (ConfigError with the numbers).
 void checkMemoryFits(const Config& cfg, int jobs);
 
-/// Run the export. Throws LockedError (another run holds the folder), ConfigError or WriteError
+/// Run the export. Throws LockedError (another run holds the folder), ReviewedLabelsError (the
+/// folder holds reviewed labels this run would replace or drop, without overwriteReview; with
+/// resume, reviewed labels of unchanged objects are reused and allowed), ConfigError or WriteError
 /// when the output folder is unusable; write failures during the run end it early and are
 /// reported in ExportSummary::writeError; per-object errors are reported in the summary and in
 /// the manifest's "failures", never thrown.

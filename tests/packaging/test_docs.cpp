@@ -341,7 +341,8 @@ private slots:
         QCOMPARE(complete(c, "graspforge --headless --input bunny.obj ", cwd), meshes);
         QCOMPARE(complete(c, "graspforge --input bunny.obj --quiet ", cwd), meshes);
         // The first word is also a subcommand.
-        QCOMPARE(complete(c, "graspforge ", cwd), sorted(meshes + QStringList{"export-json"}));
+        QCOMPARE(complete(c, "graspforge ", cwd),
+                 sorted(meshes + QStringList{"export-json", "prune"}));
         QCOMPARE(complete(c, "graspforge b", cwd), QStringList{"bunny.obj"});
         // export-json takes two folders.
         QCOMPARE(complete(c, "graspforge export-json ", cwd), QStringList{"sub"});
@@ -376,7 +377,7 @@ private slots:
         const QString cwd = tmp_.filePath("run");
         QCOMPARE(complete(script, "graspforge rep", cwd), QStringList{"report"});
         QCOMPARE(complete(script, "graspforge ", cwd),
-                 sorted({"a.obj", "export-json", "out1", "report"}));
+                 sorted({"a.obj", "export-json", "out1", "prune", "report"}));
         QCOMPARE(complete(script, "graspforge report ", cwd), QStringList{"out1"});
         QCOMPARE(complete(script, "graspforge report out1 -", cwd), sorted({"--open", "--format"}));
         QCOMPARE(complete(script, "graspforge report out1 --format ", cwd), sorted({"png", "svg"}));
