@@ -16,3 +16,5 @@ add_executable(bench_load bench_load.cpp)
 target_link_libraries(bench_load PRIVATE graspforge_core TBB::tbb)
 # Internal headers of the mesh module (bench measures the loader's parts separately).
 target_include_directories(bench_load PRIVATE ${PROJECT_SOURCE_DIR})
+add_executable(bench_review bench_review.cpp)
+target_link_libraries(bench_review PRIVATE graspforge_core)

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <initializer_list>
 #include <set>
+#include <sstream>
 
 namespace gf {
 
@@ -412,9 +413,16 @@ LabelData readJsonLabels(const fs::path& file) {
     std::ifstream in(file, std::ios::binary);
     if (!in)
         throw IoError(file.string() + ": cannot be opened for reading");
+    // Parsing from memory is several times faster than through the stream's buffer.
+    std::string text;
+    {
+        std::ostringstream ss;
+        ss << in.rdbuf();
+        text = ss.str();
+    }
     json j;
     try {
-        j = json::parse(in);
+        j = json::parse(text);
     } catch (const std::exception& e) {
         throw IoError(file.string() + ": not valid JSON (" + e.what() + ")");
     }

@@ -450,45 +450,64 @@ ReviewSaveResult ReviewDataset::save(const ReviewSaveOptions& opts) {
     std::vector<std::string> allRules;
     for (const auto& [rule, objs] : rules_)
         allRules.push_back(rule);
+    // Each changed object's label file is written to its temporary in parallel (they are
+    // independent), then they are renamed into place in object order.
     ObjectPublisher pub(root_);
-    for (std::size_t k = 0; k < changed.size(); ++k) {
+    std::vector<LabelData> written(changed.size());
+    std::vector<fs::path> temps(changed.size());
+    for (std::size_t k = 0; k < changed.size(); ++k)
+        temps[k] = pub.recordTemporary(objects_[std::size_t(changed[k])].label.path);
+    std::vector<Changed> changes(changed.size());
+    std::vector<std::string> errors(changed.size());
+    tbb::parallel_for(std::size_t(0), changed.size(), [&](std::size_t k) {
         const int oi = changed[k];
         const ReviewObject& o = objects_[std::size_t(oi)];
-        LabelData d = o.labels;
-        for (std::size_t i = 0; i < d.candidates.size(); ++i) {
-            d.candidates[i].status = (o.state[i] & kReviewPruned) ? "pruned" : "kept";
-            d.reviewed[i] = (o.state[i] & kReviewReviewed) ? 1 : 0;
+        try {
+            LabelData d = o.labels;
+            for (std::size_t i = 0; i < d.candidates.size(); ++i) {
+                d.candidates[i].status = (o.state[i] & kReviewPruned) ? "pruned" : "kept";
+                d.reviewed[i] = (o.state[i] & kReviewReviewed) ? 1 : 0;
+            }
+            const ReviewCounts c = counts(oi);
+            d.summary.counts.candidates = c.candidates;
+            d.summary.counts.kept = c.kept;
+            d.summary.counts.pruned = c.pruned;
+            d.summary.counts.reviewed = c.reviewed;
+            changes[k] = diff(o.saved, o.state);
+            json rules = json::array();
+            for (const auto& [rule, objs] : rules_)
+                if (std::binary_search(objs.begin(), objs.end(), oi))
+                    rules.push_back(rule);
+            if (!d.review.is_array())
+                d.review = json::array();
+            d.review.push_back({{"at", at},
+                                {"by", by},
+                                {"tool", opts.tool},
+                                {"rules", rules},
+                                {"changed", changedJson(changes[k])},
+                                {"counts", countsJson(c)}});
+            writeLabelFile(d, o.format, temps[k], indent_);
+            written[k] = std::move(d);
+        } catch (const std::exception& e) {
+            errors[k] = e.what();
         }
-        const ReviewCounts c = counts(oi);
-        d.summary.counts.candidates = c.candidates;
-        d.summary.counts.kept = c.kept;
-        d.summary.counts.pruned = c.pruned;
-        d.summary.counts.reviewed = c.reviewed;
-        const Changed ch = diff(o.saved, o.state);
-        total += ch;
-        json rules = json::array();
-        for (const auto& [rule, objs] : rules_)
-            if (std::binary_search(objs.begin(), objs.end(), oi))
-                rules.push_back(rule);
-        if (!d.review.is_array())
-            d.review = json::array();
-        d.review.push_back({{"at", at},
-                            {"by", by},
-                            {"tool", opts.tool},
-                            {"rules", rules},
-                            {"changed", changedJson(ch)},
-                            {"counts", countsJson(c)}});
-        writeLabelFile(d, o.format, pub.recordTemporary(o.label.path), indent_);
+    });
+    for (const auto& e : errors)
+        if (!e.empty())
+            throw WriteError(e);
+    for (std::size_t k = 0; k < changed.size(); ++k) {
+        const int oi = changed[k];
+        ReviewObject& o = objects_[std::size_t(oi)];
         pub.publishRecord(o.label.path);
         FileRecord rec{o.label.path, 0, ""};
         if (!fileDigest(root_ / o.label.path, rec.size, rec.sha256))
             throw WriteError((root_ / o.label.path).string() + ": cannot be read back");
         // The label file is in place: from now on it is what the disk holds, and the manifest
         // owes it its new record (kept owed if the manifest cannot be written now).
-        ReviewObject& w = objects_[std::size_t(oi)];
-        w.labels = std::move(d);
-        w.label = rec;
-        w.saved = w.state;
+        total += changes[k];
+        o.labels = std::move(written[k]);
+        o.label = rec;
+        o.saved = o.state;
         pending_.insert(oi);
         res.objects.push_back(o.id);
     }
