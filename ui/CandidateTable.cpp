@@ -5,8 +5,10 @@
 #include "ui/WheelGuard.h"
 
 #include <QCheckBox>
+#include <QColor>
 #include <QComboBox>
 #include <QDoubleSpinBox>
+#include <QFont>
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QItemSelectionModel>
@@ -14,6 +16,7 @@
 #include <QTableView>
 #include <QVBoxLayout>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -115,6 +118,14 @@ QVariant CandidateModel::data(const QModelIndex& index, int role) const {
     }
     if (role == Qt::TextAlignmentRole && !textColumn(name))
         return int(Qt::AlignRight | Qt::AlignVCenter);
+    // A pruned candidate keeps its row, struck out and greyed (docs/DATASET.md, "Review").
+    if (role == Qt::FontRole && c.status == "pruned") {
+        QFont f;
+        f.setStrikeOut(true);
+        return f;
+    }
+    if (role == Qt::ForegroundRole && c.status == "pruned")
+        return QColor(150, 150, 150);
     return {};
 }
 
@@ -212,7 +223,8 @@ CandidateTable::CandidateTable(QWidget* parent) : QWidget(parent) {
     view_->setModel(proxy_);
     view_->setSortingEnabled(true);
     view_->setSelectionBehavior(QAbstractItemView::SelectRows);
-    view_->setSelectionMode(QAbstractItemView::SingleSelection);
+    // Several rows at once (Shift / Ctrl), for pruning or keeping them together.
+    view_->setSelectionMode(QAbstractItemView::ExtendedSelection);
     view_->setAlternatingRowColors(true);
     view_->verticalHeader()->hide();
     view_->verticalHeader()->setDefaultSectionSize(20);
@@ -322,9 +334,11 @@ void CandidateTable::selectCandidate(CandidateId id) {
     syncing_ = true;
     const int row = model_->rowOfId(id);
     const QModelIndex p = row >= 0 ? proxy_->mapFromSource(model_->index(row, 0)) : QModelIndex();
-    if (p.isValid()) {
-        view_->selectionModel()->setCurrentIndex(p, QItemSelectionModel::ClearAndSelect |
-                                                        QItemSelectionModel::Rows);
+    QItemSelectionModel* sm = view_->selectionModel();
+    if (p.isValid() && sm->currentIndex().row() == p.row() && sm->isRowSelected(p.row(), {})) {
+        // Already current (the table itself chose it): keep a multi-row selection.
+    } else if (p.isValid()) {
+        sm->setCurrentIndex(p, QItemSelectionModel::ClearAndSelect | QItemSelectionModel::Rows);
         view_->scrollTo(p);
     } else {
         view_->selectionModel()->clearSelection();
@@ -341,6 +355,47 @@ CandidateId CandidateTable::selectedCandidate() const {
 
 int CandidateTable::shownRows() const {
     return proxy_->rowCount();
+}
+
+void CandidateTable::selectCandidates(const std::vector<long long>& ids) {
+    syncing_ = true;
+    QItemSelection sel;
+    QModelIndex first;
+    for (long long id : ids) {
+        const int row = model_->rowOfId(CandidateId(id));
+        const QModelIndex p =
+            row >= 0 ? proxy_->mapFromSource(model_->index(row, 0)) : QModelIndex();
+        if (!p.isValid())
+            continue;
+        sel.select(p, p);
+        if (!first.isValid())
+            first = p;
+    }
+    view_->selectionModel()->clearSelection();
+    if (first.isValid()) {
+        view_->selectionModel()->setCurrentIndex(first, QItemSelectionModel::NoUpdate);
+        view_->selectionModel()->select(sel,
+                                        QItemSelectionModel::Select | QItemSelectionModel::Rows);
+        view_->scrollTo(first);
+    }
+    syncing_ = false;
+}
+
+std::vector<long long> CandidateTable::selectedCandidates() const {
+    std::vector<long long> ids;
+    for (const QModelIndex& i : view_->selectionModel()->selectedRows())
+        ids.push_back((long long)model_->idOfRow(proxy_->mapToSource(i).row()));
+    std::sort(ids.begin(), ids.end());
+    return ids;
+}
+
+CandidateId CandidateTable::neighbourCandidate(int delta) const {
+    const int n = proxy_->rowCount();
+    if (n == 0)
+        return -1;
+    const QModelIndex cur = view_->selectionModel()->currentIndex();
+    const int row = cur.isValid() ? std::clamp(cur.row() + delta, 0, n - 1) : 0;
+    return model_->idOfRow(proxy_->mapToSource(proxy_->index(row, 0)).row());
 }
 
 } // namespace gf::ui

@@ -79,6 +79,14 @@ public:
     /// Select the row of candidate `id` (no candidateSelected signal); -1 clears.
     void selectCandidate(CandidateId id);
     CandidateId selectedCandidate() const;
+    /// Select the rows of these candidates (those shown), the first one current; no
+    /// candidateSelected signal.
+    void selectCandidates(const std::vector<long long>& ids);
+    /// Ids of every selected row (several with Shift / Ctrl), sorted.
+    std::vector<long long> selectedCandidates() const;
+    /// The id `delta` rows after the current one in the shown (sorted, filtered) order, clamped
+    /// to the first and last row; the first row when none is current; -1 when none is shown.
+    CandidateId neighbourCandidate(int delta) const;
     QTableView* view() const { return view_; }
     CandidateModel* model() const { return model_; }
     RangeFilterProxy* proxy() const { return proxy_; }

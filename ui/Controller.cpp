@@ -74,6 +74,26 @@ void Controller::addObjects(const std::vector<ObjectSource>& objects) {
     recomputeNow();
 }
 
+void Controller::setFrozenObjects(std::vector<ObjectState> objects, const Config& cfg) {
+    cancel();
+    ++generation_; // results of a running job are dropped
+    cfg_ = cfg;
+    objects_ = std::move(objects);
+    for (auto& o : objects_)
+        o.frozen = true;
+    current_ = objects_.empty() ? -1 : 0;
+    emit objectsChanged();
+    emit currentChanged(current_);
+}
+
+void Controller::updateObject(int index, const std::function<void(ObjectState&)>& fn) {
+    if (index < 0 || index >= objectCount())
+        return;
+    fn(objects_[std::size_t(index)]);
+    emit objectUpdated(index);
+    emit viewsUpdated(index);
+}
+
 void Controller::removeObject(int index) {
     if (index < 0 || index >= objectCount())
         return;
@@ -130,6 +150,8 @@ void Controller::launch() {
     const std::string prepHash = configHash(cfg_, Stage::Prepare);
     auto add = [&](int i) {
         const ObjectState& o = objects_[std::size_t(i)];
+        if (o.frozen)
+            return; // read from a dataset: nothing to compute
         if (!o.failedHash.empty() && o.failedHash == prepHash)
             return; // failed under these options already; retry only when they change
         job.order.emplace_back(i, o.session);
@@ -141,6 +163,8 @@ void Controller::launch() {
             add(i);
     // Views of objects computed under an older config are stale.
     for (auto& o : objects_) {
+        if (o.frozen)
+            continue;
         o.views.clear();
         o.visibleViews.clear();
     }

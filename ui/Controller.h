@@ -16,6 +16,7 @@
 #include <QTimer>
 
 #include <atomic>
+#include <functional>
 #include <map>
 #include <memory>
 #include <vector>
@@ -42,6 +43,8 @@ struct ObjectState {
     std::string failedHash; ///< prepare-options hash under which it failed (skip until changed)
     bool errorShown = false;
     QString viewError; ///< last depth-view error shown (shown again only when it changes)
+    /// From an opened dataset: shown as read from its files, never recomputed (no session).
+    bool frozen = false;
 };
 
 class Controller : public QObject {
@@ -59,6 +62,12 @@ public:
     void recomputeNow();
 
     void addObjects(const std::vector<ObjectSource>& objects);
+    /// Replace every object by these frozen ones (an opened dataset) and take `cfg` (its
+    /// export config) without recomputing anything.
+    void setFrozenObjects(std::vector<ObjectState> objects, const Config& cfg);
+    /// Change object `index` on the GUI thread (e.g. a frozen object's mesh arrived); emits
+    /// objectUpdated and viewsUpdated.
+    void updateObject(int index, const std::function<void(ObjectState&)>& fn);
     void removeObject(int index);
     int objectCount() const { return int(objects_.size()); }
     const ObjectState& object(int i) const { return objects_[std::size_t(i)]; }

@@ -23,7 +23,8 @@ ExportRunner::~ExportRunner() {
 }
 
 void ExportRunner::start(const Config& cfg, const std::vector<ObjectSource>& objects,
-                         const QString& dir) {
+                         const QString& dir,
+                         std::map<std::string, std::map<long long, std::uint8_t>> review) {
     if (running_)
         return;
     running_ = true;
@@ -43,6 +44,9 @@ void ExportRunner::start(const Config& cfg, const std::vector<ObjectSource>& obj
     ExportOptions opts;
     opts.output = dir.toStdString();
     opts.cancel = cancel_.get();
+    auto states = std::make_shared<const std::map<std::string, std::map<long long, std::uint8_t>>>(
+        std::move(review));
+    opts.review = states->empty() ? nullptr : states.get();
     QPointer<ExportRunner> self = this;
     QPointer<QProgressDialog> dlg = dialog_;
     // Called on the exporter's threads: hand everything to the GUI thread.
@@ -72,7 +76,7 @@ void ExportRunner::start(const Config& cfg, const std::vector<ObjectSource>& obj
             Qt::QueuedConnection);
     };
     auto cancel = cancel_; // keeps the flag alive while the export runs
-    watcher_.setFuture(QtConcurrent::run(&pool_, [cfg, objects, opts, cancel]() -> Outcome {
+    watcher_.setFuture(QtConcurrent::run(&pool_, [cfg, objects, opts, cancel, states]() -> Outcome {
         runAsBackground();
         Outcome o;
         try {

@@ -15,6 +15,8 @@
 #include <QThreadPool>
 
 #include <atomic>
+#include <cstdint>
+#include <map>
 #include <memory>
 #include <vector>
 class QWidget;
@@ -29,8 +31,10 @@ public:
     /// Cancels a running export and waits for it (records already written stay valid).
     ~ExportRunner() override;
 
-    /// Export `objects` with `cfg` into `dir`; ignored while an export runs.
-    void start(const Config& cfg, const std::vector<ObjectSource>& objects, const QString& dir);
+    /// Export `objects` with `cfg` into `dir`; ignored while an export runs. `review`: the live
+    /// review's states by object id and candidate id, written into the labels.
+    void start(const Config& cfg, const std::vector<ObjectSource>& objects, const QString& dir,
+               std::map<std::string, std::map<long long, std::uint8_t>> review = {});
     bool running() const { return running_; }
     void cancel();
     /// The summary of the last finished export.

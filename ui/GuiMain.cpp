@@ -42,10 +42,16 @@ GuiStartup prepareStartup(const GuiArguments& args) {
     }
     if (args.seed)
         s.cfg.sampling.seed = *args.seed;
+    std::vector<std::string> meshes;
+    for (const auto& p : args.paths)
+        if (isDatasetPath(p))
+            s.datasets << QString::fromStdString(p);
+        else
+            meshes.push_back(p);
     if (args.paths.empty()) {
         s.objects = demoObjects();
-    } else {
-        OpenedPaths opened = collectOpenable(args.paths);
+    } else if (!meshes.empty()) {
+        OpenedPaths opened = collectOpenable(meshes);
         s.objects = std::move(opened.objects);
         s.errors << opened.errors;
     }
@@ -65,6 +71,8 @@ int runGui(int argc, char** argv, const GuiArguments& args) {
         std::cerr << "graspforge: " << e.toStdString() << "\n";
     MainWindow w(start.cfg, start.objects);
     w.show();
+    if (!start.datasets.isEmpty())
+        QTimer::singleShot(0, &w, [&w, start] { w.openDataset(start.datasets.front()); });
     if (!start.errors.isEmpty())
         QTimer::singleShot(0, &w, [&w, start] { w.reportStartupErrors(start.errors); });
     return app.exec();

@@ -25,6 +25,7 @@ struct GuiArguments {
 struct GuiStartup {
     Config cfg;
     std::vector<ObjectSource> objects;
+    QStringList datasets; ///< exports to open for review (`graspforge out/`)
     QStringList errors;
 };
 GuiStartup prepareStartup(const GuiArguments& args);

@@ -4,6 +4,7 @@
 #include "core/pipeline/BatchExporter.h"
 
 #include <filesystem>
+#include <fstream>
 
 namespace gf::ui {
 
@@ -43,6 +44,22 @@ OpenedPaths collectOpenable(const std::vector<std::string>& paths) {
         }
     }
     return out;
+}
+
+bool isDatasetPath(const std::string& path) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::path manifest = path;
+    if (fs::is_directory(manifest, ec))
+        manifest /= "dataset.json";
+    if (manifest.extension() != ".json" || !fs::is_regular_file(manifest, ec))
+        return false;
+    // The manifest names its format in its first line or so; a config or a glTF does not.
+    std::ifstream in(manifest, std::ios::binary);
+    std::string head(512, '\0');
+    in.read(head.data(), std::streamsize(head.size()));
+    head.resize(std::size_t(in.gcount()));
+    return head.find("\"graspforge-dataset\"") != std::string::npos;
 }
 
 } // namespace gf::ui

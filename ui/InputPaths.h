@@ -17,6 +17,11 @@ struct OpenedPaths {
     QStringList errors;                ///< one line per path that gave nothing
 };
 
+/// Paths that are not datasets (see isDatasetPath); each that gives nothing is named.
 OpenedPaths collectOpenable(const std::vector<std::string>& paths);
+
+/// True for an export to review rather than a mesh: a folder holding dataset.json, or a .json
+/// file that is a GraspForge dataset manifest.
+bool isDatasetPath(const std::string& path);
 
 } // namespace gf::ui

@@ -10,6 +10,7 @@
 #include <QMenu>
 #include <QMenuBar>
 #include <QToolBar>
+#include <QUndoStack>
 
 namespace gf::ui {
 
@@ -37,9 +38,37 @@ QAction* makeToggle(QObject* parent, const QString& text, bool on, const QString
 MainActions::MainActions(QMainWindow* window) : QObject(window), window_(window) {
     open = makeAction(this, tr("&Open meshes…"), QKeySequence::Open);
     openFolder = makeAction(this, tr("Open &folder…"), QKeySequence("Ctrl+Shift+O"));
+    openDataset =
+        makeAction(this, tr("Open &dataset for review…"), QKeySequence("Ctrl+Alt+O"),
+                   tr("Open an export (its folder or dataset.json) to review its labels"));
+    openDataset->setObjectName("openDataset");
     closeObject = makeAction(this, tr("Close object"), QKeySequence("Ctrl+W"));
+    saveReview = makeAction(this, tr("&Save review"), QKeySequence::Save,
+                            tr("Write the statuses and reviewed flags into the dataset (Ctrl+S)"));
+    saveReview->setObjectName("saveReview");
     loadConfig = makeAction(this, tr("&Load config…"), QKeySequence("Ctrl+L"));
-    saveConfig = makeAction(this, tr("&Save config…"), QKeySequence::Save);
+    saveConfig = makeAction(this, tr("Save &config…"), QKeySequence("Ctrl+Alt+S"));
+    prune = makeAction(this, tr("&Prune selected"), QKeySequence::Delete,
+                       tr("Prune the selected candidates (Delete); they keep their records"));
+    prune->setObjectName("pruneSelected");
+    keep = makeAction(this, tr("&Keep selected"), QKeySequence("K"),
+                      tr("Keep the selected candidates (K)"));
+    keep->setObjectName("keepSelected");
+    markReviewed = makeAction(this, tr("&Mark reviewed"), QKeySequence("M"),
+                              tr("Mark the selected candidates reviewed, or unmark them (M)"));
+    markReviewed->setObjectName("markReviewed");
+    nextCandidate = makeAction(this, tr("&Next candidate"), QKeySequence("N"),
+                               tr("Select the next candidate in the table's order and frame it"));
+    nextCandidate->setObjectName("nextCandidate");
+    previousCandidate = makeAction(this, tr("Pre&vious candidate"), QKeySequence("P"));
+    previousCandidate->setObjectName("previousCandidate");
+    pruneWhere = makeAction(this, tr("Prune &where…"), QKeySequence("Ctrl+Shift+P"),
+                            tr("Prune the candidates a rule on metrics and fields matches"));
+    pruneWhere->setObjectName("pruneWhere");
+    hidePruned = makeToggle(this, tr("Hide pruned"), false,
+                            tr("Hide pruned candidates in the 3D and depth views (H)"));
+    hidePruned->setShortcut(QKeySequence("H"));
+    hidePruned->setObjectName("hidePruned");
     exportDataset = makeAction(this, tr("&Export dataset…"), QKeySequence("Ctrl+E"));
     screenshot3d = makeAction(this, tr("Screenshot of the 3D view…"), QKeySequence("Ctrl+Shift+S"));
     screenshotDepth =
@@ -88,13 +117,17 @@ MainActions::MainActions(QMainWindow* window) : QObject(window), window_(window)
     toolbar->addAction(frameSelected);
 }
 
-void MainActions::buildMenus(const std::vector<QDockWidget*>& docks, const QStringList& presets) {
+void MainActions::buildMenus(const std::vector<QDockWidget*>& docks, const QStringList& presets,
+                             QUndoStack* undoStack) {
     QMenuBar* bar = window_->menuBar();
     QMenu* file = bar->addMenu(tr("&File"));
     file->addAction(open);
     file->addAction(openFolder);
+    file->addAction(openDataset);
     recent = file->addMenu(tr("Open &recent"));
     file->addAction(closeObject);
+    file->addSeparator();
+    file->addAction(saveReview);
     file->addSeparator();
     file->addAction(loadConfig);
     file->addAction(saveConfig);
@@ -104,6 +137,26 @@ void MainActions::buildMenus(const std::vector<QDockWidget*>& docks, const QStri
     file->addAction(screenshotDepth);
     file->addSeparator();
     file->addAction(quit);
+
+    QMenu* edit = bar->addMenu(tr("&Edit"));
+    undo = undoStack->createUndoAction(this, tr("&Undo"));
+    undo->setShortcuts({QKeySequence::Undo});
+    undo->setObjectName("undo");
+    redo = undoStack->createRedoAction(this, tr("&Redo"));
+    redo->setShortcuts({QKeySequence("Ctrl+Shift+Z"), QKeySequence("Ctrl+Y")});
+    redo->setObjectName("redo");
+    edit->addAction(undo);
+    edit->addAction(redo);
+
+    QMenu* review = bar->addMenu(tr("&Review"));
+    for (QAction* a : {prune, keep, markReviewed})
+        review->addAction(a);
+    review->addSeparator();
+    review->addAction(nextCandidate);
+    review->addAction(previousCandidate);
+    review->addSeparator();
+    review->addAction(pruneWhere);
+    review->addAction(hidePruned);
 
     QMenu* compute = bar->addMenu(tr("&Compute"));
     compute->addAction(recompute);

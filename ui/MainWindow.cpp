@@ -7,12 +7,15 @@
 #include "core/options/Options.h"
 #include "ui/CandidateTable.h"
 #include "ui/Controller.h"
+#include "ui/DatasetObjects.h"
 #include "ui/DepthView.h"
 #include "ui/ExportRunner.h"
 #include "ui/FunnelPanel.h"
 #include "ui/InputPaths.h"
 #include "ui/MainActions.h"
 #include "ui/ParameterPanel.h"
+#include "ui/PruneWhereDialog.h"
+#include "ui/ReviewSession.h"
 #include "ui/Scene3D.h"
 #include "ui/TrialPanel.h"
 #include "ui/VtkView.h"
@@ -35,11 +38,15 @@
 #include <QMessageBox>
 #include <QMimeData>
 #include <QPlainTextEdit>
+#include <QPointer>
 #include <QProgressBar>
 #include <QScreen>
 #include <QSettings>
 #include <QStatusBar>
+#include <QUndoStack>
+#include <QUndoView>
 #include <QVBoxLayout>
+#include <QtConcurrent>
 
 #include <algorithm>
 #include <fstream>
@@ -48,7 +55,7 @@ namespace gf::ui {
 
 namespace {
 /// Bumped when the docks change, so that an old saved layout is not applied to new docks.
-constexpr int kLayoutVersion = 2;
+constexpr int kLayoutVersion = 3;
 } // namespace
 
 MainWindow::MainWindow(const Config& cfg, const std::vector<ObjectSource>& objects, QWidget* parent)
@@ -66,9 +73,10 @@ MainWindow::MainWindow(const Config& cfg, const std::vector<ObjectSource>& objec
     scene_ = new Scene3D(view3d_, this);
     setCentralWidget(view3d_);
 
+    review_ = new ReviewSession(this);
     actions_ = new MainActions(this);
     buildDocks();
-    actions_->buildMenus(docks_, params_->presetNames());
+    actions_->buildMenus(docks_, params_->presetNames(), review_->undoStack());
     updateRecentMenu();
 
     busy_ = new QProgressBar;
@@ -82,7 +90,13 @@ MainWindow::MainWindow(const Config& cfg, const std::vector<ObjectSource>& objec
     // Long candidate descriptions must not widen the window: the label takes what is left.
     status_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
     statusBar()->addWidget(status_, 1);
+    reviewProgress_ = new QLabel;
+    reviewProgress_->setObjectName("reviewProgress");
+    statusBar()->addPermanentWidget(reviewProgress_);
     statusBar()->addPermanentWidget(busy_);
+    connect(review_, &ReviewSession::statesChanged, this, &MainWindow::reviewChanged);
+    connect(review_->undoStack(), &QUndoStack::cleanChanged, this,
+            [this] { setWindowModified(review_->modified()); });
 
     connectActions();
     connect(controller_, &Controller::busyChanged, this, [this](bool b) {
@@ -100,12 +114,16 @@ MainWindow::MainWindow(const Config& cfg, const std::vector<ObjectSource>& objec
         const QSignalBlocker b(objects_);
         objects_->setCurrentRow(i);
         selected_ = -1;
+        loadDatasetObject(i);
         showCurrent();
+        reviewChanged();
     });
     connect(controller_, &Controller::objectUpdated, this, [this](int i) {
         refreshObjectList();
-        if (i == controller_->current())
+        if (i == controller_->current()) {
             showCurrent();
+            reviewChanged(); // a recompute brings candidates without the review's statuses
+        }
     });
     connect(controller_, &Controller::viewsUpdated, this, [this](int i) {
         if (i == controller_->current())
@@ -126,6 +144,12 @@ MainWindow::MainWindow(const Config& cfg, const std::vector<ObjectSource>& objec
             selectCandidate(id);
     });
     connect(view3d_, &VtkView::resetRequested, scene_, &Scene3D::resetCamera);
+    connect(view3d_, &VtkView::rectSelected, this, [this](QRect r) {
+        const std::vector<long long> ids = scene_->candidatesInRect(r);
+        table_->selectCandidates(ids);
+        status_->setText(
+            tr("%n candidate(s) selected (Delete prunes, K keeps)", nullptr, int(ids.size())));
+    });
     connect(view3d_, &VtkView::filesDropped, this, &MainWindow::openPaths);
     connect(view3d_, &VtkView::rendered, this, [this] {
         if (!awaitingFrame_)
@@ -175,8 +199,23 @@ void MainWindow::connectActions() {
         if (!d.isEmpty())
             openPaths({d});
     });
+    connect(a->openDataset, &QAction::triggered, this, [this] {
+        const QString f =
+            QFileDialog::getOpenFileName(this, tr("Open dataset for review"), {},
+                                         tr("Dataset manifest (dataset.json);;All files (*)"));
+        if (!f.isEmpty())
+            openDataset(f);
+    });
     connect(a->closeObject, &QAction::triggered, this,
             [this] { controller_->removeObject(controller_->current()); });
+    connect(a->saveReview, &QAction::triggered, this, &MainWindow::saveReview);
+    connect(a->prune, &QAction::triggered, this, [this] { pruneSelected(true); });
+    connect(a->keep, &QAction::triggered, this, [this] { pruneSelected(false); });
+    connect(a->markReviewed, &QAction::triggered, this, &MainWindow::toggleReviewed);
+    connect(a->nextCandidate, &QAction::triggered, this, [this] { stepCandidate(1); });
+    connect(a->previousCandidate, &QAction::triggered, this, [this] { stepCandidate(-1); });
+    connect(a->pruneWhere, &QAction::triggered, this, &MainWindow::openPruneWhere);
+    connect(a->hidePruned, &QAction::toggled, scene_, &Scene3D::setHidePruned);
     connect(a->loadConfig, &QAction::triggered, this, [this] {
         const QString f = QFileDialog::getOpenFileName(this, tr("Load config"), {},
                                                        tr("Config (*.json);;All files (*)"));
@@ -330,6 +369,11 @@ void MainWindow::buildDocks() {
     log_->setMaximumBlockCount(5000);
     auto* dLog = dock(tr("Log"), "logDock", log_, Qt::BottomDockWidgetArea);
 
+    auto* history = new QUndoView(review_->undoStack());
+    history->setObjectName("reviewHistory");
+    history->setEmptyLabel(tr("<opened>"));
+    auto* dHistory = dock(tr("Review history"), "historyDock", history, Qt::BottomDockWidgetArea);
+
     // Laid out for a 1280 x 800 screen: objects over the parameters on the left, the funnel (and
     // the trials behind it) over the candidates on the right, the depth view (and the log
     // behind it) under the 3D view.
@@ -337,6 +381,7 @@ void MainWindow::buildDocks() {
     setCorner(Qt::BottomRightCorner, Qt::RightDockWidgetArea);
     tabifyDockWidget(dFunnel, dTrials);
     tabifyDockWidget(dDepth, dLog);
+    tabifyDockWidget(dLog, dHistory);
     dFunnel->raise();
     dDepth->raise();
     resizeDocks({dObjects, dParams}, {130, 600}, Qt::Vertical);
@@ -593,8 +638,16 @@ void MainWindow::selectCandidate(CandidateId id) {
 
 void MainWindow::openPaths(const QStringList& paths) {
     std::vector<std::string> args;
-    for (const QString& p : paths)
+    for (const QString& p : paths) {
+        // An export (its folder or its dataset.json) opens for review, not as a mesh.
+        if (isDatasetPath(p.toStdString())) {
+            openDataset(p);
+            continue;
+        }
         args.push_back(p.toStdString());
+    }
+    if (args.empty())
+        return;
     OpenedPaths opened = collectOpenable(args);
     if (!opened.objects.empty()) {
         // Keep object names unique across what is already open.
@@ -682,7 +735,9 @@ bool MainWindow::loadConfig(const QString& file) {
 }
 
 void MainWindow::startExport(const QString& dir) {
-    export_->start(cfg_, controller_->sources(), dir);
+    export_->start(cfg_, controller_->sources(), dir,
+                   review_->hasDataset() ? decltype(review_->liveStates()){}
+                                         : review_->liveStates());
 }
 
 bool MainWindow::exportRunning() const {
@@ -720,6 +775,19 @@ void MainWindow::dropEvent(QDropEvent* e) {
 }
 
 void MainWindow::closeEvent(QCloseEvent* e) {
+    if (review_->hasDataset() && review_->modified()) {
+        QMessageBox box(QMessageBox::Question, tr("Unsaved review"),
+                        tr("The review of %1 has unsaved changes.").arg(datasetPath_),
+                        QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, this);
+        box.setObjectName("unsavedReviewBox");
+        box.setInformativeText(tr("Save them into the dataset before closing?"));
+        box.setDefaultButton(QMessageBox::Save);
+        const int answer = box.exec();
+        if (answer == QMessageBox::Cancel || (answer == QMessageBox::Save && !saveReview())) {
+            e->ignore();
+            return;
+        }
+    }
     saveLayout();
     // Quitting must not wait for work nobody will see: every worker is told to stop now (they
     // poll their cancel flags) and joined when the window is destroyed.
@@ -727,6 +795,229 @@ void MainWindow::closeEvent(QCloseEvent* e) {
     trials_->cancel();
     controller_->cancel();
     QMainWindow::closeEvent(e);
+}
+
+// ---- review -------------------------------------------------------------------------------
+
+bool MainWindow::openDataset(const QString& path) {
+    if (review_->hasDataset() && review_->modified()) {
+        const auto answer = QMessageBox::question(
+            this, tr("Unsaved review"),
+            tr("The review of %1 has unsaved changes. Save them first?").arg(datasetPath_),
+            QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel);
+        if (answer == QMessageBox::Cancel || (answer == QMessageBox::Save && !saveReview()))
+            return false;
+    }
+    try {
+        review_->openDataset(path.toStdString());
+    } catch (const std::exception& e) {
+        showError(tr("Cannot open the dataset"), QString::fromStdString(e.what()));
+        log(tr("error: ") + QString::fromStdString(e.what()));
+        return false;
+    }
+    const ReviewDataset& ds = review_->dataset();
+    datasetPath_ = QString::fromStdString(ds.root().string());
+    const Config dcfg = datasetConfig(ds);
+    cfg_ = dcfg;
+    std::vector<ObjectState> objects;
+    for (int i = 0; i < int(ds.objects().size()); ++i) {
+        DatasetObject d = datasetObject(ds, i);
+        ObjectState st;
+        st.source = d.source;
+        st.selection = d.selection;
+        st.poses = d.poses;
+        st.visibleViews = d.visibleViews;
+        objects.push_back(std::move(st));
+    }
+    datasetLoading_.assign(objects.size(), 0);
+    {
+        const QSignalBlocker b(params_);
+        params_->setConfig(dcfg);
+    }
+    // The parameters are the export's: changing them would not change the labels under review.
+    params_->setEnabled(false);
+    setWindowTitle(tr("GraspForge inspector — reviewing %1[*]").arg(datasetPath_));
+    controller_->setFrozenObjects(std::move(objects), dcfg);
+    addRecent(path);
+    log(tr("opened dataset %1 for review: %2 objects, %3 candidates")
+            .arg(datasetPath_)
+            .arg(ds.objects().size())
+            .arg(ds.counts().candidates));
+    reviewChanged();
+    return true;
+}
+
+void MainWindow::loadDatasetObject(int index) {
+    if (!review_->hasDataset() || index < 0 || std::size_t(index) >= datasetLoading_.size() ||
+        datasetLoading_[std::size_t(index)])
+        return;
+    datasetLoading_[std::size_t(index)] = 1;
+    const DatasetObjectFiles files = datasetObjectFiles(review_->dataset(), index);
+    const Config cfg = cfg_;
+    QPointer<MainWindow> self = this;
+    const QString path = datasetPath_;
+    (void)QtConcurrent::run([self, files, cfg, index, path] {
+        LoadedDatasetObject loaded = gf::ui::loadDatasetObject(files, cfg);
+        QMetaObject::invokeMethod(
+            qApp,
+            [self, loaded, index, path] {
+                if (!self || self->datasetPath_ != path)
+                    return; // another dataset was opened meanwhile
+                self->controller_->updateObject(index, [&](ObjectState& o) {
+                    o.prepared = loaded.prepared;
+                    o.views = loaded.views;
+                    o.error = loaded.meshProblem;
+                });
+                if (!loaded.meshProblem.isEmpty()) {
+                    self->log(tr("warning: ") + loaded.meshProblem);
+                    self->status_->setText(loaded.meshProblem);
+                }
+                if (!loaded.viewProblem.isEmpty())
+                    self->log(tr("warning: depth images: ") + loaded.viewProblem);
+            },
+            Qt::QueuedConnection);
+    });
+}
+
+std::string MainWindow::reviewKey() const {
+    const int cur = controller_->current();
+    return cur < 0 ? std::string() : controller_->object(cur).source.datasetId();
+}
+
+void MainWindow::reviewChanged() {
+    const int cur = controller_->current();
+    if (cur < 0) {
+        reviewProgress_->clear();
+        return;
+    }
+    const ObjectState& o = controller_->object(cur);
+    const std::string key = o.source.datasetId();
+    reviewProgress_->setText(reviewProgress());
+    setWindowModified(review_->modified());
+    // The views draw what the candidates say: give the current object's candidates the
+    // review's statuses (a copy, only when one differs).
+    if (!o.selection)
+        return;
+    bool differs = false;
+    for (const auto& c : o.selection->candidates)
+        if (review_->pruned(key, c.id) != (c.status == "pruned")) {
+            differs = true;
+            break;
+        }
+    if (!differs)
+        return;
+    auto copy = std::make_shared<SelectionResult>(*o.selection);
+    for (auto& c : copy->candidates)
+        c.status = review_->pruned(key, c.id) ? "pruned" : "kept";
+    const int keep = selected_;
+    controller_->updateObject(cur, [&](ObjectState& s) { s.selection = copy; });
+    if (keep >= 0)
+        selectCandidate(keep);
+}
+
+QString MainWindow::reviewProgress() const {
+    const int cur = controller_->current();
+    if (cur < 0)
+        return {};
+    const ObjectState& o = controller_->object(cur);
+    const long long n = o.selection ? (long long)o.selection->candidates.size() : 0;
+    return review_->progressText(o.source.datasetId(), n);
+}
+
+void MainWindow::pruneSelected(bool prune) {
+    const std::vector<long long> ids = table_->selectedCandidates();
+    if (ids.empty()) {
+        status_->setText(tr("Select candidates in the table, the 3D view or the depth view first"));
+        return;
+    }
+    // A decision by a person: it also marks them reviewed.
+    review_->undoStack()->beginMacro(prune ? tr("Prune %n candidate(s)", nullptr, int(ids.size()))
+                                           : tr("Keep %n candidate(s)", nullptr, int(ids.size())));
+    review_->setPruned(reviewKey(), ids, prune);
+    review_->setReviewed(reviewKey(), ids, true);
+    review_->undoStack()->endMacro();
+}
+
+void MainWindow::toggleReviewed() {
+    const std::vector<long long> ids = table_->selectedCandidates();
+    if (ids.empty())
+        return;
+    bool all = true;
+    for (long long id : ids)
+        all = all && (review_->state(reviewKey(), id) & kReviewReviewed);
+    review_->setReviewed(reviewKey(), ids, !all);
+}
+
+void MainWindow::stepCandidate(int delta) {
+    const int id = table_->neighbourCandidate(delta);
+    if (id < 0)
+        return;
+    selectCandidate(id);
+    scene_->frameSelected();
+}
+
+bool MainWindow::saveReview() {
+    if (!review_->hasDataset()) {
+        status_->setText(tr("The live review is written by File > Export (the labels carry the "
+                            "statuses); open a dataset to save into it"));
+        return false;
+    }
+    QString err;
+    if (!review_->save(&err)) {
+        showError(tr("Cannot save the review"), err);
+        log(tr("error: ") + err);
+        return false;
+    }
+    log(tr("review saved into %1").arg(datasetPath_));
+    status_->setText(tr("Review saved"));
+    return true;
+}
+
+void MainWindow::openPruneWhere() {
+    const int cur = controller_->current();
+    if (cur < 0 || !controller_->object(cur).selection)
+        return;
+    std::vector<RuleField> fields = review_->fields();
+    const bool datasetWide = review_->hasDataset();
+    if (!datasetWide) {
+        showError(tr("Prune where"), tr("Rules apply to an opened dataset (File > Open dataset "
+                                        "for review); in live tuning, select and prune."));
+        return;
+    }
+    const std::string key = reviewKey();
+    auto* dlg = new PruneWhereDialog(
+        fields,
+        [this, key](const ReviewRule& rule, long long& total) {
+            const ReviewDataset& ds = review_->dataset();
+            std::vector<long long> ids;
+            const int o = ds.findObject(key);
+            total = 0;
+            for (const CandidateRef& r : ds.matches(rule)) {
+                if (ds.pruned(r))
+                    continue;
+                ++total;
+                if (r.object == o)
+                    ids.push_back((long long)ds.objects()[std::size_t(o)]
+                                      .labels.candidates[std::size_t(r.candidate)]
+                                      .id);
+            }
+            return ids;
+        },
+        datasetWide, this);
+    dlg->setAttribute(Qt::WA_DeleteOnClose);
+    connect(dlg, &PruneWhereDialog::previewChanged, this,
+            [this](std::vector<long long> ids) { scene_->setHighlighted(ids); });
+    connect(dlg, &QDialog::finished, this, [this, dlg, key](int result) {
+        scene_->setHighlighted({});
+        if (result != QDialog::Accepted || !dlg->valid())
+            return;
+        const ReviewDataset& ds = review_->dataset();
+        const int n = review_->pruneWhere(dlg->rule(), dlg->allObjects() ? -1 : ds.findObject(key));
+        log(tr("prune where %1: %2 candidates pruned")
+                .arg(QString::fromStdString(dlg->rule().text()))
+                .arg(n));
+    });
+    dlg->open();
 }
 
 } // namespace gf::ui

@@ -40,6 +40,7 @@ class TrialPanel;
 class DepthView;
 class MainActions;
 class ExportRunner;
+class ReviewSession;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
@@ -58,6 +59,26 @@ public:
     DepthView* depthView() const { return depth_; }
     MainActions* actions() const { return actions_; }
     ExportRunner* exportRunner() const { return export_; }
+    ReviewSession* review() const { return review_; }
+
+    /// Open an exported dataset (its folder or dataset.json) for review: its objects replace
+    /// the open ones, shown as exported (no recomputation). False, with a message box, when it
+    /// cannot be read.
+    bool openDataset(const QString& path);
+    /// The dataset under review ("" in live tuning).
+    QString datasetPath() const { return datasetPath_; }
+    /// Prune (or keep) the candidates selected in the table: one undo step.
+    void pruneSelected(bool prune);
+    /// Mark the selected candidates reviewed (or unmark them when all are).
+    void toggleReviewed();
+    /// Select the next (+1) or previous (-1) candidate in the table's order and frame it.
+    void stepCandidate(int delta);
+    /// Save the review (dataset mode); false with a message box on failure.
+    bool saveReview();
+    /// "312 of 1000 reviewed, 41 pruned" for the current object.
+    QString reviewProgress() const;
+    /// The "Prune where..." dialog (modeless; null when closed).
+    void openPruneWhere();
 
     /// Open files and folders; each path that gives nothing is reported by name (message box
     /// and log) and the others are opened.
@@ -109,6 +130,10 @@ private:
     void addRecent(const QString& path);
     void updateRecentMenu();
     void showError(const QString& title, const QString& text);
+    /// The current object's review key (the dataset id) and its candidates' states.
+    std::string reviewKey() const;
+    void reviewChanged();
+    void loadDatasetObject(int index);
     void log(const QString& text);
     std::string colorMetric() const;
     /// When the shown gripper changes, colour by a metric that applies to it (the one last used
@@ -119,6 +144,10 @@ private:
     Controller* controller_ = nullptr;
     MainActions* actions_ = nullptr;
     ExportRunner* export_ = nullptr;
+    ReviewSession* review_ = nullptr;
+    QLabel* reviewProgress_ = nullptr;
+    QString datasetPath_;
+    std::vector<char> datasetLoading_; ///< per frozen object: its mesh and images were asked for
     VtkView* view3d_ = nullptr;
     Scene3D* scene_ = nullptr;
     ParameterPanel* params_ = nullptr;

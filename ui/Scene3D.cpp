@@ -184,6 +184,13 @@ Scene3D::Scene3D(VtkView* view, QObject* parent)
     mapperOf(rejected_)->UseLookupTableScalarRangeOn();
     mapperOf(rejected_)->SetScalarModeToUseCellData();
 
+    preview_ = makeActor();
+    preview_->GetProperty()->SetColor(1.0, 0.2, 0.9); // magenta: nothing else is drawn so
+    preview_->GetProperty()->SetLineWidth(4);
+    preview_->GetProperty()->SetPointSize(9);
+    preview_->GetProperty()->RenderLinesAsTubesOn();
+    preview_->PickableOff();
+
     picker_ = vtkSmartPointer<vtkCellPicker>::New();
     picker_->SetTolerance(0.006);
     picker_->PickFromListOn();
@@ -191,7 +198,7 @@ Scene3D::Scene3D(VtkView* view, QObject* parent)
 
     for (vtkProp* p :
          std::initializer_list<vtkProp*>{mesh_, samplesActor_, rejected_, lines_, contacts_,
-                                         highlight_, cloud_, frustums_, activeFrustum_})
+                                         highlight_, preview_, cloud_, frustums_, activeFrustum_})
         renderer_->AddActor(p);
     gripper_ = std::make_unique<GripperDrawing>(renderer_);
     replay_ = std::make_unique<TrialReplay>(renderer_);
@@ -320,6 +327,7 @@ void Scene3D::applyVisibility() {
     contacts_->SetVisibility(!replay && !cellCandidate_.empty());
     rejected_->SetVisibility(!replay && shownRejected_ > 0);
     highlight_->SetVisibility(!replay && mapperOf(highlight_)->GetInput()->GetNumberOfPoints() > 0);
+    preview_->SetVisibility(!replay && highlightedCount_ > 0);
     gripper_->setVisible(!replay);
     frustums_->SetVisibility(!replay && showCameras_ && frustumCount_ > 0);
     activeFrustum_->SetVisibility(!replay && showCameras_ && activeCamera_ >= 0 &&
@@ -463,12 +471,31 @@ void Scene3D::rebuildCandidates() {
     std::vector<double> values, cellValues, pointValues;
     cellCandidate_.clear();
     const double tick = tickLength(); // drawn length of a cup's axis tick
+    std::vector<std::pair<Vec3, Vec3>> previewSegs;
+    std::vector<Vec3> previewPts;
+    prunedShown_ = 0;
     if (selection_)
         for (const auto& c : selection_->candidates) {
             const std::size_t n = c.contacts.size();
             if (n < 1 || n > 3 || (n == 1 && c.normals.empty()) || !shown(c.id))
                 continue;
-            const double v = candidateValue(c, metric_);
+            const bool pruned = c.status == "pruned";
+            if (pruned && hidePruned_)
+                continue;
+            prunedShown_ += pruned ? 1 : 0;
+            // A pruned candidate is drawn in the lookup table's NaN colour (grey) and stays out
+            // of the colour bar's range.
+            const double v =
+                pruned ? std::numeric_limits<double>::quiet_NaN() : candidateValue(c, metric_);
+            if (std::binary_search(highlighted_.begin(), highlighted_.end(), (long long)c.id)) {
+                if (n == 1)
+                    previewSegs.emplace_back(c.contacts[0],
+                                             c.contacts[0] + tick * c.normals[0].normalized());
+                else
+                    for (std::size_t k = 0; k < (n == 2 ? 1 : 3); ++k)
+                        previewSegs.emplace_back(c.contacts[k], c.contacts[(k + 1) % n]);
+                previewPts.insert(previewPts.end(), c.contacts.begin(), c.contacts.end());
+            }
             values.push_back(v);
             if (n == 1)
                 segs.emplace_back(c.contacts[0], c.contacts[0] + tick * c.normals[0].normalized());
@@ -487,6 +514,14 @@ void Scene3D::rebuildCandidates() {
             }
         }
     shownCandidates_ = int(values.size());
+    highlightedCount_ = 0;
+    for (const auto& c : selection_ ? selection_->candidates : std::vector<GraspCandidate>{})
+        highlightedCount_ +=
+            std::binary_search(highlighted_.begin(), highlighted_.end(), (long long)c.id) &&
+            shown(c.id) && !(hidePruned_ && c.status == "pruned");
+    auto pv = segments(previewSegs);
+    pv->SetVerts(pointCloud(previewPts)->GetVerts());
+    mapperOf(preview_)->SetInputData(pv);
     auto pd = segments(segs);
     pd->GetCellData()->SetScalars(scalars(cellValues, "metric"));
     mapperOf(lines_)->SetInputData(pd);
@@ -515,6 +550,39 @@ void Scene3D::rebuildCandidates() {
             barLabel(lo + (hi - lo) * double(i) / double(kBarLabels - 1)).c_str());
     barVisible_ = !segs.empty();
     applyVisibility();
+}
+
+void Scene3D::setHidePruned(bool hide) {
+    if (hide == hidePruned_)
+        return;
+    hidePruned_ = hide;
+    rebuildCandidates();
+    render();
+}
+
+void Scene3D::setHighlighted(std::vector<long long> ids) {
+    std::sort(ids.begin(), ids.end());
+    if (ids == highlighted_)
+        return;
+    highlighted_ = std::move(ids);
+    rebuildCandidates();
+    render();
+}
+
+std::vector<long long> Scene3D::candidatesInRect(const QRect& rect) const {
+    std::vector<long long> out;
+    if (!selection_)
+        return out;
+    for (const auto& c : selection_->candidates) {
+        if (c.contacts.empty() || !shown(c.id) || (hidePruned_ && c.status == "pruned"))
+            continue;
+        bool inside = true;
+        for (const Vec3& p : c.contacts)
+            inside = inside && rect.contains(project(p));
+        if (inside)
+            out.push_back((long long)c.id);
+    }
+    return out;
 }
 
 void Scene3D::setShownCandidates(std::optional<std::vector<CandidateId>> ids) {

@@ -79,6 +79,17 @@ public:
     /// Draw only the candidates whose ids are listed (sorted; the candidate table's filter);
     /// nullopt draws all.
     void setShownCandidates(std::optional<std::vector<CandidateId>> ids);
+    /// Pruned candidates (status "pruned") are drawn grey and thin, or not at all when hidden.
+    void setHidePruned(bool hide);
+    bool hidePruned() const { return hidePruned_; }
+    /// Candidates drawn over the others in the preview colour (a rule's matches before it is
+    /// applied); empty clears.
+    void setHighlighted(std::vector<long long> ids);
+    int highlightedCandidates() const { return highlightedCount_; }
+    int prunedShown() const { return prunedShown_; }
+    /// Ids of the drawn candidates whose contacts all project into a widget rectangle
+    /// (device-independent pixels): the rubber-band selection.
+    std::vector<long long> candidatesInRect(const QRect& rect) const;
     /// Highlight candidate `id` and draw its gripper (jaws, cup or three fingers); -1 clears.
     void setSelected(CandidateId id);
     CandidateId selected() const { return selected_; }
@@ -171,6 +182,9 @@ private:
     CandidateId selected_ = -1;
     int activeCamera_ = -1;
     bool showRejected_ = false, showSamples_ = true, curvatureColors_ = false, showCameras_ = true;
+    bool hidePruned_ = false;
+    std::vector<long long> highlighted_; ///< sorted
+    int highlightedCount_ = 0, prunedShown_ = 0;
     int shownCandidates_ = 0, shownRejected_ = 0, frustumCount_ = 0;
     std::vector<CameraPose> poses_;
     Config::camera_t camera_{};
@@ -184,7 +198,7 @@ private:
     vtkSmartPointer<vtkActor> placeholder_;             ///< empty, while no object is shown
     vtkSmartPointer<vtkProperty> meshProperty_;         ///< shared by every mesh actor
     vtkSmartPointer<vtkActor> samplesActor_, lines_, contacts_, rejected_, highlight_, cloud_,
-        frustums_, activeFrustum_;
+        frustums_, activeFrustum_, preview_;
     std::vector<CandidateId> cellCandidate_; ///< candidate id of each cell of lines_ (picking)
     std::unique_ptr<GripperDrawing> gripper_;
     std::unique_ptr<TrialReplay> replay_;

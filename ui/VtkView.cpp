@@ -1,5 +1,7 @@
 #include "ui/VtkView.h"
 
+#include <QRubberBand>
+
 #include <QDragEnterEvent>
 #include <QDropEvent>
 #include <QKeyEvent>
@@ -117,6 +119,7 @@ VtkView::VtkView(QWidget* parent) : QWidget(parent) {
 }
 
 VtkView::~VtkView() {
+    delete band_; // top-level, not a child
     // Release GL resources with our context current, then detach VTK from it.
     if (initialized_ && window_->context()) {
         window_->makeCurrent();
@@ -256,6 +259,17 @@ void VtkView::setEventPosition(const QPointF& p, Qt::KeyboardModifiers mods) {
 }
 
 void VtkView::handlePress(QMouseEvent* e) {
+    if (e->button() == Qt::LeftButton && (e->modifiers() & Qt::ControlModifier)) {
+        // The rubber band: not a camera motion, VTK does not see it.
+        banding_ = true;
+        pressPos_ = e->position().toPoint();
+        if (!band_)
+            band_ = new QRubberBand(QRubberBand::Rectangle);
+        band_->setGeometry(QRect(mapToGlobal(pressPos_), QSize()));
+        band_->show();
+        e->accept();
+        return;
+    }
     setEventPosition(e->position(), e->modifiers());
     if (e->button() == Qt::LeftButton) {
         pressPos_ = e->position().toPoint();
@@ -270,6 +284,14 @@ void VtkView::handlePress(QMouseEvent* e) {
 }
 
 void VtkView::handleRelease(QMouseEvent* e) {
+    if (banding_ && e->button() == Qt::LeftButton) {
+        banding_ = false;
+        if (band_)
+            band_->hide();
+        emit rectSelected(QRect(pressPos_, e->position().toPoint()).normalized());
+        e->accept();
+        return;
+    }
     setEventPosition(e->position(), e->modifiers());
     if (e->button() == Qt::LeftButton) {
         interactor_->InvokeEvent(vtkCommand::LeftButtonReleaseEvent);
@@ -286,6 +308,13 @@ void VtkView::handleRelease(QMouseEvent* e) {
 }
 
 void VtkView::handleMove(QMouseEvent* e) {
+    if (banding_) {
+        if (band_)
+            band_->setGeometry(
+                QRect(mapToGlobal(pressPos_), mapToGlobal(e->position().toPoint())).normalized());
+        e->accept();
+        return;
+    }
     setEventPosition(e->position(), e->modifiers());
     interactor_->InvokeEvent(vtkCommand::MouseMoveEvent);
     e->accept();

@@ -13,6 +13,7 @@
 
 #include <QImage>
 #include <QPoint>
+#include <QRect>
 #include <QStringList>
 #include <QWidget>
 
@@ -26,6 +27,7 @@ class vtkCallbackCommand;
 class vtkObject;
 class QEnterEvent;
 class QWindow;
+class QRubberBand;
 class QKeyEvent;
 class QMouseEvent;
 class QWheelEvent;
@@ -57,6 +59,8 @@ public:
 signals:
     /// A left click without drag, in widget pixels (top-left origin, device-independent).
     void clicked(QPoint pos);
+    /// Ctrl + left drag: the rectangle dragged, in widget pixels (the rubber-band selection).
+    void rectSelected(QRect rect);
     /// Emitted at the end of every frame drawn on screen (after VTK drew).
     void rendered();
     /// The user pressed R (reset view); the owner frames what matters.
@@ -103,7 +107,9 @@ private:
     vtkSmartPointer<vtkCallbackCommand> callback_;
     QPoint pressPos_;
     bool pressed_ = false;
-    bool painting_ = false; ///< inside Render()
+    bool banding_ = false;        ///< a Ctrl + left drag is drawing a rubber band
+    QRubberBand* band_ = nullptr; ///< top-level: the native VTK window would cover a child
+    bool painting_ = false;       ///< inside Render()
     bool initialized_ = false;
     int frames_ = 0;
 };

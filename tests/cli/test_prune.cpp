@@ -217,14 +217,11 @@ private slots:
             // was done.
             const gf::LabelData d = gf::readLabels(root + rel);
             QCOMPARE(d.summary.version, std::string("2.1"));
-            std::map<long long, int> indexOf;
-            for (std::size_t i = 0; i < L0.candidates.size(); ++i)
-                indexOf[L0.candidates[i].id] = int(i);
             long long viewPruned = 0;
             for (const auto& v : d.views) {
                 QCOMPARE(v.status.size(), v.candidates.size());
                 for (std::size_t g = 0; g < v.candidates.size(); ++g) {
-                    const bool p = expect.count(indexOf.at((long long)v.candidates[g])) > 0;
+                    const bool p = expect.count(v.candidates[g]) > 0; // views name rows
                     QCOMPARE(v.status[g], std::string(p ? "pruned" : "kept"));
                     viewPruned += p;
                 }

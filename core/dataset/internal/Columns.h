@@ -87,8 +87,8 @@ inline CandidateColumns candidateColumns(const std::string& gripper,
         push3(k.center, c.center, kPosition);
         push3(k.axis, c.axis, kUnit);
         push3(k.approach, c.approach, kUnit);
-        const Mat4 T = extras.T_object_gripper ? extras.T_object_gripper->at(ci)
-                                               : Mat4(hand.pose(c).matrix());
+        const Mat4 T =
+            extras.T_object_gripper ? extras.T_object_gripper->at(ci) : Mat4(hand.pose(c).matrix());
         for (int r = 0; r < 4; ++r)
             for (int col = 0; col < 4; ++col)
                 k.transform.push_back(roundTo(T(r, col), kMatrix));

@@ -1,0 +1,176 @@
+#include "ui/DatasetObjects.h"
+
+#include "core/common/Error.h"
+#include "core/common/Sha256.h"
+#include "core/dataset/ImageIO.h"
+#include "core/options/Options.h"
+
+#include <QObject>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace gf::ui {
+
+namespace fs = std::filesystem;
+
+Config datasetConfig(const ReviewDataset& ds) {
+    try {
+        return configFromJson(ds.manifestConfig());
+    } catch (const std::exception&) {
+        return Config(); // an older or foreign config: the mesh may load differently
+    }
+}
+
+DatasetObject datasetObject(const ReviewDataset& ds, int o) {
+    const ReviewObject& r = ds.objects()[std::size_t(o)];
+    DatasetObject d;
+    d.source.name = r.name.empty() ? r.id : r.name;
+    d.source.id = r.id;
+    if (r.source.rfind("builtin:", 0) == 0)
+        d.source.builtin = r.source.substr(8);
+    else
+        d.source.file = r.source;
+    auto sel = std::make_shared<SelectionResult>();
+    sel->gripper = r.labels.summary.identity.gripper;
+    sel->candidates = r.labels.candidates;
+    for (std::size_t i = 0; i < sel->candidates.size(); ++i)
+        sel->candidates[i].status = (r.state[i] & kReviewPruned) ? "pruned" : "kept";
+    const nlohmann::json& rec = r.labels.object;
+    if (rec.contains("funnel"))
+        for (const auto& f : rec["funnel"]) {
+            FilterStats s;
+            s.name = f.value("filter", "");
+            s.in = f.value("in", 0LL);
+            s.out = f.value("out", 0LL);
+            sel->funnel.push_back(s);
+        }
+    sel->survivedBeforeCap = rec.value("survived_before_cap", 0LL);
+    sel->earlyStopped = rec.value("early_stopped", false);
+    d.selection = sel;
+    for (const LabelView& v : r.labels.views) {
+        CameraPose p;
+        p.index = v.index;
+        p.T_world_camera.matrix() = v.T_world_camera;
+        // The look-at point is not stored; the camera axis at the object's distance is.
+        const Vec3 eye = p.T_world_camera.translation();
+        const Vec3 com = rec.contains("center_of_mass")
+                             ? Vec3(rec["center_of_mass"][0].get<double>(),
+                                    rec["center_of_mass"][1].get<double>(),
+                                    rec["center_of_mass"][2].get<double>())
+                             : Vec3::Zero();
+        const Vec3 axis = p.T_world_camera.linear().col(2);
+        p.target = eye + axis * std::max(0.0, (com - eye).dot(axis));
+        d.poses.push_back(p);
+    }
+    d.visibleViews = r.views;
+    return d;
+}
+
+namespace {
+
+std::string readAll(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+} // namespace
+
+DatasetObjectFiles datasetObjectFiles(const ReviewDataset& ds, int o) {
+    const ReviewObject& r = ds.objects()[std::size_t(o)];
+    return {ds.root(), r.id, r.source, r.sha256, r.labels.views};
+}
+
+LoadedDatasetObject loadDatasetObject(const DatasetObjectFiles& f, const Config& cfg) {
+    LoadedDatasetObject out;
+    ObjectSource src;
+    src.name = f.id;
+    src.id = f.id;
+    if (f.source.rfind("builtin:", 0) == 0)
+        src.builtin = f.source.substr(8);
+    if (src.builtin.empty()) {
+        // Relative to the dataset first (a moved dataset with its meshes beside it), then the
+        // path as the export was given it.
+        const fs::path given = f.source;
+        std::vector<fs::path> tries;
+        if (given.is_relative())
+            tries.push_back(f.root / given);
+        tries.push_back(given);
+        fs::path found;
+        for (const auto& t : tries) {
+            std::error_code ec;
+            if (fs::is_regular_file(t, ec)) {
+                found = t;
+                break;
+            }
+        }
+        if (found.empty()) {
+            QString where;
+            for (const auto& t : tries)
+                where += (where.isEmpty() ? "" : ", ") + QString::fromStdString(t.string());
+            out.meshProblem = QObject::tr("mesh of %1 not found (looked for %2); its labels can "
+                                          "still be reviewed in the table and the depth view")
+                                  .arg(QString::fromStdString(f.id), where);
+        } else if (sha256File(found) != f.sha256) {
+            out.meshProblem = QObject::tr("mesh %1 has changed since the export (its SHA-256 "
+                                          "differs from the dataset's); it is not shown")
+                                  .arg(QString::fromStdString(found.string()));
+        } else {
+            src.file = found;
+        }
+    }
+    if (out.meshProblem.isEmpty()) {
+        try {
+            ObjectSession s(src);
+            auto prep = s.prepared(cfg);
+            if (!src.builtin.empty() && prep->sha256 != f.sha256)
+                out.meshProblem = QObject::tr("built-in shape %1 differs from the one exported "
+                                              "(another version); it is not shown")
+                                      .arg(QString::fromStdString(src.builtin));
+            else
+                out.prepared = prep;
+        } catch (const std::exception& e) {
+            out.meshProblem = QString::fromStdString(e.what());
+        }
+    }
+    // Depth images from the dataset's files; the grasps as the label file lists them.
+    for (const LabelView& v : f.views) {
+        auto vr = std::make_shared<ViewResult>();
+        vr->pose.index = v.index;
+        vr->pose.T_world_camera.matrix() = v.T_world_camera;
+        const std::string& file = v.files.png;
+        if (!file.empty()) {
+            try {
+                int w = 0, h = 0;
+                const auto px = decodePng16(readAll(f.root / file), w, h);
+                const double scale = cfg.export_.depth_scale;
+                vr->noisy.width = w;
+                vr->noisy.height = h;
+                vr->noisy.depth.resize(px.size());
+                for (std::size_t i = 0; i < px.size(); ++i)
+                    vr->noisy.depth[i] = float(px[i] * scale);
+            } catch (const std::exception& e) {
+                out.viewProblem = QString::fromStdString(e.what());
+            }
+        }
+        vr->clean = vr->noisy;
+        for (std::size_t g = 0; g < v.candidates.size(); ++g) {
+            ViewGrasp vg;
+            vg.candidate = v.candidates[g];
+            vg.pixels = v.pixels[g];
+            for (char b : v.visible[g]) {
+                ContactVisibility cv;
+                cv.inFront = cv.inImage = cv.rayHit = cv.onDepth = b != 0;
+                vg.visibility.push_back(cv);
+            }
+            vr->grasps.push_back(std::move(vg));
+        }
+        out.views[v.index] = vr;
+    }
+    return out;
+}
+
+} // namespace gf::ui
