@@ -81,7 +81,10 @@ std::string readAll(const fs::path& p) {
 
 DatasetObjectFiles datasetObjectFiles(const ReviewDataset& ds, int o) {
     const ReviewObject& r = ds.objects()[std::size_t(o)];
-    return {ds.root(), r.id, r.source, r.sha256, r.labels.views};
+    std::vector<CandidateId> ids;
+    for (const auto& c : r.labels.candidates)
+        ids.push_back(c.id);
+    return {ds.root(), r.id, r.source, r.sha256, r.labels.views, ids};
 }
 
 LoadedDatasetObject loadDatasetObject(const DatasetObjectFiles& f, const Config& cfg) {
@@ -159,7 +162,10 @@ LoadedDatasetObject loadDatasetObject(const DatasetObjectFiles& f, const Config&
         vr->clean = vr->noisy;
         for (std::size_t g = 0; g < v.candidates.size(); ++g) {
             ViewGrasp vg;
-            vg.candidate = v.candidates[g];
+            vg.index = v.candidates[g]; // views name candidate rows
+            vg.candidate = vg.index >= 0 && std::size_t(vg.index) < f.ids.size()
+                               ? f.ids[std::size_t(vg.index)]
+                               : -1;
             vg.pixels = v.pixels[g];
             for (char b : v.visible[g]) {
                 ContactVisibility cv;

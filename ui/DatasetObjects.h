@@ -38,6 +38,7 @@ struct DatasetObjectFiles {
     std::filesystem::path root;
     std::string id, source, sha256;
     std::vector<LabelView> views;
+    std::vector<CandidateId> ids; ///< by row
 };
 DatasetObjectFiles datasetObjectFiles(const ReviewDataset& ds, int o);
 

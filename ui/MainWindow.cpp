@@ -949,7 +949,7 @@ void MainWindow::toggleReviewed() {
 }
 
 void MainWindow::stepCandidate(int delta) {
-    const int id = table_->neighbourCandidate(delta);
+    const CandidateId id = table_->neighbourCandidate(delta);
     if (id < 0)
         return;
     selectCandidate(id);
