@@ -3,7 +3,7 @@
 # include "app/X.h" (staged, like core's public headers).
 file(GLOB GF_APP_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
 gf_stage_headers(${GF_STAGED_INCLUDES}/app app ${GF_APP_HEADERS})
-add_library(graspforge_cli STATIC HeadlessCli.cpp ShardCommands.cpp Docs.cpp Report.cpp)
+add_library(graspforge_cli STATIC HeadlessCli.cpp ShardCommands.cpp PruneCli.cpp Docs.cpp Report.cpp)
 target_include_directories(graspforge_cli PUBLIC ${GF_STAGED_INCLUDES}/app)
 # `graspforge report` draws with QPainter on QImage (Qt GUI, offscreen platform: no display).
 find_package(Qt6 REQUIRED COMPONENTS Gui)

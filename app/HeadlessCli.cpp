@@ -2,6 +2,7 @@
 #include "app/Report.h"
 
 #include "app/Docs.h"
+#include "app/PruneCli.h"
 #include "app/ShardCommands.h"
 
 #include "core/common/Error.h"
@@ -117,6 +118,9 @@ const std::vector<Flag>& flagTable() {
         {FlagId::Shard, "--shard", "", "K/N",
          "Export only shard K of N: the objects whose index in the sorted input list is K mod N "
          "(docs/CLUSTER.md; combine the shards with graspforge merge)"},
+        {FlagId::OverwriteReview, "--overwrite-review", "", "",
+         "Replace labels in the output that hold a review (pruned or reviewed candidates); "
+         "without it such an export is refused"},
         {FlagId::Seed, "--seed", "", "S", "Use S as sampling.seed"},
         {FlagId::Quiet, "--quiet", "", "", "Print only warnings, errors and failures"},
         {FlagId::Report, "--report", "", "",
@@ -251,6 +255,8 @@ int runReportCommand(const Arguments& a) {
 Arguments parseArguments(const std::vector<std::string>& args) {
     if (!args.empty() && args.front() == "report")
         return parseReportCommand(args);
+    if (!args.empty() && args.front() == "prune")
+        return parsePruneArguments(args);
     Arguments a;
     if (!args.empty() && (args.front() == "merge" || args.front() == "status")) {
         a.command = args.front();
@@ -373,6 +379,9 @@ Arguments parseArguments(const std::vector<std::string>& args) {
             a.haveShard = true;
             break;
         }
+        case FlagId::OverwriteReview:
+            a.overwriteReview = true;
+            break;
         case FlagId::Seed:
             a.seed = parseInteger(arg, val(arg), 0, 9007199254740991LL);
             a.haveSeed = true;
@@ -583,6 +592,7 @@ int runHeadless(const Arguments& a) {
     }
     opts.jobs = a.jobs;
     opts.resume = a.resume;
+    opts.overwriteReview = a.overwriteReview;
     opts.cancel = &gCancel;
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
@@ -767,6 +777,8 @@ int runCommand(const Arguments& a) {
         return runStatus(a);
     if (a.command == "report")
         return runReportCommand(a);
+    if (a.command == "prune")
+        return runPrune(a);
     if (a.help) {
         std::cout << "Usage: graspforge export-json DATASET DEST\n"
                      "Writes DEST/dataset.json: the dataset in DATASET (its manifest and label "

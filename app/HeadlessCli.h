@@ -17,6 +17,7 @@ enum class FlagId {
     Jobs,
     Resume,
     Shard,
+    OverwriteReview,
     Seed,
     Quiet,
     Report,
@@ -61,6 +62,7 @@ struct Arguments {
     bool resume = false;
     bool haveShard = false;
     int shardIndex = 0, shardCount = 1; ///< --shard K/N
+    bool overwriteReview = false;
     bool quiet = false;
     bool report = false; ///< --report: write OUT/report.html after the export
     bool haveSeed = false;
@@ -69,8 +71,11 @@ struct Arguments {
     /// A command word before the flags ("export-json", "merge", "status"); its operands are in
     /// `positional`.
     std::string command;
-    bool dryRun = false;    ///< merge --dry-run
+    bool dryRun = false;    ///< merge --dry-run, prune --dry-run
     std::string singleJson; ///< merge --single-json FILE
+    /// `prune` (app/PruneCli.h): the rule and the objects it is limited to.
+    std::string where;
+    std::vector<std::string> objects;
 };
 
 /// Throws gf::ConfigError for bad usage (exit code 2).
