@@ -161,7 +161,8 @@ std::string usage() {
                       "                                      DEST/dataset.json\n"
                       "  graspforge merge OUT SHARD ...      combine the shards of a --shard run\n"
                       "  graspforge status PATH ...          what is done, failed or missing\n"
-                      "  graspforge report DATASET          DATASET/report.html with pictures\n"
+                      "  graspforge report DATASET           DATASET/report.html with pictures\n"
+                      "  graspforge prune DATASET ...        prune the candidates a rule matches\n"
                       "\n"
                       "Options:\n";
     // Each flag with its placeholder, its help wrapped at 80 columns beside it.
