@@ -23,17 +23,6 @@ std::string show(const fs::path& p) {
     return displayUtf8(p.string());
 }
 
-std::string idList(const std::vector<std::string>& ids, std::size_t limit) {
-    std::string s;
-    for (std::size_t i = 0; i < ids.size() && i < limit; ++i) {
-        s += i ? ", " : "";
-        s += ids[i];
-    }
-    if (ids.size() > limit)
-        s += ", ... (" + std::to_string(ids.size()) + " in all)";
-    return s;
-}
-
 /// One line per shard, its failed and missing objects, then what blocks a merge and the
 /// commands that finish the work.
 void printStatus(std::ostream& os, const StatusReport& rep) {
@@ -58,7 +47,7 @@ void printStatus(std::ostream& os, const StatusReport& rep) {
         for (const auto& f : s->failed)
             os << "    failed: " << f.id << ": " << f.error << "\n";
         if (!s->missing.empty())
-            os << "    missing: " << idList(s->missing, 20) << "\n";
+            os << "    missing: " << listIds(s->missing, 20) << "\n";
     }
     for (int k : rep.missingShards)
         os << "shard " << k << "/" << rep.count << "  not given (no folder holds it)\n";

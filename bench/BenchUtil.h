@@ -4,9 +4,11 @@
 #include "core/options/Options.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -24,6 +26,13 @@ inline bool applySet(Config& cfg, const std::string& keyValue) {
         std::fprintf(stderr, "%s\n", e.what());
         return false;
     }
+}
+
+/// Wall seconds `f` takes.
+inline double seconds(const std::function<void()>& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 inline double median(std::vector<double> v) {

@@ -29,15 +29,10 @@
 #include <unistd.h>
 
 using namespace gf;
+using bench::seconds;
 namespace fs = std::filesystem;
 
 namespace {
-
-double seconds(const std::function<void()>& f) {
-    const auto t0 = std::chrono::steady_clock::now();
-    f();
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 double medianOf(int reps, const std::function<void()>& f) {
     std::vector<double> t;

@@ -22,15 +22,10 @@
 #include <vector>
 
 using namespace gf;
+using bench::seconds;
 namespace fs = std::filesystem;
 
 namespace {
-
-double seconds(const std::function<void()>& f) {
-    const auto t0 = std::chrono::steady_clock::now();
-    f();
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 /// Export one demo shape with up to 1000 candidates, then list its label file under `n` ids.
 void makeDataset(const fs::path& root, int n, const std::string& labels, Config& cfg) {

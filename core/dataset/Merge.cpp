@@ -79,17 +79,6 @@ std::string shardName(const ShardState& s) {
                          : show(s.dir));
 }
 
-std::string joinIds(const std::vector<std::string>& ids, std::size_t limit = 10) {
-    std::string s;
-    for (std::size_t i = 0; i < ids.size() && i < limit; ++i) {
-        s += i ? ", " : "";
-        s += ids[i];
-    }
-    if (ids.size() > limit)
-        s += ", ... (" + std::to_string(ids.size()) + " in all)";
-    return s;
-}
-
 /// Hard-link `from` to `to`, or copy it when the file system cannot link (another device, no
 /// link support). The dataset's files are never modified in place (every writer renames a new
 /// file over the old name), so a link shared with the shard is as safe as a copy.
@@ -254,7 +243,7 @@ StatusReport analyse(const std::vector<fs::path>& dirs,
                         foreign.push_back(id);
                 if (!foreign.empty())
                     conflict(shardName(st) +
-                             ": lists objects that are not its own: " + joinIds(foreign));
+                             ": lists objects that are not its own: " + listIds(foreign));
             } else {
                 st.owned = (long long)(st.done.size() + st.failed.size());
                 conflict(show(dir) + ": not a shard (its manifest has no shard record; export "
@@ -391,11 +380,11 @@ StatusReport analyse(const std::vector<fs::path>& dirs,
             rep.problems.push_back(shardName(st) + " is incomplete (" +
                                    std::to_string(st.done.size() + st.failed.size()) + " of " +
                                    std::to_string(st.owned) + " objects accounted for" +
-                                   (st.missing.empty() ? "" : "; missing: " + joinIds(st.missing)) +
+                                   (st.missing.empty() ? "" : "; missing: " + listIds(st.missing)) +
                                    "): it is still running or was interrupted; rerun it with "
                                    "--resume");
         else if (!st.missing.empty())
-            rep.problems.push_back(shardName(st) + " is missing objects: " + joinIds(st.missing));
+            rep.problems.push_back(shardName(st) + " is missing objects: " + listIds(st.missing));
     }
     // Reruns: shards not complete, objects failed, shards not there (their command derived from
     // another shard's: only --output and --shard differ).
@@ -557,6 +546,17 @@ MergeStats mergeShards(const fs::path& out, const std::vector<fs::path>& shardDi
     st.failed = (long long)failures.size();
     writeManifest(manifestFile, header, merged, failures, true);
     return st;
+}
+
+std::string listIds(const std::vector<std::string>& ids, std::size_t limit) {
+    std::string s;
+    for (std::size_t i = 0; i < ids.size() && i < limit; ++i) {
+        s += i ? ", " : "";
+        s += ids[i];
+    }
+    if (ids.size() > limit)
+        s += ", ... (" + std::to_string(ids.size()) + " in all)";
+    return s;
 }
 
 } // namespace gf

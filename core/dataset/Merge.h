@@ -89,4 +89,7 @@ MergeStats mergeShards(const std::filesystem::path& out,
                        const std::vector<std::filesystem::path>& shardDirs,
                        const std::function<void(long long, long long)>& progress = {});
 
+/// "a, b, c" of the first `limit` ids, then ", ... (N in all)" when there are more.
+std::string listIds(const std::vector<std::string>& ids, std::size_t limit = 10);
+
 } // namespace gf

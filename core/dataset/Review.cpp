@@ -1,6 +1,7 @@
 #include "core/dataset/Review.h"
 
 #include "core/common/Error.h"
+#include "core/common/FileUtil.h"
 #include "core/common/Sha256.h"
 #include "core/dataset/OutputLock.h"
 #include "core/dataset/Publish.h"
@@ -27,15 +28,6 @@ using nlohmann::json;
 using nlohmann::ordered_json;
 
 namespace {
-
-std::string readText(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    if (!in)
-        throw IoError(file.string() + ": cannot be opened for reading");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
 
 ReviewState stateOf(const GraspCandidate& c, char reviewed) {
     return ReviewState((c.status == "pruned" ? kReviewPruned : 0) |
@@ -76,7 +68,7 @@ ReviewDataset ReviewDataset::open(const fs::path& path) {
                       "dataset.json)");
     ReviewDataset ds;
     ds.root_ = manifest.parent_path().empty() ? fs::path(".") : manifest.parent_path();
-    const std::string text = readText(manifest);
+    const std::string text = readFile(manifest);
     ds.manifestSha_ = sha256Hex(text);
     json m;
     try {
@@ -430,7 +422,7 @@ ReviewSaveResult ReviewDataset::save(const ReviewSaveOptions& opts) {
         return res;
     OutputLock lock(root_);
     const fs::path manifestFile = root_ / "dataset.json";
-    const std::string manifestText = readText(manifestFile);
+    const std::string manifestText = readFile(manifestFile);
     if (sha256Hex(manifestText) != manifestSha_)
         throw IoError(manifestFile.string() +
                       ": changed on disk since the dataset was opened (another export or "
