@@ -66,6 +66,9 @@ json objectRecord(double scale, const PreparedMesh& mesh, const SampleSet& sampl
                  {"bbox_max", jsonVec(r.bboxMax, kPosition)},
                  {"bbox_diagonal", roundTo(r.bboxDiagonal, kPosition)},
                  {"warnings", r.warnings}};
+    // Only on meshes above the exact limit, so the records of every other mesh stay as they were.
+    if (r.selfIntersectionsSampled > 0)
+        o["mesh"]["self_intersections_sampled"] = roundSignificant(r.selfIntersectionsSampled);
     o["center_of_mass"] = jsonVec(m.com, kPosition);
     o["com_method"] = m.comMethod;
     o["mass"] = roundSignificant(m.mass);

@@ -33,7 +33,10 @@ struct MeshReport {
     bool closed = false;       ///< watertight: every edge shared by exactly two faces
     int nonManifoldEdges = 0;  ///< edges shared by more than two faces
     int boundaryEdges = 0;     ///< edges with one face
-    int selfIntersections = 0; ///< pairs of intersecting faces
+    int selfIntersections = 0; ///< pairs of intersecting faces (estimated when sampled)
+    /// 0: selfIntersections is the exact count; else the fraction of the faces whose pairs were
+    /// tested (meshes above detail::kSelfIntersectionExactFaces faces) and the count an estimate
+    double selfIntersectionsSampled = 0;
     int removedDegenerate = 0; ///< degenerate faces dropped on load
     int removedDuplicate = 0;  ///< duplicate faces dropped on load
     int weldedVertices = 0;    ///< duplicate vertices merged

@@ -224,7 +224,9 @@ PreparedMesh prepareMesh(TriMesh raw, const PrepareOptions& opts, const std::str
     if (opts.orient) {
         rep.reoriented = orientFaces(mesh.vertices, mesh.faces, topo, rep.warnings, name);
     }
-    rep.selfIntersections = detail::countSelfIntersections(mesh.vertices, mesh.faces);
+    const SelfIntersections sx = detail::countSelfIntersections(mesh.vertices, mesh.faces);
+    rep.selfIntersections = sx.pairs;
+    rep.selfIntersectionsSampled = sx.fraction < 1.0 ? sx.fraction : 0.0;
 
     mesh.updateDerived();
     rep.triangles = static_cast<int>(mesh.faces.size());
@@ -299,8 +301,14 @@ PreparedMesh prepareMesh(TriMesh raw, const PrepareOptions& opts, const std::str
                                       "from the surface");
     }
     if (rep.selfIntersections > 0) {
-        rep.warnings.push_back(name + ": " + std::to_string(rep.selfIntersections) +
-                               " pairs of self-intersecting faces");
+        if (rep.selfIntersectionsSampled > 0)
+            rep.warnings.push_back(name + ": about " + std::to_string(rep.selfIntersections) +
+                                   " pairs of self-intersecting faces (estimated from " +
+                                   fmt("%.0f", 100.0 * rep.selfIntersectionsSampled) +
+                                   " % of the faces)");
+        else
+            rep.warnings.push_back(name + ": " + std::to_string(rep.selfIntersections) +
+                                   " pairs of self-intersecting faces");
     } else if (rep.selfIntersections < 0) {
         rep.warnings.push_back(name + ": the self-intersection test failed");
     }

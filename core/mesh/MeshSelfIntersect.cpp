@@ -12,6 +12,8 @@
 #include <CGAL/intersections.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <exception>
 
 namespace gf::detail {
@@ -74,42 +76,86 @@ bool facesIntersect(const std::vector<P3>& pts, const Face& fa, const Face& fb) 
 
 } // namespace
 
-int countSelfIntersections(const std::vector<Vec3>& vertices, const std::vector<Face>& faces) {
+bool selfIntersectionFaceSampled(std::size_t face, std::size_t faces) {
+    if (faces <= std::size_t(kSelfIntersectionExactFaces))
+        return true;
+    // SplitMix64's finaliser of the index: a fixed pseudo-random subset, uncorrelated with the
+    // order a scanner or exporter wrote the faces in (a stride would follow scan lines).
+    std::uint64_t z = std::uint64_t(face) + 0x9E3779B97F4A7C15ull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    // Keep a face with probability limit / faces (exact in 2^-64 steps).
+    const unsigned __int128 threshold = (unsigned __int128)(std::uint64_t(-1)) *
+                                        std::uint64_t(kSelfIntersectionExactFaces) /
+                                        std::uint64_t(faces);
+    return z <= std::uint64_t(threshold);
+}
+
+SelfIntersections countSelfIntersections(const std::vector<Vec3>& vertices,
+                                         const std::vector<Face>& faces) {
+    SelfIntersections out;
     try {
         std::vector<P3> pts;
         pts.reserve(vertices.size());
         for (const Vec3& v : vertices) {
             pts.emplace_back(v.x(), v.y(), v.z());
         }
-        std::vector<Box> boxes;
+        std::vector<Box> boxes, sampled;
         boxes.reserve(faces.size());
+        std::size_t nSampled = 0;
         for (std::size_t f = 0; f < faces.size(); ++f) {
             const P3& a = pts[faces[f][0]];
             const P3& b = pts[faces[f][1]];
             const P3& c = pts[faces[f][2]];
+            const bool inSample = selfIntersectionFaceSampled(f, faces.size());
+            nSampled += inSample ? 1 : 0;
             // Exactly collinear faces have no well-defined intersection test; prepareMesh has
             // already dropped zero-area faces, this only catches round-off survivors.
             if (CGAL::collinear(a, b, c)) {
                 continue;
             }
             boxes.emplace_back(a.bbox() + b.bbox() + c.bbox(), static_cast<int>(f));
+            if (inSample)
+                sampled.push_back(boxes.back());
         }
         long long count = 0;
-        auto callback = [&](const Box& x, const Box& y) {
-            if (facesIntersect(pts, faces[x.info()], faces[y.info()])) {
-                ++count;
-            }
-        };
         // Sequential: the count is order independent, and the machine's cores are better spent
         // on the object-level parallelism of the pipeline.
-        CGAL::box_self_intersection_d<CGAL::Sequential_tag>(boxes.begin(), boxes.end(), callback,
-                                                            std::ptrdiff_t(2000));
-        return static_cast<int>(std::min<long long>(count, 2147483647LL));
+        if (nSampled == faces.size()) {
+            auto callback = [&](const Box& x, const Box& y) {
+                if (facesIntersect(pts, faces[x.info()], faces[y.info()])) {
+                    ++count;
+                }
+            };
+            CGAL::box_self_intersection_d<CGAL::Sequential_tag>(boxes.begin(), boxes.end(),
+                                                                callback, std::ptrdiff_t(2000));
+            out.fraction = 1.0;
+        } else {
+            // A pair {a, b} (a < b) is tested when its lower face a is in the sample: each pair
+            // with probability nSampled / faces, so count * faces / nSampled estimates the total
+            // without bias. The bipartite scan of sample x all faces reports a pair of two
+            // sampled faces twice (once from each side); only the report from its lower face
+            // is kept.
+            auto callback = [&](const Box& x, const Box& y) {
+                if (x.info() < y.info() && facesIntersect(pts, faces[x.info()], faces[y.info()])) {
+                    ++count;
+                }
+            };
+            CGAL::box_intersection_d<CGAL::Sequential_tag>(sampled.begin(), sampled.end(),
+                                                           boxes.begin(), boxes.end(), callback,
+                                                           std::ptrdiff_t(2000));
+            out.fraction = double(nSampled) / double(faces.size());
+            if (count > 0)
+                count = std::llround(double(count) / out.fraction);
+        }
+        out.pairs = static_cast<int>(std::min<long long>(count, 2147483647LL));
     } catch (const std::exception&) {
-        return -1;
+        out.pairs = -1;
     } catch (...) {
-        return -1;
+        out.pairs = -1;
     }
+    return out;
 }
 
 } // namespace gf::detail

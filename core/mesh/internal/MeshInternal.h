@@ -59,10 +59,28 @@ void curvature(const std::vector<Vec3>& v, const std::vector<Face>& faces,
                const std::vector<Vec3>& normals, const std::vector<char>& border,
                std::vector<double>& H, std::vector<double>& K);
 
-/// Number of pairs of faces that intersect other than along their shared vertices or edge
-/// (CGAL exact predicates on a triangle soup, so non-manifold input is fine). Returns -1 when
-/// the test could not be run (e.g. CGAL threw). Faces must reference valid vertices and be
+/// Meshes up to this many faces get the exact self-intersection count; larger ones an estimate
+/// from the face pairs whose lower-index face is in a fixed pseudo-random subset of about this
+/// many faces, so the test costs about what it costs on a mesh of this size
+/// (docs/PERFORMANCE.md, "Prepare").
+constexpr int kSelfIntersectionExactFaces = 10000;
+
+/// Whether face `face` of a mesh of `faces` faces is in the self-intersection sample (always,
+/// up to kSelfIntersectionExactFaces faces). Depends on nothing else: the same mesh gives the
+/// same subset on every run.
+bool selfIntersectionFaceSampled(std::size_t face, std::size_t faces);
+
+struct SelfIntersections {
+    int pairs = 0;       ///< pairs of intersecting faces, estimated when fraction < 1; -1: failed
+    double fraction = 1; ///< fraction of the faces whose pairs were tested (1: exact count)
+};
+
+/// Pairs of faces that intersect other than along their shared vertices or edge (CGAL exact
+/// predicates on a triangle soup, so non-manifold input is fine): exact up to
+/// kSelfIntersectionExactFaces faces, estimated from a sample above. pairs is -1 when the test
+/// could not be run (e.g. CGAL threw). Faces must reference valid vertices and be
 /// non-degenerate after welding.
-int countSelfIntersections(const std::vector<Vec3>& vertices, const std::vector<Face>& faces);
+SelfIntersections countSelfIntersections(const std::vector<Vec3>& vertices,
+                                         const std::vector<Face>& faces);
 
 } // namespace gf::detail

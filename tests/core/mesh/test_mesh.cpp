@@ -118,6 +118,7 @@ private slots:
     void duplicatesAndDegeneratesAreCleaned();
     void twoDisjointBoxes();
     void selfIntersectionsAreCounted();
+    void selfIntersectionsAreSampledOnLargeMeshes();
     void scaleAndWarnings();
     void badInputThrows();
     void moebiusStripIsReported();
@@ -428,6 +429,52 @@ void TestMesh::selfIntersectionsAreCounted() {
                   Vec3(0.02, 0.02, 0.0)};
     t.faces = {{0, 1, 2}, {3, 4, 5}};
     QCOMPARE(prepareMesh(t, {}, "pierce").report.selfIntersections, 1);
+}
+
+/// `copies` separate pairs of triangles, one piercing the other: exactly `copies` intersecting
+/// pairs among 2 x copies faces.
+static TriMesh piercingPairs(int copies) {
+    TriMesh t;
+    for (int k = 0; k < copies; ++k) {
+        const Vec3 o(0.03 * (k % 100), 0.03 * (k / 100), 0);
+        const int b = int(t.vertices.size());
+        for (const Vec3& v :
+             {Vec3(0, 0, 0), Vec3(0.01, 0, 0), Vec3(0, 0.01, 0), Vec3(0.002, 0.002, -0.005),
+              Vec3(0.002, 0.002, 0.005), Vec3(0.02, 0.02, 0.0)})
+            t.vertices.push_back(o + v);
+        t.faces.push_back({b, b + 1, b + 2});
+        t.faces.push_back({b + 3, b + 4, b + 5});
+    }
+    return t;
+}
+
+void TestMesh::selfIntersectionsAreSampledOnLargeMeshes() {
+    // Up to 10 000 faces the count is exact and not marked as sampled.
+    const PreparedMesh exact = prepareMesh(piercingPairs(5000), {}, "exact");
+    QCOMPARE(exact.report.triangles, 10000);
+    QCOMPARE(exact.report.selfIntersections, 5000);
+    QCOMPARE(exact.report.selfIntersectionsSampled, 0.0);
+    QVERIFY(hasWarning(exact.report, "exact: 5000 pairs of self-intersecting faces"));
+    // Above, the pairs of a subset of ~10 000 of the 30 000 faces are tested and the count
+    // scaled: each of the 15 000 pairs is counted with probability 1/3 (its lower face sampled),
+    // so the estimate's standard deviation is sqrt(15000 * 1/3 * 2/3) * 3 = 173; 5 % is 4.3 of
+    // them.
+    const PreparedMesh big = prepareMesh(piercingPairs(15000), {}, "big");
+    QCOMPARE(big.report.triangles, 30000);
+    const double f = big.report.selfIntersectionsSampled;
+    QVERIFY2(f > 0.3 && f < 0.37, qPrintable(QString::number(f)));
+    QVERIFY2(std::abs(big.report.selfIntersections - 15000) < 750,
+             qPrintable(QString::number(big.report.selfIntersections)));
+    QVERIFY(hasWarning(big.report, "big: about "));
+    QVERIFY(hasWarning(big.report, "% of the faces)"));
+    // The subset is fixed: the same mesh gives the same estimate.
+    QCOMPARE(prepareMesh(piercingPairs(15000), {}, "again").report.selfIntersections,
+             big.report.selfIntersections);
+    // No intersections stay no intersections when sampled.
+    const PreparedMesh sphere = prepareMesh(primitives::sphere(0.03, 5), {}, "fine sphere");
+    QCOMPARE(sphere.report.triangles, 20480);
+    QVERIFY(sphere.report.selfIntersectionsSampled > 0);
+    QCOMPARE(sphere.report.selfIntersections, 0);
 }
 
 void TestMesh::scaleAndWarnings() {
