@@ -155,9 +155,14 @@ RayScene::~RayScene() = default;
 RayHit RayScene::intersectSeen(const Vec3& origin, const Vec3& dir, double tnear,
                                double tfar) const {
     RayHit out = intersect(origin, dir, tnear, tfar);
-    if (out.hit && out.normal.dot(dir) > 0)
-        resolveBackFace(origin, dir, tnear, tfar, out);
+    seenFromOutside(origin, dir, tnear, tfar, out);
     return out;
+}
+
+void RayScene::seenFromOutside(const Vec3& origin, const Vec3& dir, double tnear, double tfar,
+                               RayHit& hit) const {
+    if (hit.hit && hit.normal.dot(dir) > 0) // a back face first: maybe a leak
+        resolveBackFace(origin, dir, tnear, tfar, hit);
 }
 
 // Embree's robust mode is watertight almost everywhere, but not exactly: about one in a few
@@ -246,30 +251,21 @@ void RayScene::intersect16(const float* ox, const float* oy, const float* oz, co
         rtcIntersect16(valid, impl_->scene.get(), &ctx, &rh);
         for (int k = 0; k < m; ++k) {
             const int i = base + k;
-            const bool hit = rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
-            t[i] = hit ? rh.ray.tfar[k] : std::numeric_limits<float>::infinity();
-            face[i] = hit ? int(rh.hit.primID[k]) : -1;
-            if (hit) {
-                const Vec3& fn = faceNormals_[std::size_t(face[i])];
-                const Vec3 d(dx[i], dy[i], dz[i]);
-                if (fn.dot(d) > 0) { // a back face first: maybe a leak (resolveBackFace)
-                    RayHit h;
-                    h.hit = true;
-                    h.t = t[i];
-                    h.face = face[i];
-                    h.normal = fn;
-                    resolveBackFace(Vec3(ox[i], oy[i], oz[i]), d, tnear, tfar, h);
-                    t[i] = float(h.t);
-                    face[i] = h.face;
-                }
+            RayHit h;
+            if (rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID) {
+                h.hit = true;
+                h.t = rh.ray.tfar[k];
+                h.face = int(rh.hit.primID[k]);
+                h.normal = faceNormals_[std::size_t(h.face)];
+                seenFromOutside(Vec3(ox[i], oy[i], oz[i]), Vec3(dx[i], dy[i], dz[i]), tnear, tfar,
+                                h);
             }
-            if (nx && hit) {
-                const Vec3& fn = faceNormals_[std::size_t(face[i])];
-                nx[i] = float(fn.x());
-                ny[i] = float(fn.y());
-                nz[i] = float(fn.z());
-            } else if (nx) {
-                nx[i] = ny[i] = nz[i] = 0.f;
+            t[i] = h.hit ? float(h.t) : std::numeric_limits<float>::infinity();
+            face[i] = h.hit ? h.face : -1;
+            if (nx) {
+                nx[i] = h.hit ? float(h.normal.x()) : 0.f;
+                ny[i] = h.hit ? float(h.normal.y()) : 0.f;
+                nz[i] = h.hit ? float(h.normal.z()) : 0.f;
             }
         }
     }

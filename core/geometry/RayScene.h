@@ -57,6 +57,11 @@ public:
     const Vec3& boundsMax() const { return hi_; }
 
 private:
+    /// What a camera sees of `hit`, the first hit of the ray (origin, dir): a back-facing hit is
+    /// re-cast (resolveBackFace), any other returned as it is. intersectSeen and intersect16 both
+    /// end with it.
+    void seenFromOutside(const Vec3& origin, const Vec3& dir, double tnear, double tfar,
+                         RayHit& hit) const;
     void resolveBackFace(const Vec3& origin, const Vec3& dir, double tnear, double tfar,
                          RayHit& hit) const;
     struct Impl;
