@@ -21,10 +21,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <mutex>
 #include <sstream>
+#include <time.h>
 #include <unistd.h>
 
 namespace gf::cli {
@@ -546,6 +548,34 @@ int runInfoCommands(const Arguments& a) {
     return -1;
 }
 
+namespace {
+
+/// Seconds since this process started (the kernel's start time, in clock ticks after boot, from
+/// /proc/self/stat), so the start-up before main() (loading ~130 shared libraries) is counted
+/// too; negative when unknown.
+double processAgeSeconds() {
+    std::ifstream in("/proc/self/stat");
+    std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto close = stat.rfind(')'); // the command name may hold spaces and parentheses
+    if (close == std::string::npos)
+        return -1;
+    std::istringstream fields(stat.substr(close + 1));
+    std::string f;
+    // After the name: state (field 3) ... starttime (field 22).
+    for (int i = 3; i <= 22 && fields >> f; ++i)
+        if (i == 22) {
+            timespec now{};
+            const long hz = ::sysconf(_SC_CLK_TCK);
+            if (hz <= 0 || ::clock_gettime(CLOCK_BOOTTIME, &now) != 0)
+                return -1;
+            const double started = std::strtod(f.c_str(), nullptr) / double(hz);
+            return std::max(0.0, double(now.tv_sec) + 1e-9 * double(now.tv_nsec) - started);
+        }
+    return -1;
+}
+
+} // namespace
+
 int runHeadless(const Arguments& a) {
     Config cfg;
     std::vector<ObjectSource> objects;
@@ -692,6 +722,7 @@ int runHeadless(const Arguments& a) {
     };
     ExportSummary sum;
     try {
+        opts.startupSeconds = processAgeSeconds();
         sum = runExport(cfg, objects, opts);
     } catch (const LockedError& e) {
         std::cerr << "graspforge: " << e.what() << "\n";
@@ -735,6 +766,12 @@ int runHeadless(const Arguments& a) {
                       << ", evaluate " << fmtSeconds(s.evaluate) << ", render "
                       << fmtSeconds(s.render) << ", label " << fmtSeconds(s.label) << ", write "
                       << fmtSeconds(s.write) << "\n";
+            // Where the wall time went (the stage sums overlap when several jobs run).
+            std::cerr << "  wall time: start-up "
+                      << (opts.startupSeconds >= 0 ? fmtSeconds(opts.startupSeconds) : "?")
+                      << ", setup " << fmtSeconds(sum.setupSeconds) << ", objects "
+                      << fmtSeconds(sum.objectsSeconds) << " (" << sum.jobs << " in parallel)"
+                      << ", manifest and report " << fmtSeconds(sum.finishSeconds) << "\n";
         }
         for (const auto& [name, err] : sum.failures)
             std::cerr << "  failed: " << name << ": " << err << "\n";

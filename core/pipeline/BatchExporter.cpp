@@ -110,19 +110,6 @@ void addPath(const fs::path& p, const std::string& origin, std::vector<Found>& o
     }
 }
 
-/// Content digest of an object, as PreparedObject::sha256 will be (for resume checks).
-std::string objectDigest(const ObjectSource& src, const Config& cfg) {
-    if (!src.builtin.empty()) {
-        ObjectSession s(src);
-        return s.prepared(cfg)->sha256;
-    }
-    // Only regular files are hashed here (reading a FIFO would block); the load names the rest.
-    std::error_code ec;
-    if (!fs::is_regular_file(src.file, ec))
-        return "";
-    return sha256File(src.file);
-}
-
 std::string viewStem(int view) {
     char buf[16];
     std::snprintf(buf, sizeof buf, "%04d", view);
@@ -232,7 +219,7 @@ void refuseToLoseReview(const Config& cfg, const std::vector<ObjectSource>& obje
         if (opts.resume && byId.count(id) && fs::equivalent(it->path(), opts.output / rel, e2)) {
             try {
                 ObjectSummary keep;
-                const std::string key = resumeKey(cfg, id, objectDigest(*byId[id], cfg));
+                const std::string key = resumeKey(cfg, id, contentDigest(*byId[id]));
                 if (tryResume(opts.output, rel, key, id, keep))
                     continue; // reused as it is: its review stays
             } catch (const std::exception&) {
@@ -290,7 +277,10 @@ ObjectOutcome exportObject(const ObjectSource& src, int index, int total, Shared
                 throw MeshError(displayUtf8(src.file.string()) + ": is " + what +
                                 ", not a mesh file");
         }
-        const std::string sha = objectDigest(src, cfg);
+        // Hashed once: the resume key needs it before the load, and the session takes it over.
+        const auto th = std::chrono::steady_clock::now();
+        const std::string sha = contentDigest(src);
+        const double hashSeconds = since(th);
         const std::string key = resumeKey(cfg, id, sha);
         const std::string labelRel = labelPath(id, sh.format);
         const std::string otherRel =
@@ -300,6 +290,8 @@ ObjectOutcome exportObject(const ObjectSource& src, int index, int total, Shared
             return res;
         }
         ObjectSession session(src);
+        if (!sha.empty())
+            session.setContentDigest(sha);
         setStage("load");
         auto obj = session.prepared(cfg, task);
         res.warnings = obj->mesh.report.warnings;
@@ -311,7 +303,7 @@ ObjectOutcome exportObject(const ObjectSource& src, int index, int total, Shared
         session.filtered(cfg, task);
         setStage("metrics");
         auto sel = session.selection(cfg, task);
-        res.seconds.load = session.timing.load;
+        res.seconds.load = session.timing.load + hashSeconds; // reading the file is loading
         res.seconds.prepare = session.timing.prepare;
         res.seconds.sample = session.timing.sample;
         res.seconds.select = session.timing.select;
@@ -767,6 +759,10 @@ ExportSummary runExport(const Config& cfg, const std::vector<ObjectSource>& obje
     // Before any object's files change: a manifest that lists nothing and says incomplete.
     writeEmptyManifest(sum.dataset, cfg, format, opts.shard);
 
+    sum.jobs = jobs;
+    sum.setupSeconds = since(t0);
+    const auto tObjects = std::chrono::steady_clock::now();
+
     Shared sh{cfg, opts, format};
     std::vector<ObjectOutcome> outcomes(objects.size());
     std::mutex mu;
@@ -847,6 +843,9 @@ ExportSummary runExport(const Config& cfg, const std::vector<ObjectSource>& obje
             tbb::simple_partitioner());
     });
 
+    sum.objectsSeconds = since(tObjects);
+    const auto tFinish = std::chrono::steady_clock::now();
+
     std::vector<ObjectSummary> done;
     std::vector<FailureRecord> failures;
     json report = json::array();
@@ -897,9 +896,34 @@ ExportSummary runExport(const Config& cfg, const std::vector<ObjectSource>& obje
             sum.writeError = e.what();
         sum.complete = false;
     }
-    sum.wallSeconds = since(t0);
     sum.peakRssMb = peakRssMb();
+    // The wall-time account (docs/PERFORMANCE.md, "End to end"): what runExport spent before,
+    // during and after the objects, the per-stage sums over the objects beside it (they overlap
+    // in time when jobs > 1), and the process's start-up before runExport. The finish phase
+    // includes this file's own write only up to here; the process's teardown after it is
+    // measured from outside.
+    const StageSeconds& st = sum.seconds;
+    json wall = {{"setup", sum.setupSeconds},
+                 {"objects", sum.objectsSeconds},
+                 {"finish", since(tFinish)},
+                 {"stage_sums",
+                  {{"load", st.load},
+                   {"prepare", st.prepare},
+                   {"sample", st.sample},
+                   {"select", st.select},
+                   {"collision", st.collision},
+                   {"evaluate", st.evaluate},
+                   {"render", st.render},
+                   {"label", st.label},
+                   {"write", st.write},
+                   {"total", st.total()}}}};
+    if (opts.startupSeconds >= 0)
+        wall["startup"] = opts.startupSeconds;
+    sum.finishSeconds = since(tFinish);
+    sum.wallSeconds = since(t0);
+    wall["export"] = sum.wallSeconds;
     const json rep = {{"wall_seconds", sum.wallSeconds},
+                      {"wall", wall},
                       {"jobs", jobs},
                       {"peak_rss_mb", sum.peakRssMb},
                       {"objects", report},

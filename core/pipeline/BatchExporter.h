@@ -78,6 +78,10 @@ struct ExportOptions {
     /// Set for a shard (--shard K/N): recorded in the manifest (docs/CLUSTER.md); the objects
     /// passed to runExport are then that shard's (selectShard).
     const ShardRecord* shard = nullptr;
+    /// Seconds the process ran before runExport (loading the libraries, reading the config,
+    /// finding the inputs), for report.json's wall-time account; negative: not known (the
+    /// inspector), left out.
+    double startupSeconds = -1;
 };
 
 /// Shard `index` of `count` of `all` (docs/CLUSTER.md): the objects whose position in the list
@@ -107,7 +111,11 @@ struct ExportSummary {
     std::vector<std::pair<std::string, std::string>> failures; ///< id, error
     std::vector<std::string> noCandidates; ///< ids of exported objects with zero candidates
     StageSeconds seconds;                  ///< summed over objects
-    double wallSeconds = 0;
+    double wallSeconds = 0;                ///< runExport, start to end: setup + objects + finish
+    /// Where wallSeconds went: checks, lock and the empty manifest before the first object; the
+    /// objects (in parallel); the final manifest and report.json after the last.
+    double setupSeconds = 0, objectsSeconds = 0, finishSeconds = 0;
+    int jobs = 0; ///< objects processed in parallel
     bool cancelled = false;
     bool complete = false;  ///< what the manifest says
     std::string writeError; ///< the output could not be written (disk full, read-only...)

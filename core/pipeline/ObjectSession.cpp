@@ -54,6 +54,15 @@ TriMesh builtinMesh(const std::string& shape) {
     throw Error("unknown built-in shape \"" + shape + "\" (expected sphere, cube or cylinder)");
 }
 
+std::string contentDigest(const ObjectSource& src) {
+    if (!src.builtin.empty())
+        return meshDigest(builtinMesh(src.builtin));
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(src.file, ec))
+        return "";
+    return sha256File(src.file);
+}
+
 double meshUnitScale(const std::string& units, const TriMesh& raw) {
     if (units == "m")
         return 1.0;
@@ -120,7 +129,7 @@ std::shared_ptr<const PreparedObject> ObjectSession::prepared(const Config& cfg,
     TriMesh raw;
     if (!source_.builtin.empty()) {
         raw = builtinMesh(source_.builtin);
-        obj->sha256 = meshDigest(raw);
+        obj->sha256 = knownDigest_.empty() ? meshDigest(raw) : knownDigest_;
     } else {
         // Load first: loadMesh refuses what is not a regular file (a FIFO would block the hash)
         // and runs assimp's formats in the isolated loader under the mesh.load_* limits.
@@ -128,7 +137,7 @@ std::shared_ptr<const PreparedObject> ObjectSession::prepared(const Config& cfg,
         lo.timeoutSeconds = cfg.mesh.load_timeout;
         lo.memoryBytes = cfg.mesh.load_memory * 1024.0 * 1024.0 * 1024.0;
         raw = loadMesh(source_.file, lo, task);
-        obj->sha256 = sha256File(source_.file);
+        obj->sha256 = knownDigest_.empty() ? sha256File(source_.file) : knownDigest_;
     }
     obj->loadSeconds = secondsSince(t0);
     const auto t1 = std::chrono::steady_clock::now();

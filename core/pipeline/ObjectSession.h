@@ -44,6 +44,10 @@ struct ObjectSource {
 std::vector<ObjectSource> demoObjects();
 /// The mesh of a built-in shape; throws Error for an unknown name.
 TriMesh builtinMesh(const std::string& shape);
+/// What PreparedObject::sha256 of `src` will be: the SHA-256 of the file's bytes, or of the
+/// generated mesh of a built-in shape; empty for a path that is not a regular file (reading a
+/// FIFO would block; the load then names what it is).
+std::string contentDigest(const ObjectSource& src);
 
 /// Metres per mesh unit for mesh.units ("m", "cm", "mm", "in", or "auto": 1 when the largest
 /// bounding-box extent of `raw` is at most 3 units, else 0.001). Throws ConfigError for another.
@@ -75,6 +79,11 @@ public:
     explicit ObjectSession(ObjectSource source) : source_(std::move(source)) {}
 
     const ObjectSource& source() const { return source_; }
+
+    /// The source's contentDigest, already computed by the caller (the batch exporter needs it
+    /// before loading, for --resume): prepared() then uses it instead of reading the file a
+    /// second time.
+    void setContentDigest(std::string sha256) { knownDigest_ = std::move(sha256); }
 
     /// Each call recomputes its stage only when its options (or an upstream stage) changed.
     std::shared_ptr<const PreparedObject> prepared(const Config& cfg,
@@ -117,6 +126,7 @@ public:
 
 private:
     ObjectSource source_;
+    std::string knownDigest_;
     bool keepRejected_ = false;
     std::array<int, kStageCount> computed_{};
     void count(Stage s) { ++computed_[std::size_t(s)]; }

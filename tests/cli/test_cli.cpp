@@ -167,6 +167,27 @@ private slots:
         QCOMPARE(ds["metrics"].size(), std::size_t(5));
         QVERIFY(gftest::verifyDataset(out.toStdString()).empty());
         QVERIFY(QFile::exists(out + "/report.json"));
+        // report.json accounts for the wall time: the phases add up to the export's wall time,
+        // the start-up before it is known (from /proc), and the stage sums are the objects'.
+        const json rep = loadJson(out + "/report.json");
+        const json& w = rep["wall"];
+        const double phases =
+            w["setup"].get<double>() + w["objects"].get<double>() + w["finish"].get<double>();
+        QVERIFY(w["setup"].get<double>() >= 0 && w["finish"].get<double>() >= 0);
+        QVERIFY(w["objects"].get<double>() > 0);
+        QVERIFY2(phases <= w["export"].get<double>() + 1e-9 &&
+                     phases > 0.99 * w["export"].get<double>() - 1e-3,
+                 qPrintable(QString::fromStdString(w.dump())));
+        QCOMPARE(w["export"].get<double>(), rep["wall_seconds"].get<double>());
+        QVERIFY(w["startup"].get<double>() >= 0);
+        double total = 0, render = 0;
+        for (const auto& o : rep["objects"]) {
+            total += o["seconds"]["total"].get<double>();
+            render += o["seconds"]["render"].get<double>();
+        }
+        QCOMPARE(rep["objects"].size(), std::size_t(3));
+        QVERIFY(std::abs(w["stage_sums"]["total"].get<double>() - total) < 1e-9);
+        QVERIFY(std::abs(w["stage_sums"]["render"].get<double>() - render) < 1e-9);
     }
 
     void deterministicAcrossJobs() {
