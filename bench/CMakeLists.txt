@@ -18,3 +18,6 @@ target_link_libraries(bench_load PRIVATE graspforge_core TBB::tbb)
 target_include_directories(bench_load PRIVATE ${PROJECT_SOURCE_DIR})
 add_executable(bench_review bench_review.cpp)
 target_link_libraries(bench_review PRIVATE graspforge_core)
+# Embree's packet and stream APIs against the renderer (the bench builds its own scene).
+add_executable(bench_rays bench_rays.cpp)
+target_link_libraries(bench_rays PRIVATE graspforge_core embree TBB::tbb)
