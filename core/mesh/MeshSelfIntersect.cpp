@@ -74,23 +74,86 @@ bool facesIntersect(const std::vector<P3>& pts, const Face& fa, const Face& fb) 
     }
 }
 
-} // namespace
-
-bool selfIntersectionFaceSampled(std::size_t face, std::size_t faces) {
-    if (faces <= std::size_t(kSelfIntersectionExactFaces))
-        return true;
-    // SplitMix64's finaliser of the index: a fixed pseudo-random subset, uncorrelated with the
-    // order a scanner or exporter wrote the faces in (a stride would follow scan lines).
-    std::uint64_t z = std::uint64_t(face) + 0x9E3779B97F4A7C15ull;
+/// SplitMix64's finaliser: a well-mixed 64-bit hash of `x`.
+std::uint64_t mix(std::uint64_t x) {
+    std::uint64_t z = x + 0x9E3779B97F4A7C15ull;
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    // Keep a face with probability limit / faces (exact in 2^-64 steps).
-    const unsigned __int128 threshold = (unsigned __int128)(std::uint64_t(-1)) *
-                                        std::uint64_t(kSelfIntersectionExactFaces) /
-                                        std::uint64_t(faces);
-    return z <= std::uint64_t(threshold);
+    return z ^ (z >> 31);
 }
+
+/// The sample of a large mesh: whole grid cells (about kFacesPerCell faces each), each kept with
+/// probability q by a hash of its coordinates. core[f]: face f's centroid lies in a kept cell;
+/// reach[f]: face f's box comes within `margin` (the largest face box extent) of a kept cell, so
+/// every face whose box meets a core face's box is in reach (a core face's box lies within
+/// margin of its cell). Cells rather than single faces because the box scan's cost is the
+/// neighbours it reports: a face's neighbours mostly share its cell, so scanning the faces in
+/// reach costs about q times the full scan, where sampling single faces against all of them
+/// still scanned every box.
+struct CellSample {
+    std::vector<char> core, reach;
+    std::size_t coreFaces = 0;
+};
+
+CellSample sampleCells(const std::vector<P3>& pts, const std::vector<Face>& faces, double q) {
+    constexpr double kFacesPerCell = 256;
+    CellSample out;
+    out.core.assign(faces.size(), 0);
+    out.reach.assign(faces.size(), 0);
+    double area = 0, margin = 0;
+    double lo[3] = {1e300, 1e300, 1e300};
+    for (const Face& f : faces) {
+        const CGAL::Bbox_3 b = pts[f[0]].bbox() + pts[f[1]].bbox() + pts[f[2]].bbox();
+        for (int d = 0; d < 3; ++d) {
+            margin = std::max(margin, b.max(d) - b.min(d));
+            lo[d] = std::min(lo[d], b.min(d));
+        }
+        area += std::sqrt(CGAL::to_double(CGAL::squared_area(pts[f[0]], pts[f[1]], pts[f[2]])));
+    }
+    // A surface crosses a cell of edge h in about h^2 of area: kFacesPerCell mean faces' worth.
+    const double h =
+        std::sqrt(kFacesPerCell * area / double(std::max<std::size_t>(1, faces.size())));
+    if (!(h > 0) || !std::isfinite(h)) {
+        out.core.assign(faces.size(), 1);
+        out.reach.assign(faces.size(), 1);
+        out.coreFaces = faces.size();
+        return out;
+    }
+    const auto threshold = std::uint64_t(std::ldexp(std::min(1.0, q), 64) - 1.0);
+    auto kept = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+        return mix(std::uint64_t(x) ^ mix(std::uint64_t(y) ^ mix(std::uint64_t(z)))) <= threshold;
+    };
+    auto cell = [&](double v, int d) { return std::int64_t(std::floor((v - lo[d]) / h)); };
+    for (std::size_t i = 0; i < faces.size(); ++i) {
+        const Face& f = faces[i];
+        const CGAL::Bbox_3 b = pts[f[0]].bbox() + pts[f[1]].bbox() + pts[f[2]].bbox();
+        double c[3];
+        for (int d = 0; d < 3; ++d)
+            c[d] = (CGAL::to_double(pts[f[0]][d]) + CGAL::to_double(pts[f[1]][d]) +
+                    CGAL::to_double(pts[f[2]][d])) /
+                   3.0;
+        out.core[i] = kept(cell(c[0], 0), cell(c[1], 1), cell(c[2], 2)) ? 1 : 0;
+        out.coreFaces += std::size_t(out.core[i]);
+        std::int64_t c0[3], c1[3];
+        std::int64_t cells = 1;
+        for (int d = 0; d < 3; ++d) {
+            c0[d] = cell(b.min(d) - margin, d);
+            c1[d] = cell(b.max(d) + margin, d);
+            cells *= c1[d] - c0[d] + 1;
+        }
+        if (out.core[i] || cells > 64) { // (a long sliver: in reach, to be safe)
+            out.reach[i] = 1;
+            continue;
+        }
+        for (std::int64_t x = c0[0]; x <= c1[0] && !out.reach[i]; ++x)
+            for (std::int64_t y = c0[1]; y <= c1[1] && !out.reach[i]; ++y)
+                for (std::int64_t z = c0[2]; z <= c1[2] && !out.reach[i]; ++z)
+                    out.reach[i] = kept(x, y, z) ? 1 : 0;
+    }
+    return out;
+}
+
+} // namespace
 
 SelfIntersections countSelfIntersections(const std::vector<Vec3>& vertices,
                                          const std::vector<Face>& faces) {
@@ -101,53 +164,45 @@ SelfIntersections countSelfIntersections(const std::vector<Vec3>& vertices,
         for (const Vec3& v : vertices) {
             pts.emplace_back(v.x(), v.y(), v.z());
         }
-        std::vector<Box> boxes, sampled;
+        const bool exact = faces.size() <= std::size_t(kSelfIntersectionExactFaces);
+        CellSample sample;
+        if (!exact)
+            sample =
+                sampleCells(pts, faces, double(kSelfIntersectionExactFaces) / double(faces.size()));
+        std::vector<Box> boxes;
         boxes.reserve(faces.size());
-        std::size_t nSampled = 0;
         for (std::size_t f = 0; f < faces.size(); ++f) {
+            if (!exact && !sample.reach[f])
+                continue;
             const P3& a = pts[faces[f][0]];
             const P3& b = pts[faces[f][1]];
             const P3& c = pts[faces[f][2]];
-            const bool inSample = selfIntersectionFaceSampled(f, faces.size());
-            nSampled += inSample ? 1 : 0;
             // Exactly collinear faces have no well-defined intersection test; prepareMesh has
             // already dropped zero-area faces, this only catches round-off survivors.
             if (CGAL::collinear(a, b, c)) {
                 continue;
             }
             boxes.emplace_back(a.bbox() + b.bbox() + c.bbox(), static_cast<int>(f));
-            if (inSample)
-                sampled.push_back(boxes.back());
         }
         long long count = 0;
+        // A pair {a, b} (a < b) of a large mesh counts when a is a core face of the sample: with
+        // the probability of a's cell being kept, so count * faces / core faces estimates the
+        // total (a ratio estimator; exact when every cell is kept).
+        auto callback = [&](const Box& x, const Box& y) {
+            if (!exact && !sample.core[std::size_t(std::min(x.info(), y.info()))])
+                return;
+            if (facesIntersect(pts, faces[x.info()], faces[y.info()])) {
+                ++count;
+            }
+        };
         // Sequential: the count is order independent, and the machine's cores are better spent
         // on the object-level parallelism of the pipeline.
-        if (nSampled == faces.size()) {
-            auto callback = [&](const Box& x, const Box& y) {
-                if (facesIntersect(pts, faces[x.info()], faces[y.info()])) {
-                    ++count;
-                }
-            };
-            CGAL::box_self_intersection_d<CGAL::Sequential_tag>(boxes.begin(), boxes.end(),
-                                                                callback, std::ptrdiff_t(2000));
-            out.fraction = 1.0;
-        } else {
-            // A pair {a, b} (a < b) is tested when its lower face a is in the sample: each pair
-            // with probability nSampled / faces, so count * faces / nSampled estimates the total
-            // without bias. The bipartite scan of sample x all faces reports a pair of two
-            // sampled faces twice (once from each side); only the report from its lower face
-            // is kept.
-            auto callback = [&](const Box& x, const Box& y) {
-                if (x.info() < y.info() && facesIntersect(pts, faces[x.info()], faces[y.info()])) {
-                    ++count;
-                }
-            };
-            CGAL::box_intersection_d<CGAL::Sequential_tag>(sampled.begin(), sampled.end(),
-                                                           boxes.begin(), boxes.end(), callback,
-                                                           std::ptrdiff_t(2000));
-            out.fraction = double(nSampled) / double(faces.size());
-            if (count > 0)
-                count = std::llround(double(count) / out.fraction);
+        CGAL::box_self_intersection_d<CGAL::Sequential_tag>(boxes.begin(), boxes.end(), callback,
+                                                            std::ptrdiff_t(2000));
+        if (!exact) {
+            out.fraction =
+                double(std::max<std::size_t>(sample.coreFaces, 1)) / double(faces.size());
+            count = std::llround(double(count) / out.fraction);
         }
         out.pairs = static_cast<int>(std::min<long long>(count, 2147483647LL));
     } catch (const std::exception&) {

@@ -60,15 +60,11 @@ void curvature(const std::vector<Vec3>& v, const std::vector<Face>& faces,
                std::vector<double>& H, std::vector<double>& K);
 
 /// Meshes up to this many faces get the exact self-intersection count; larger ones an estimate
-/// from the face pairs whose lower-index face is in a fixed pseudo-random subset of about this
-/// many faces, so the test costs about what it costs on a mesh of this size
-/// (docs/PERFORMANCE.md, "Prepare").
+/// from the pairs of a fixed pseudo-random sample of grid cells holding about this many faces
+/// (MeshSelfIntersect.cpp), so the test costs about what it costs on a mesh of this size
+/// (docs/PERFORMANCE.md, "Prepare"). The sample depends on the mesh only: the same mesh gives
+/// the same estimate on every run.
 constexpr int kSelfIntersectionExactFaces = 10000;
-
-/// Whether face `face` of a mesh of `faces` faces is in the self-intersection sample (always,
-/// up to kSelfIntersectionExactFaces faces). Depends on nothing else: the same mesh gives the
-/// same subset on every run.
-bool selfIntersectionFaceSampled(std::size_t face, std::size_t faces);
 
 struct SelfIntersections {
     int pairs = 0;       ///< pairs of intersecting faces, estimated when fraction < 1; -1: failed

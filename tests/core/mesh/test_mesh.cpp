@@ -455,15 +455,14 @@ void TestMesh::selfIntersectionsAreSampledOnLargeMeshes() {
     QCOMPARE(exact.report.selfIntersections, 5000);
     QCOMPARE(exact.report.selfIntersectionsSampled, 0.0);
     QVERIFY(hasWarning(exact.report, "exact: 5000 pairs of self-intersecting faces"));
-    // Above, the pairs of a subset of ~10 000 of the 30 000 faces are tested and the count
-    // scaled: each of the 15 000 pairs is counted with probability 1/3 (its lower face sampled),
-    // so the estimate's standard deviation is sqrt(15000 * 1/3 * 2/3) * 3 = 173; 5 % is 4.3 of
-    // them.
+    // Above, the pairs of the faces in a pseudo-random third of the grid cells (about 256 faces
+    // each) are tested and the count scaled by the faces over the faces tested: with pairs
+    // spread evenly over the cells, within a few % of the true count.
     const PreparedMesh big = prepareMesh(piercingPairs(15000), {}, "big");
     QCOMPARE(big.report.triangles, 30000);
     const double f = big.report.selfIntersectionsSampled;
-    QVERIFY2(f > 0.3 && f < 0.37, qPrintable(QString::number(f)));
-    QVERIFY2(std::abs(big.report.selfIntersections - 15000) < 750,
+    QVERIFY2(f > 0.2 && f < 0.5, qPrintable(QString::number(f)));
+    QVERIFY2(std::abs(big.report.selfIntersections - 15000) < 1500,
              qPrintable(QString::number(big.report.selfIntersections)));
     QVERIFY(hasWarning(big.report, "big: about "));
     QVERIFY(hasWarning(big.report, "% of the faces)"));
