@@ -192,7 +192,7 @@ long long castStream(RTCScene scene, const Rays& rays) {
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
         ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-        std::vector<RTCRayHit> rh(std::size_t(w));
+        std::vector<RTCRayHit> rh(static_cast<std::size_t>(w));
         long long local = 0;
         for (int j = rows.begin(); j != rows.end(); ++j) {
             const std::size_t row = std::size_t(j) * std::size_t(w);

@@ -48,8 +48,8 @@ echo '{"mesh": {"fit_size": 0.1}}' >"$work/scan.json"
 cores=$(nproc)
 echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg); $cores cores; --jobs $jobs;" \
     "median of $reps"
-printf '%-6s %4s | %6s %7s | %7s %6s %7s %6s %8s | %6s %6s %6s | %6s %6s\n' set objs wall \
-    s/obj startup setup objects finish teardown write prep load floor wall/fl
+printf '%-6s %4s | %6s %7s %6s | %7s %6s %7s %6s %8s | %6s %6s %6s | %6s %6s\n' set objs \
+    wall s/obj cpu startup setup objects finish teardown write prep load floor wall/fl
 
 run_set() { # name, then the graspforge arguments after --output
     local name=$1
@@ -61,12 +61,14 @@ run_set() { # name, then the graspforge arguments after --output
         rm -rf "$out"
         local t0 t1
         t0=$(date +%s.%N)
-        "$gf" --headless --output "$out" --jobs "$jobs" --quiet "$@" 2>/dev/null || true
+        /usr/bin/time -f "%U %S" -o "$work/cpu.txt" "$gf" --headless --output "$out" \
+            --jobs "$jobs" --quiet "$@" 2>/dev/null || true
         t1=$(date +%s.%N)
-        python3 - "$out/report.json" "$t0" "$t1" "$cores" >>"$rows" <<'PY'
+        python3 - "$out/report.json" "$t0" "$t1" "$cores" "$work/cpu.txt" >>"$rows" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))
 t0, t1, cores = float(sys.argv[2]), float(sys.argv[3]), int(sys.argv[4])
+cpu = sum(float(x) for x in open(sys.argv[5]).read().split()[-2:])
 # (A report.json from before the wall account: the stage sums from the objects, no phases.)
 w = r.get("wall") or {"export": r["wall_seconds"], "setup": 0.0, "objects": 0.0, "finish": 0.0,
                       "stage_sums": {k: sum(o["seconds"][k] for o in r["objects"])
@@ -79,7 +81,7 @@ startup = w.get("startup", 0.0)
 teardown = max(0.0, wall - startup - w["export"])
 floor = (s["render"] + s["sample"] + s["select"] + s["evaluate"]) / cores
 print(len(r["objects"]), wall, startup, w["setup"], w["objects"], w["finish"], teardown,
-      s["write"], s["prepare"], s["load"], floor)
+      s["write"], s["prepare"], s["load"], floor, cpu)
 PY
     done
     python3 - "$name" "$rows" <<'PY'
@@ -87,14 +89,15 @@ import sys, statistics as st
 rows = [list(map(float, l.split())) for l in open(sys.argv[2]) if l.strip()]
 m = [st.median(c) for c in zip(*rows)]
 n = int(m[0])
-print("%-6s %4d | %6.3f %7.4f | %7.3f %6.3f %7.3f %6.3f %8.3f | %6.3f %6.3f %6.3f | %6.3f %6.1f"
-      % (sys.argv[1], n, m[1], m[1] / n, m[2], m[3], m[4], m[5], m[6], m[7], m[8], m[9], m[10],
-         m[1] / m[10] if m[10] > 0 else 0))
+print("%-6s %4d | %6.3f %7.4f %6.3f | %7.3f %6.3f %7.3f %6.3f %8.3f | %6.3f %6.3f %6.3f | %6.3f"
+      " %6.1f" % (sys.argv[1], n, m[1], m[1] / n, m[11], m[2], m[3], m[4], m[5], m[6], m[7], m[8],
+                  m[9], m[10], m[1] / m[10] if m[10] > 0 else 0))
 PY
 }
 
 run_set demo
 run_set scans --config "$work/scan.json" --input "$scans"
-echo "seconds; wall = process start to exit (from outside); startup/setup/objects/finish from"
+echo "seconds; wall = process start to exit (from outside); cpu = user + system (/usr/bin/time);"
+echo "startup/setup/objects/finish from"
 echo "report.json's \"wall\"; write/prep/load = stage sums over the objects; floor = (render +"
 echo "sample + select + evaluate) summed over the objects / $cores cores"
