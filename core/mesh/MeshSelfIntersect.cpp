@@ -82,21 +82,21 @@ std::uint64_t mix(std::uint64_t x) {
     return z ^ (z >> 31);
 }
 
-/// The sample of a large mesh: whole grid cells (about kFacesPerCell faces each), each kept with
-/// probability q by a hash of its coordinates. core[f]: face f's centroid lies in a kept cell;
-/// reach[f]: face f's box comes within `margin` (the largest face box extent) of a kept cell, so
-/// every face whose box meets a core face's box is in reach (a core face's box lies within
-/// margin of its cell). Cells rather than single faces because the box scan's cost is the
-/// neighbours it reports: a face's neighbours mostly share its cell, so scanning the faces in
-/// reach costs about q times the full scan, where sampling single faces against all of them
-/// still scanned every box.
+/// The sample of a large mesh: whole grid cells (about kFacesPerCell faces each, and at least four
+/// times the largest face box across), each kept with probability q by a hash of its coordinates.
+/// core[f]: face f's centroid lies in a kept cell; reach[f]: face f's box comes within `margin`
+/// (the largest face box extent) of a kept cell, so every face whose box meets a core face's box is
+/// in reach (a core face's box lies within margin of its cell). Cells rather than single faces
+/// because the box scan's cost is the neighbours it reports: a face's neighbours mostly share its
+/// cell, so scanning the faces in reach costs about q times the full scan, where sampling single
+/// faces against all of them still scanned every box.
 struct CellSample {
     std::vector<char> core, reach;
     std::size_t coreFaces = 0;
 };
 
 CellSample sampleCells(const std::vector<P3>& pts, const std::vector<Face>& faces, double q) {
-    constexpr double kFacesPerCell = 256;
+    constexpr double kFacesPerCell = 1024;
     CellSample out;
     out.core.assign(faces.size(), 0);
     out.reach.assign(faces.size(), 0);
@@ -111,8 +111,11 @@ CellSample sampleCells(const std::vector<P3>& pts, const std::vector<Face>& face
         area += std::sqrt(CGAL::to_double(CGAL::squared_area(pts[f[0]], pts[f[1]], pts[f[2]])));
     }
     // A surface crosses a cell of edge h in about h^2 of area: kFacesPerCell mean faces' worth.
+    // And at least 4 margins: the faces in reach of a kept cell then number at most about
+    // (1 + 2/4)^3 = 3.4 times those in it (usually far fewer: a surface, not a volume).
     const double h =
-        std::sqrt(kFacesPerCell * area / double(std::max<std::size_t>(1, faces.size())));
+        std::max(4.0 * margin,
+                 std::sqrt(kFacesPerCell * area / double(std::max<std::size_t>(1, faces.size()))));
     if (!(h > 0) || !std::isfinite(h)) {
         out.core.assign(faces.size(), 1);
         out.reach.assign(faces.size(), 1);

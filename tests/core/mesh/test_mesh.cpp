@@ -455,7 +455,7 @@ void TestMesh::selfIntersectionsAreSampledOnLargeMeshes() {
     QCOMPARE(exact.report.selfIntersections, 5000);
     QCOMPARE(exact.report.selfIntersectionsSampled, 0.0);
     QVERIFY(hasWarning(exact.report, "exact: 5000 pairs of self-intersecting faces"));
-    // Above, the pairs of the faces in a pseudo-random third of the grid cells (about 256 faces
+    // Above, the pairs of the faces in a pseudo-random third of the grid cells (about 1024 faces
     // each) are tested and the count scaled by the faces over the faces tested: with pairs
     // spread evenly over the cells, within a few % of the true count.
     const PreparedMesh big = prepareMesh(piercingPairs(15000), {}, "big");
