@@ -23,7 +23,7 @@ Config datasetConfig(const ReviewDataset& ds) {
     }
 }
 
-DatasetObject datasetObject(const ReviewDataset& ds, int o) {
+DatasetObject datasetObject(const ReviewDataset& ds, int o, bool geometry) {
     const ReviewObject& r = ds.objects()[std::size_t(o)];
     DatasetObject d;
     d.source.name = r.name.empty() ? r.id : r.name;
@@ -32,12 +32,15 @@ DatasetObject datasetObject(const ReviewDataset& ds, int o) {
         d.source.builtin = r.source.substr(8);
     else
         d.source.file = r.source;
+    // The geometry is read only now (the review opens only what it needs).
+    const std::shared_ptr<const LabelData> full = geometry ? ds.fullLabels(o) : nullptr;
+    const LabelData& labels = full ? *full : r.labels;
     auto sel = std::make_shared<SelectionResult>();
-    sel->gripper = r.labels.summary.identity.gripper;
-    sel->candidates = r.labels.candidates;
+    sel->gripper = labels.summary.identity.gripper;
+    sel->candidates = labels.candidates;
     for (std::size_t i = 0; i < sel->candidates.size(); ++i)
         sel->candidates[i].status = (r.state[i] & kReviewPruned) ? "pruned" : "kept";
-    const nlohmann::json& rec = r.labels.object;
+    const nlohmann::json& rec = labels.object;
     if (rec.contains("funnel"))
         for (const auto& f : rec["funnel"]) {
             FilterStats s;
@@ -49,7 +52,8 @@ DatasetObject datasetObject(const ReviewDataset& ds, int o) {
     sel->survivedBeforeCap = rec.value("survived_before_cap", 0LL);
     sel->earlyStopped = rec.value("early_stopped", false);
     d.selection = sel;
-    for (const LabelView& v : r.labels.views) {
+    static const std::vector<LabelView> noViews;
+    for (const LabelView& v : full ? full->views : noViews) {
         CameraPose p;
         p.index = v.index;
         p.T_world_camera.matrix() = v.T_world_camera;
@@ -84,7 +88,7 @@ DatasetObjectFiles datasetObjectFiles(const ReviewDataset& ds, int o) {
     std::vector<CandidateId> ids;
     for (const auto& c : r.labels.candidates)
         ids.push_back(c.id);
-    return {ds.root(), r.id, r.source, r.sha256, r.labels.views, ids};
+    return {ds.root(), r.id, r.source, r.sha256, ds.fullLabels(o)->views, ids};
 }
 
 LoadedDatasetObject loadDatasetObject(const DatasetObjectFiles& f, const Config& cfg) {

@@ -31,7 +31,9 @@ struct DatasetObject {
     std::vector<CameraPose> poses;
     std::vector<int> visibleViews;
 };
-DatasetObject datasetObject(const ReviewDataset& ds, int o);
+/// `geometry`: with the candidates' contacts and the camera poses, read from the whole label
+/// file (ReviewDataset::fullLabels); else only what the table and the review need, at once.
+DatasetObject datasetObject(const ReviewDataset& ds, int o, bool geometry = true);
 
 /// What loading object `o` needs, copied out of the dataset (the review may change it meanwhile).
 struct DatasetObjectFiles {

@@ -821,7 +821,7 @@ bool MainWindow::openDataset(const QString& path) {
     cfg_ = dcfg;
     std::vector<ObjectState> objects;
     for (int i = 0; i < int(ds.objects().size()); ++i) {
-        DatasetObject d = datasetObject(ds, i);
+        DatasetObject d = datasetObject(ds, i, false); // geometry when shown
         ObjectState st;
         st.source = d.source;
         st.selection = d.selection;
@@ -852,7 +852,21 @@ void MainWindow::loadDatasetObject(int index) {
         datasetLoading_[std::size_t(index)])
         return;
     datasetLoading_[std::size_t(index)] = 1;
-    const DatasetObjectFiles files = datasetObjectFiles(review_->dataset(), index);
+    // The candidates' geometry and the camera poses now (one label file), the mesh and the
+    // depth images on a worker.
+    DatasetObjectFiles files;
+    try {
+        DatasetObject d = datasetObject(review_->dataset(), index);
+        controller_->updateObject(index, [&](ObjectState& o) {
+            o.selection = d.selection;
+            o.poses = d.poses;
+        });
+        files = datasetObjectFiles(review_->dataset(), index);
+    } catch (const std::exception& e) {
+        log(tr("error: ") + QString::fromStdString(e.what()));
+        status_->setText(QString::fromStdString(e.what()));
+        return;
+    }
     const Config cfg = cfg_;
     QPointer<MainWindow> self = this;
     const QString path = datasetPath_;

@@ -6,6 +6,11 @@
 #include <fstream>
 #include <vector>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <cpuid.h>
+#include <immintrin.h>
+#endif
+
 namespace gf {
 namespace {
 
@@ -23,10 +28,80 @@ inline std::uint32_t rotr(std::uint32_t x, int n) {
     return (x >> n) | (x << (32 - n));
 }
 
+// The x86 SHA extensions (Intel, "New Instructions Supporting the Secure Hash Algorithm on
+// Intel Architecture Processors", 2013): sha256rnds2 does two rounds on the state held as
+// ABEF / CDGH, sha256msg1 / sha256msg2 extend the message schedule (FIPS 180-4, 6.2.2) four
+// words at a time. About 5x the portable code below; used when CPUID reports SHA and SSE4.1.
+#if defined(__x86_64__) && defined(__GNUC__)
+bool cpuHasShaNi() {
+    unsigned a = 0, b = 0, c = 0, d = 0;
+    if (!__get_cpuid(1, &a, &b, &c, &d) || !(c & bit_SSE4_1) || !(c & bit_SSSE3))
+        return false;
+    if (!__get_cpuid_count(7, 0, &a, &b, &c, &d))
+        return false;
+    return (b & (1u << 29)) != 0; // CPUID.(EAX=7,ECX=0):EBX.SHA
+}
+const bool kShaNi = cpuHasShaNi();
+
+__attribute__((target("sha,sse4.1,ssse3"))) void
+compressShaNi(std::uint32_t* h, const unsigned char* data, std::size_t blocks) {
+    // Big-endian words of the block into the lanes.
+    const __m128i swap = _mm_set_epi64x(0x0c0d0e0f08090a0bLL, 0x0405060700010203LL);
+    __m128i t = _mm_loadu_si128(reinterpret_cast<const __m128i*>(h));        // D C B A
+    __m128i cdgh = _mm_loadu_si128(reinterpret_cast<const __m128i*>(h + 4)); // H G F E
+    t = _mm_shuffle_epi32(t, 0xB1);                                          // C D A B
+    cdgh = _mm_shuffle_epi32(cdgh, 0x1B);                                    // E F G H
+    __m128i abef = _mm_alignr_epi8(t, cdgh, 8);                              // A B E F
+    cdgh = _mm_blend_epi16(cdgh, t, 0xF0);                                   // C D G H
+    for (; blocks > 0; --blocks, data += 64) {
+        const __m128i abef0 = abef, cdgh0 = cdgh;
+        __m128i w[4];
+        for (int i = 0; i < 16; ++i) {
+            __m128i& m = w[i & 3];
+            if (i < 4) {
+                m = _mm_shuffle_epi8(
+                    _mm_loadu_si128(reinterpret_cast<const __m128i*>(data + 16 * i)), swap);
+            } else {
+                // W[t..t+3] from W[t-16..t-13] (m), W[t-12..], W[t-8..], W[t-4..].
+                const __m128i& m12 = w[(i + 1) & 3];
+                const __m128i& m8 = w[(i + 2) & 3];
+                const __m128i& m4 = w[(i + 3) & 3];
+                m = _mm_add_epi32(_mm_sha256msg1_epu32(m, m12), _mm_alignr_epi8(m4, m8, 4));
+                m = _mm_sha256msg2_epu32(m, m4);
+            }
+            __m128i k = _mm_add_epi32(
+                m, _mm_loadu_si128(reinterpret_cast<const __m128i*>(kRound.data() + 4 * i)));
+            cdgh = _mm_sha256rnds2_epu32(cdgh, abef, k);
+            k = _mm_shuffle_epi32(k, 0x0E);
+            abef = _mm_sha256rnds2_epu32(abef, cdgh, k);
+        }
+        abef = _mm_add_epi32(abef, abef0);
+        cdgh = _mm_add_epi32(cdgh, cdgh0);
+    }
+    t = _mm_shuffle_epi32(abef, 0x1B);     // F E B A
+    cdgh = _mm_shuffle_epi32(cdgh, 0xB1);  // D C H G
+    abef = _mm_blend_epi16(t, cdgh, 0xF0); // D C B A
+    cdgh = _mm_alignr_epi8(cdgh, t, 8);    // H G F E
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(h), abef);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(h + 4), cdgh);
+}
+#else
+constexpr bool kShaNi = false;
+void compressShaNi(std::uint32_t*, const unsigned char*, std::size_t) {}
+#endif
+
 class Sha256 {
 public:
+    explicit Sha256(bool cpu = kShaNi) : cpu_(cpu) {}
     void update(const unsigned char* data, std::size_t len) {
         total_ += len;
+        // Whole blocks straight from the input, with the CPU's SHA instructions when it has them.
+        if (used_ == 0 && len >= 64 && cpu_) {
+            const std::size_t blocks = len / 64;
+            compressShaNi(h_.data(), data, blocks);
+            data += blocks * 64;
+            len -= blocks * 64;
+        }
         while (len > 0) {
             const std::size_t take = std::min(len, std::size_t(64) - used_);
             std::memcpy(block_.data() + used_, data, take);
@@ -102,6 +177,7 @@ private:
     std::array<unsigned char, 64> block_{};
     std::size_t used_ = 0;
     std::uint64_t total_ = 0;
+    bool cpu_ = false;
 };
 
 } // namespace
@@ -124,6 +200,20 @@ std::string sha256File(const std::filesystem::path& file) {
     }
     return s.hex();
 }
+
+namespace detail {
+
+bool sha256UsesCpu() {
+    return kShaNi;
+}
+
+std::string sha256HexPortable(std::string_view bytes) {
+    Sha256 s(false);
+    s.update(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size());
+    return s.hex();
+}
+
+} // namespace detail
 
 std::uint64_t digestPrefix(const std::string& hex) {
     std::uint64_t v = 0;

@@ -15,4 +15,11 @@ std::string sha256File(const std::filesystem::path& file);
 /// The first 8 bytes of a hex digest as an integer (for seeding).
 std::uint64_t digestPrefix(const std::string& hex);
 
+namespace detail {
+/// Whether the CPU's SHA instructions are used (x86 SHA extensions), and the portable code alone
+/// (the tests compare the two).
+bool sha256UsesCpu();
+std::string sha256HexPortable(std::string_view bytes);
+} // namespace detail
+
 } // namespace gf

@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace gf {
@@ -113,6 +114,39 @@ bool isReadableVersion(const std::string& version);
 /// through this. The counts written are data.summary.counts. Throws WriteError.
 void writeLabelFile(const LabelData& data, LabelFormat format, const std::filesystem::path& file,
                     int jsonIndent = -1);
+
+/// Where a JSON label file holds the values a review changes: byte ranges [begin, end) and how
+/// many containers enclose each value (its indentation).
+struct LabelEditSpans {
+    struct Span {
+        std::size_t begin = 0, end = 0;
+        int depth = 0;
+    };
+    Span version, status, reviewed, counts, review;
+    bool hasReview = false;
+    std::vector<Span> viewStatus;   ///< per view, its grasps' status list
+    bool spliceable = false;        ///< every value the writer writes is there (not 2.0)
+    std::size_t size = 0, hash = 0; ///< of the bytes scanned: unchanged since then?
+    std::size_t views() const { return viewStatus.size(); }
+};
+
+/// What a review reads of a label file: the summary, the object record, per candidate its id,
+/// width, mode, free approaches, metrics and status, the reviewed flags, per view its index,
+/// files, noise and its grasps' candidate rows and statuses, the review history. Contacts,
+/// normals, centre, axes, poses, trials, camera poses, pixels and visibility are left empty
+/// (readLabels reads them). JSON: one pass over `bytes` checking the grammar everywhere and
+/// converting only those values, with `spans` (if given) receiving where a review edits.
+/// Throws IoError naming `where`, the byte or key and what was expected.
+LabelData skimJsonLabels(std::string_view bytes, const std::string& where,
+                         LabelEditSpans* spans = nullptr);
+/// The label file `bytes` (skimmed into `spans`) with the statuses, reviewed flags, counts and
+/// review history of `labels` (a skim of it, changed): the bytes writeLabelFile would write
+/// for the full labels so changed, with the same indent; `after` receives the spans of the
+/// result. Throws WriteError when the file cannot be edited in place (a 2.0 file): write it
+/// whole then.
+std::string spliceJsonLabels(std::string_view bytes, const LabelEditSpans& spans,
+                             const LabelData& labels, int jsonIndent = -1,
+                             LabelEditSpans* after = nullptr);
 
 namespace detail {
 std::unique_ptr<LabelWriter> createHdf5Writer(const std::filesystem::path& file);

@@ -136,7 +136,12 @@ ReviewDataset ReviewDataset::open(const fs::path& path) {
                 throw IoError(file.string() + ": " + std::to_string(size) +
                               " bytes where the manifest records " + std::to_string(o.label.size) +
                               " (changed since the export; rerun it with --resume)");
-            o.labels = readLabels(file);
+            if (o.format == LabelFormat::Json) {
+                const std::string bytes = readFile(file);
+                o.labels = skimJsonLabels(bytes, file.string(), &o.spans);
+            } else {
+                o.labels = readLabels(file);
+            }
             if (o.labels.summary.identity.id != o.id)
                 throw IoError(file.string() + ": holds object \"" + o.labels.summary.identity.id +
                               "\", the manifest says \"" + o.id + "\"");
@@ -149,7 +154,27 @@ ReviewDataset ReviewDataset::open(const fs::path& path) {
         if (!e.empty())
             throw IoError(e);
     ds.buildFields();
+    ds.full_.resize(ds.objects_.size());
     return ds;
+}
+
+std::shared_ptr<const LabelData> ReviewDataset::fullLabels(int object) const {
+    const std::lock_guard<std::mutex> lock(*fullMutex_);
+    auto& slot = full_.at(std::size_t(object));
+    if (slot)
+        return slot;
+    const ReviewObject& o = objects_[std::size_t(object)];
+    if (o.format == LabelFormat::Hdf5) // read whole at open
+        return slot = std::make_shared<const LabelData>(o.labels);
+    const fs::path file = root_ / o.label.path;
+    const std::string bytes = readFile(file);
+    if (bytes.size() != o.spans.size || std::hash<std::string_view>()(bytes) != o.spans.hash)
+        throw IoError(file.string() + ": changed on disk since the dataset was opened; open it "
+                                      "again");
+    LabelData d = readLabels(file);
+    if (d.candidates.size() != o.labels.candidates.size())
+        throw IoError(file.string() + ": changed on disk since the dataset was opened");
+    return slot = std::make_shared<const LabelData>(std::move(d));
 }
 
 void ReviewDataset::index(ReviewObject& o) const {
@@ -293,36 +318,23 @@ std::string plural(std::size_t n, const char* what) {
 
 } // namespace
 
-ReviewAction ReviewDataset::setPruned(const std::vector<CandidateRef>& cands, bool prune) const {
+ReviewAction ReviewDataset::setState(const std::vector<CandidateRef>& cands, ReviewState bit,
+                                     bool on) const {
     ReviewAction a;
     std::set<std::pair<int, int>> seen;
     for (const CandidateRef& c : cands) {
         if (!seen.insert({c.object, c.candidate}).second)
             continue;
         const ReviewState s = state(c);
-        const ReviewState t =
-            prune ? ReviewState(s | kReviewPruned) : ReviewState(s & ~kReviewPruned);
+        const ReviewState t = on ? ReviewState(s | bit) : ReviewState(s & ~bit);
         if (s != t)
             a.changes.push_back({c, s, t});
     }
-    a.text = std::string(prune ? "Prune " : "Keep ") + plural(a.changes.size(), "candidate");
-    return a;
-}
-
-ReviewAction ReviewDataset::setReviewed(const std::vector<CandidateRef>& cands, bool mark) const {
-    ReviewAction a;
-    std::set<std::pair<int, int>> seen;
-    for (const CandidateRef& c : cands) {
-        if (!seen.insert({c.object, c.candidate}).second)
-            continue;
-        const ReviewState s = state(c);
-        const ReviewState t =
-            mark ? ReviewState(s | kReviewReviewed) : ReviewState(s & ~kReviewReviewed);
-        if (s != t)
-            a.changes.push_back({c, s, t});
-    }
-    a.text = std::string(mark ? "Mark " : "Unmark ") + plural(a.changes.size(), "candidate") +
-             " reviewed";
+    const std::string n = plural(a.changes.size(), "candidate");
+    if (bit == kReviewPruned)
+        a.text = (on ? "Prune " : "Keep ") + n;
+    else
+        a.text = (on ? "Mark " : "Unmark ") + n + " reviewed";
     return a;
 }
 
@@ -430,12 +442,20 @@ ReviewSaveResult ReviewDataset::save(const ReviewSaveOptions& opts) {
     const std::string by = opts.by.empty() ? loginName() : opts.by;
     const std::string at = opts.at.empty() ? utcNow() : opts.at;
 
-    // Every label file to rewrite must still be the one that was read.
+    // Every label file to rewrite must still be the one that was read: a JSON file edited in
+    // place is compared with the bytes scanned at open (below, as it is read), the others by
+    // their digest in the manifest.
+    auto changedOnDisk = [&](const ReviewObject& o) {
+        return IoError((root_ / o.label.path).string() +
+                       ": changed on disk since the dataset was opened; open it again");
+    };
+    auto splices = [](const ReviewObject& o) {
+        return o.format == LabelFormat::Json && o.spans.spliceable;
+    };
     for (int oi : changed) {
         const ReviewObject& o = objects_[std::size_t(oi)];
-        if (!fileMatches(root_, o.label))
-            throw IoError((root_ / o.label.path).string() +
-                          ": changed on disk since the dataset was opened; open it again");
+        if (!splices(o) && !fileMatches(root_, o.label))
+            throw changedOnDisk(o);
     }
 
     Changed total;
@@ -445,45 +465,82 @@ ReviewSaveResult ReviewDataset::save(const ReviewSaveOptions& opts) {
     // Each changed object's label file is written to its temporary in parallel (they are
     // independent), then they are renamed into place in object order.
     ObjectPublisher pub(root_);
-    std::vector<LabelData> written(changed.size());
+    struct Written {
+        LabelData skim; ///< the object's labels as saved
+        LabelEditSpans spans;
+        FileRecord record;
+    };
+    std::vector<Written> written(changed.size());
     std::vector<fs::path> temps(changed.size());
     for (std::size_t k = 0; k < changed.size(); ++k)
         temps[k] = pub.recordTemporary(objects_[std::size_t(changed[k])].label.path);
     std::vector<Changed> changes(changed.size());
     std::vector<std::string> errors(changed.size());
+    std::vector<char> stale(changed.size(), 0);
     tbb::parallel_for(std::size_t(0), changed.size(), [&](std::size_t k) {
         const int oi = changed[k];
         const ReviewObject& o = objects_[std::size_t(oi)];
         try {
-            LabelData d = o.labels;
-            for (std::size_t i = 0; i < d.candidates.size(); ++i) {
-                d.candidates[i].status = (o.state[i] & kReviewPruned) ? "pruned" : "kept";
-                d.reviewed[i] = (o.state[i] & kReviewReviewed) ? 1 : 0;
+            // The new statuses, flags, counts and history, on the skim and (when the file
+            // cannot be edited in place) on the whole labels.
+            auto update = [&](LabelData& d) {
+                for (std::size_t i = 0; i < d.candidates.size(); ++i) {
+                    d.candidates[i].status = (o.state[i] & kReviewPruned) ? "pruned" : "kept";
+                    d.reviewed[i] = (o.state[i] & kReviewReviewed) ? 1 : 0;
+                }
+                const ReviewCounts c = counts(oi);
+                d.summary.counts.candidates = c.candidates;
+                d.summary.counts.kept = c.kept;
+                d.summary.counts.pruned = c.pruned;
+                d.summary.counts.reviewed = c.reviewed;
+                changes[k] = diff(o.saved, o.state);
+                json rules = json::array();
+                for (const auto& [rule, objs] : rules_)
+                    if (std::binary_search(objs.begin(), objs.end(), oi))
+                        rules.push_back(rule);
+                if (!d.review.is_array())
+                    d.review = json::array();
+                d.review.push_back({{"at", at},
+                                    {"by", by},
+                                    {"tool", opts.tool},
+                                    {"rules", rules},
+                                    {"changed", changedJson(changes[k])},
+                                    {"counts", countsJson(c)}});
+            };
+            Written& w = written[k];
+            w.skim = o.labels;
+            update(w.skim);
+            const fs::path file = root_ / o.label.path;
+            if (splices(o)) {
+                const std::string bytes = readFile(file);
+                if (bytes.size() != o.spans.size || (long long)bytes.size() != o.label.size ||
+                    std::hash<std::string_view>()(bytes) != o.spans.hash) {
+                    stale[k] = 1;
+                    return;
+                }
+                const std::string out = spliceJsonLabels(bytes, o.spans, w.skim, indent_, &w.spans);
+                writeBytes(temps[k], out);
+                w.record = {o.label.path, (long long)out.size(), sha256Hex(out)};
+            } else {
+                LabelData d = readLabels(file);
+                update(d);
+                writeLabelFile(d, o.format, temps[k], indent_);
+                if (!fileDigest(temps[k], w.record.size, w.record.sha256))
+                    throw WriteError(temps[k].string() + ": written file cannot be read back");
+                w.record.path = o.label.path;
+                if (o.format == LabelFormat::Json) {
+                    w.skim = skimJsonLabels(readFile(temps[k]), file.string(), &w.spans);
+                } else {
+                    w.skim = std::move(d); // HDF5 keeps its whole labels
+                }
             }
-            const ReviewCounts c = counts(oi);
-            d.summary.counts.candidates = c.candidates;
-            d.summary.counts.kept = c.kept;
-            d.summary.counts.pruned = c.pruned;
-            d.summary.counts.reviewed = c.reviewed;
-            changes[k] = diff(o.saved, o.state);
-            json rules = json::array();
-            for (const auto& [rule, objs] : rules_)
-                if (std::binary_search(objs.begin(), objs.end(), oi))
-                    rules.push_back(rule);
-            if (!d.review.is_array())
-                d.review = json::array();
-            d.review.push_back({{"at", at},
-                                {"by", by},
-                                {"tool", opts.tool},
-                                {"rules", rules},
-                                {"changed", changedJson(changes[k])},
-                                {"counts", countsJson(c)}});
-            writeLabelFile(d, o.format, temps[k], indent_);
-            written[k] = std::move(d);
         } catch (const std::exception& e) {
             errors[k] = e.what();
         }
     });
+    for (std::size_t k = 0; k < changed.size(); ++k)
+        if (stale[k])
+            throw changedOnDisk(objects_[std::size_t(changed[k])]);
     for (const auto& e : errors)
         if (!e.empty())
             throw WriteError(e);
@@ -491,15 +548,17 @@ ReviewSaveResult ReviewDataset::save(const ReviewSaveOptions& opts) {
         const int oi = changed[k];
         ReviewObject& o = objects_[std::size_t(oi)];
         pub.publishRecord(o.label.path);
-        FileRecord rec{o.label.path, 0, ""};
-        if (!fileDigest(root_ / o.label.path, rec.size, rec.sha256))
-            throw WriteError((root_ / o.label.path).string() + ": cannot be read back");
         // The label file is in place: from now on it is what the disk holds, and the manifest
         // owes it its new record (kept owed if the manifest cannot be written now).
         total += changes[k];
-        o.labels = std::move(written[k]);
-        o.label = rec;
+        o.labels = std::move(written[k].skim);
+        o.spans = std::move(written[k].spans);
+        o.label = written[k].record;
         o.saved = o.state;
+        {
+            const std::lock_guard<std::mutex> lock(*fullMutex_);
+            full_[std::size_t(oi)].reset();
+        }
         pending_.insert(oi);
         res.objects.push_back(o.id);
     }

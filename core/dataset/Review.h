@@ -21,6 +21,8 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
+#include <mutex>
 #include <set>
 #include <string>
 #include <string_view>
@@ -63,11 +65,14 @@ struct ReviewCounts {
 struct ReviewObject {
     std::string id, name, source, sha256;
     LabelFormat format = LabelFormat::Json;
-    FileRecord label;               ///< its label file as on disk (path relative to the root)
-    LabelData labels;               ///< as last read or saved
-    std::vector<ReviewState> state; ///< current, per candidate
-    std::vector<ReviewState> saved; ///< as on disk
-    std::vector<int> views;         ///< per candidate: how many views list it
+    FileRecord label; ///< its label file as on disk (path relative to the root)
+    /// As last read or saved, skimmed: what the review reads (skimJsonLabels); the geometry
+    /// is in ReviewDataset::fullLabels.
+    LabelData labels;
+    LabelEditSpans spans;                    ///< where a save edits its JSON label file in place
+    std::vector<ReviewState> state;          ///< current, per candidate
+    std::vector<ReviewState> saved;          ///< as on disk
+    std::vector<int> views;                  ///< per candidate: how many views list it
     std::unordered_map<long long, int> byId; ///< candidate id -> index
 };
 
@@ -94,6 +99,9 @@ public:
     const nlohmann::json& manifestConfig() const { return config_; }
     const std::string& gripper() const { return gripper_; }
     const std::vector<ReviewObject>& objects() const { return objects_; }
+    /// An object's whole label file (contacts, poses, pixels...), read on first use and kept;
+    /// its statuses are those on disk. Throws IoError when the file changed or is unreadable.
+    std::shared_ptr<const LabelData> fullLabels(int object) const;
     /// Index of the object with this id, -1 when none.
     int findObject(const std::string& id) const;
 
@@ -114,9 +122,15 @@ public:
 
     /// Candidates the rule matches, in object then candidate order (every object, or one).
     std::vector<CandidateRef> matches(const ReviewRule& rule, int object = -1) const;
-    /// The action that prunes (or keeps) these candidates; those already so are left out.
-    ReviewAction setPruned(const std::vector<CandidateRef>& cands, bool pruned) const;
-    ReviewAction setReviewed(const std::vector<CandidateRef>& cands, bool reviewed) const;
+    /// The action that sets (or clears) a state bit of these candidates; those already so are
+    /// left out.
+    ReviewAction setState(const std::vector<CandidateRef>& cands, ReviewState bit, bool on) const;
+    ReviewAction setPruned(const std::vector<CandidateRef>& cands, bool pruned) const {
+        return setState(cands, kReviewPruned, pruned);
+    }
+    ReviewAction setReviewed(const std::vector<CandidateRef>& cands, bool reviewed) const {
+        return setState(cands, kReviewReviewed, reviewed);
+    }
     /// Prune every kept candidate the rule matches.
     ReviewAction pruneWhere(const ReviewRule& rule, int object = -1) const;
 
@@ -148,6 +162,9 @@ private:
     std::vector<std::pair<std::string, std::vector<int>>> rules_;
     /// Objects whose label file was rewritten but not yet recorded in the manifest.
     std::set<int> pending_;
+    /// fullLabels' cache, per object (shared by copies: it holds what the disk holds).
+    std::shared_ptr<std::mutex> fullMutex_ = std::make_shared<std::mutex>();
+    mutable std::vector<std::shared_ptr<const LabelData>> full_;
 };
 
 } // namespace gf

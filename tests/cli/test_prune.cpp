@@ -415,6 +415,240 @@ private slots:
         QVERIFY(snapshot(a.toStdString()) == onDisk);
     }
 
+    // The review reads label files with a scanner that skips what it does not use and saves by
+    // editing the bytes in place: what it reads must equal the full reader's values, and what it
+    // writes must equal the writer's bytes for the same labels, compact and indented, on the
+    // first review and on one over an existing history.
+    void skimAndSpliceEqualTheFullReaderAndWriter() {
+        for (int indent : {-1, 2}) {
+            const QString out = dir(QString("skim-%1").arg(indent));
+            exportTo(out, "json", {{"export", {{"json_indent", indent}}}});
+            const json m = json::parse(slurpFile(out.toStdString() + "/dataset.json"));
+            for (const auto& o : m["objects"]) {
+                const fs::path file =
+                    out.toStdString() + "/" + o["labels"]["path"].get<std::string>();
+                std::string bytes = slurpFile(file);
+                gf::LabelData full = gf::readLabels(file);
+                gf::LabelEditSpans sp;
+                gf::LabelData skim = gf::skimJsonLabels(bytes, file.string(), &sp);
+                QVERIFY(sp.spliceable);
+                QCOMPARE(sp.views(), full.views.size());
+                QVERIFY(skim.summary.identity.id == full.summary.identity.id);
+                QVERIFY(skim.summary.counts == full.summary.counts);
+                QCOMPARE(skim.summary.files.size(), full.summary.files.size());
+                QVERIFY(skim.object == full.object);
+                QCOMPARE(skim.candidates.size(), full.candidates.size());
+                QVERIFY(!full.candidates.empty());
+                for (std::size_t i = 0; i < full.candidates.size(); ++i) {
+                    const auto &a = skim.candidates[i], &b = full.candidates[i];
+                    QCOMPARE(a.id, b.id);
+                    QCOMPARE(a.width, b.width);
+                    QCOMPARE(a.mode, b.mode);
+                    QVERIFY(a.freeApproaches == b.freeApproaches);
+                    QCOMPARE(a.status, b.status);
+                    QCOMPARE(a.metrics.size(), b.metrics.size());
+                    for (const auto& [k, v] : b.metrics)
+                        QVERIFY(std::isnan(v) ? std::isnan(a.metrics.at(k)) : a.metrics.at(k) == v);
+                    QVERIFY(a.contacts.empty()); // geometry is the full reader's
+                }
+                QVERIFY(skim.reviewed == full.reviewed);
+                QCOMPARE(skim.views.size(), full.views.size());
+                for (std::size_t v = 0; v < full.views.size(); ++v) {
+                    QCOMPARE(skim.views[v].index, full.views[v].index);
+                    QCOMPARE(skim.views[v].files.png, full.views[v].files.png);
+                    QCOMPARE(skim.views[v].noise, full.views[v].noise);
+                    QVERIFY(skim.views[v].candidates == full.views[v].candidates);
+                    QVERIFY(skim.views[v].status == full.views[v].status);
+                    QVERIFY(skim.views[v].pixels.empty());
+                }
+                // Two reviews in a row: the first adds the history, the second extends it.
+                for (int round = 0; round < 2; ++round) {
+                    auto change = [&](gf::LabelData& d) {
+                        for (std::size_t i = 0; i < d.candidates.size(); ++i) {
+                            const bool prune = (i + std::size_t(round)) % 3 == 0;
+                            d.candidates[i].status = prune ? "pruned" : "kept";
+                            d.reviewed[i] = (i + std::size_t(round)) % 5 == 0;
+                            d.summary.counts.pruned += prune ? 1 : 0;
+                        }
+                        d.summary.counts.kept =
+                            d.summary.counts.candidates - d.summary.counts.pruned;
+                        d.summary.counts.reviewed = 42 + round;
+                        d.review.push_back(
+                            {{"at", "2026-12-15T08:00:0" + std::to_string(round) + "Z"},
+                             {"by", "t\u00e9ster \"q\""},
+                             {"rules", json::array({"epsilon < 0.5"})},
+                             {"counts", {{"kept", round}}}});
+                    };
+                    full.summary.counts.pruned = skim.summary.counts.pruned = 0;
+                    change(full);
+                    change(skim);
+                    const fs::path expectFile = file.string() + ".expect";
+                    gf::writeLabelFile(full, gf::LabelFormat::Json, expectFile, indent);
+                    const std::string expect = slurpFile(expectFile);
+                    fs::remove(expectFile);
+                    gf::LabelEditSpans after;
+                    const std::string got = gf::spliceJsonLabels(bytes, sp, skim, indent, &after);
+                    QVERIFY2(got == expect, qPrintable(QString("%1, indent %2, round %3")
+                                                           .arg(file.c_str())
+                                                           .arg(indent)
+                                                           .arg(round)));
+                    // The spans of the result are where a fresh scan finds them.
+                    gf::LabelEditSpans again;
+                    gf::skimJsonLabels(got, file.string(), &again);
+                    QCOMPARE(after.status.begin, again.status.begin);
+                    QCOMPARE(after.status.end, again.status.end);
+                    QCOMPARE(after.counts.end, again.counts.end);
+                    QCOMPARE(after.review.begin, again.review.begin);
+                    QCOMPARE(after.review.end, again.review.end);
+                    QCOMPARE(after.viewStatus.back().end, again.viewStatus.back().end);
+                    QCOMPARE(after.hash, again.hash);
+                    QVERIFY(after.hasReview);
+                    bytes = got;
+                    sp = after;
+                }
+            }
+        }
+    }
+
+    void skimRejectsMalformedLabelFilesClearly() {
+        const QString out = dir("skim-bad");
+        exportTo(out, "json");
+        const fs::path file = out.toStdString() + "/" + labelRel(out, "cube");
+        const std::string good = slurpFile(file);
+        QVERIFY_THROWS_NO_EXCEPTION(gf::skimJsonLabels(good, "f.json"));
+        auto expectError = [&](const std::string& bytes, const QString& what) {
+            try {
+                gf::skimJsonLabels(bytes, "f.json");
+            } catch (const gf::IoError& e) {
+                const QString msg = e.what();
+                QVERIFY2(msg.startsWith("f.json: ") && msg.contains(what),
+                         qPrintable(msg + " (expected " + what + ")"));
+                return;
+            }
+            QFAIL(qPrintable("accepted: " + what));
+        };
+        // Truncated anywhere, also inside the skipped geometry.
+        for (double f : {0.0, 0.1, 0.3, 0.5, 0.9, 0.999})
+            expectError(good.substr(0, std::size_t(double(good.size()) * f)), "malformed");
+        // A broken number inside the skipped contacts (same size: it could be a corrupted copy).
+        std::string s = good;
+        const std::size_t c = s.find("\"contacts\":[[[");
+        QVERIFY(c != std::string::npos);
+        const std::size_t digit = s.find_first_of("123456789", c + 14);
+        s[digit] = 'x';
+        expectError(s, "byte " + QString::number(digit));
+        // A missing comma in the pixels, a bad literal in the visibility.
+        s = good;
+        const std::size_t px = s.find("\"pixels\":[[[");
+        QVERIFY(px != std::string::npos);
+        s[s.find(',', px + 12)] = ' ';
+        expectError(s, "expected ',' or ']'");
+        s = good;
+        const std::size_t vis = s.find("true", s.find("\"visible\":"));
+        s.replace(vis, 4, "tru3");
+        expectError(s, "expected true");
+        // A column shorter than the count, a missing key, text after the document.
+        s = good;
+        const std::size_t cnt = s.find("\"count\":");
+        s.insert(cnt + 8, "1");
+        expectError(s, "\"count\" says");
+        s = good;
+        s.replace(s.find("\"resume_key\""), 12, "\"resume_kez\"");
+        expectError(s, "\"resume_key\" is missing");
+        expectError(good + "{}", "text after the end");
+        expectError("[]", "expected '{'");
+        // Deep nesting in an unknown member is rejected without exhausting the stack.
+        s = good;
+        s.insert(1, "\"x\":" + std::string(100000, '[') + ",");
+        expectError(s, "malformed");
+    }
+
+    // The review's save edits label files in place; the files must be the writer's, HDF5 too
+    // (rewritten whole), and a label file changed since the open must be refused.
+    void reviewSaveEqualsTheWriterAndRefusesChangedLabels() {
+        for (const char* labels : {"json", "hdf5"}) {
+            const QString out = dir(QString("splice-save-%1").arg(labels));
+            exportTo(out, labels);
+            const std::string root = out.toStdString() + "/";
+            const auto before = snapshot(root);
+            gf::ReviewDataset ds = gf::ReviewDataset::open(root);
+            const auto fmtOf =
+                std::string(labels) == "json" ? gf::LabelFormat::Json : gf::LabelFormat::Hdf5;
+            for (int round = 0; round < 2; ++round) {
+                std::vector<gf::CandidateRef> mark, third;
+                for (int o = 0; o < int(ds.objects().size()); ++o) {
+                    mark.push_back({o, round});
+                    for (int i = 0; i < int(ds.objects()[std::size_t(o)].state.size()); i += 3)
+                        third.push_back({o, i});
+                }
+                if (round == 0)
+                    ds.apply(ds.setPruned(third, true));
+                else
+                    ds.apply(ds.pruneWhere(ds.parseRule("views >= 1")));
+                ds.apply(ds.setReviewed(mark, true));
+                std::vector<gf::LabelData> expect;
+                std::vector<gf::ReviewObject> objs = ds.objects();
+                for (const auto& o : objs)
+                    expect.push_back(gf::readLabels(root + o.label.path));
+                gf::ReviewSaveOptions so;
+                so.by = "tester";
+                so.at = "2026-12-15T09:00:00Z";
+                const auto res = ds.save(so);
+                QCOMPARE(res.objects.size(), objs.size());
+                for (std::size_t k = 0; k < objs.size(); ++k) {
+                    gf::LabelData& d = expect[k];
+                    const fs::path file = root + objs[k].label.path;
+                    const gf::LabelData saved = gf::readLabels(file);
+                    for (std::size_t i = 0; i < d.candidates.size(); ++i) {
+                        d.candidates[i].status =
+                            (objs[k].state[i] & gf::kReviewPruned) ? "pruned" : "kept";
+                        d.reviewed[i] = (objs[k].state[i] & gf::kReviewReviewed) ? 1 : 0;
+                    }
+                    d.summary.counts = saved.summary.counts;
+                    QVERIFY(saved.review.size() == std::size_t(round + 1));
+                    d.review.push_back(saved.review.back());
+                    const fs::path e = file.string() + ".expect";
+                    gf::writeLabelFile(d, fmtOf, e, -1);
+                    QVERIFY2(slurpFile(e) == slurpFile(file),
+                             qPrintable(QString("%1 round %2").arg(file.c_str()).arg(round)));
+                    fs::remove(e);
+                    QCOMPARE(saved.summary.counts.pruned,
+                             (long long)std::count_if(
+                                 d.candidates.begin(), d.candidates.end(),
+                                 [](const auto& c) { return c.status == "pruned"; }));
+                }
+                const auto bad = verifyDataset(out.toStdString());
+                QVERIFY2(bad.empty(), bad.empty() ? "" : bad[0].c_str());
+            }
+            QVERIFY(snapshot(root) != before);
+            // The whole labels after a save are the new file's.
+            const auto fullAfter = ds.fullLabels(0);
+            QCOMPARE(fullAfter->review.size(), std::size_t(2));
+
+            // A label file changed in place (same size) since the open: refused, nothing written.
+            gf::ReviewDataset stale = gf::ReviewDataset::open(root);
+            stale.apply(stale.setPruned({{0, 0}}, !stale.pruned({0, 0})));
+            const fs::path file0 = root + stale.objects()[0].label.path;
+            std::string bytes = slurpFile(file0);
+            const std::size_t at = bytes.size() / 2;
+            bytes[at] = char(bytes[at] ^ 1);
+            {
+                std::ofstream f(file0, std::ios::binary | std::ios::trunc);
+                f << bytes;
+            }
+            const auto onDisk = snapshot(root);
+            bool refused = false;
+            try {
+                stale.save();
+            } catch (const gf::IoError& e) {
+                refused =
+                    QString(e.what()).contains("changed on disk since the dataset was opened");
+            }
+            QVERIFY2(refused, labels);
+            QVERIFY(snapshot(root) == onDisk);
+        }
+    }
+
     void reexportRefusesToReplaceReviewedLabels() {
         const QString out = dir("reexport");
         exportTo(out, "json");
