@@ -124,6 +124,7 @@ QPointF DepthView::toWidget(double u, double v) const {
 void DepthView::paintEvent(QPaintEvent*) {
     QPainter p(this);
     drawn_ = 0;
+    drawnPruned_ = 0;
     p.fillRect(rect(), QColor(40, 42, 48));
     if (!view_) {
         p.setPen(Qt::lightGray);
@@ -135,7 +136,7 @@ void DepthView::paintEvent(QPaintEvent*) {
     p.setRenderHint(QPainter::Antialiasing);
     // Grasps visible in this view, at their contact pixels.
     for (const ViewGrasp& g : view_->grasps) {
-        if (!shown(g.candidate))
+        if (!drawn(g.candidate))
             continue;
         ++drawn_;
         const bool sel = g.candidate == selected_;
@@ -146,6 +147,16 @@ void DepthView::paintEvent(QPaintEvent*) {
         if (n == 2 && sel) {
             p.setPen(QPen(QColor(255, 240, 40), 3));
             p.drawLine(pts[0], pts[1]);
+        }
+        if (isPruned(g.candidate) && !sel) {
+            // Pruned: a grey cross per contact, unlike the white dots of kept grasps.
+            ++drawnPruned_;
+            p.setPen(QPen(QColor(150, 150, 150), 1.5));
+            for (std::size_t k = 0; k < n; ++k) {
+                p.drawLine(pts[k] + QPointF(-3, -3), pts[k] + QPointF(3, 3));
+                p.drawLine(pts[k] + QPointF(-3, 3), pts[k] + QPointF(3, -3));
+            }
+            continue;
         }
         for (std::size_t k = 0; k < n; ++k) {
             const bool vis = k < g.visibility.size() && g.visibility[k].visible();
@@ -170,6 +181,11 @@ void DepthView::paintEvent(QPaintEvent*) {
     p.drawText(QPointF(bar.right() + 3, bar.top() + 8), QString::number(zmin_, 'f', 3));
     p.drawText(QPointF(bar.right() + 3, bar.bottom()), QString::number(zmax_, 'f', 3));
     p.drawText(QPointF(bar.left() - 2, bar.top() - 3), QStringLiteral("depth m"));
+    if (!band_.isNull()) {
+        p.setPen(QPen(QColor(120, 200, 255), 1, Qt::DashLine));
+        p.setBrush(QColor(120, 200, 255, 40));
+        p.drawRect(band_);
+    }
     const QString grasps =
         shownIds_ ? tr("%1 of %2 visible grasps (filtered)").arg(drawn_).arg(view_->grasps.size())
                   : tr("%1 visible grasps").arg(view_->grasps.size());
@@ -179,17 +195,90 @@ void DepthView::paintEvent(QPaintEvent*) {
                                                         .arg(grasps));
 }
 
+void DepthView::setPruned(std::vector<CandidateId> ids) {
+    std::sort(ids.begin(), ids.end());
+    if (ids == pruned_)
+        return;
+    pruned_ = std::move(ids);
+    update();
+}
+
+void DepthView::setHidePruned(bool hide) {
+    if (hide == hidePruned_)
+        return;
+    hidePruned_ = hide;
+    update();
+}
+
+bool DepthView::isPruned(CandidateId candidate) const {
+    return std::binary_search(pruned_.begin(), pruned_.end(), candidate);
+}
+
+bool DepthView::drawn(CandidateId candidate) const {
+    return shown(candidate) && !(hidePruned_ && isPruned(candidate));
+}
+
+std::vector<CandidateId> DepthView::candidatesInRect(const QRectF& r) const {
+    std::vector<CandidateId> out;
+    if (!view_ || image_.isNull())
+        return out;
+    for (const ViewGrasp& g : view_->grasps) {
+        if (!drawn(g.candidate))
+            continue;
+        for (std::size_t k = 0; k < g.pixels.size(); ++k)
+            if (k < g.visibility.size() && g.visibility[k].visible() &&
+                r.contains(toWidget(g.pixels[k].x(), g.pixels[k].y()))) {
+                out.push_back(g.candidate);
+                break;
+            }
+    }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+}
+
+void DepthView::mouseMoveEvent(QMouseEvent* e) {
+    if (!press_ || !(e->buttons() & Qt::LeftButton))
+        return;
+    const QPointF d = e->position() - *press_;
+    if (band_.isNull() && std::abs(d.x()) + std::abs(d.y()) < 5)
+        return; // a click, not yet a drag
+    band_ = QRectF(*press_, e->position()).normalized();
+    update();
+}
+
+void DepthView::mouseReleaseEvent(QMouseEvent* e) {
+    if (e->button() != Qt::LeftButton || !press_)
+        return;
+    press_.reset();
+    if (band_.isNull()) {
+        pick(e->position());
+        return;
+    }
+    const QRectF r = band_;
+    band_ = QRectF();
+    update();
+    emit candidatesSelected(candidatesInRect(r));
+}
+
 void DepthView::mousePressEvent(QMouseEvent* e) {
+    if (e->button() == Qt::LeftButton) {
+        press_ = e->position();
+        band_ = QRectF();
+    }
+}
+
+void DepthView::pick(const QPointF& at) {
     if (!view_ || image_.isNull())
         return;
     CandidateId best = -1;
     double bestD = 10.0; // pixels on screen
     for (const ViewGrasp& g : view_->grasps)
         for (const Vec2& px : g.pixels) {
-            if (!shown(g.candidate))
+            if (!drawn(g.candidate))
                 break;
             const QPointF q = toWidget(px.x(), px.y());
-            const double d = std::hypot(q.x() - e->position().x(), q.y() - e->position().y());
+            const double d = std::hypot(q.x() - at.x(), q.y() - at.y());
             if (d < bestD) {
                 bestD = d;
                 best = g.candidate;

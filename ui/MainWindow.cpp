@@ -360,6 +360,12 @@ void MainWindow::buildDocks() {
     dl->addLayout(row);
     depth_ = new DepthView;
     connect(depth_, &DepthView::candidateClicked, this, &MainWindow::selectCandidate);
+    connect(actions_->hidePruned, &QAction::toggled, depth_, &DepthView::setHidePruned);
+    connect(depth_, &DepthView::candidatesSelected, this, [this](std::vector<CandidateId> ids) {
+        table_->selectCandidates(std::vector<long long>(ids.begin(), ids.end()));
+        status_->setText(
+            tr("%n candidate(s) selected (Delete prunes, K keeps)", nullptr, int(ids.size())));
+    });
     dl->addWidget(depth_, 1);
     auto* dDepth = dock(tr("Depth view"), "depthDock", depthPanel, Qt::BottomDockWidgetArea);
 
@@ -902,16 +908,25 @@ void MainWindow::reviewChanged() {
     const int cur = controller_->current();
     if (cur < 0) {
         reviewProgress_->clear();
+        reviewProgress_->setMinimumWidth(0);
         return;
     }
     const ObjectState& o = controller_->object(cur);
     const std::string key = o.source.datasetId();
     reviewProgress_->setText(reviewProgress());
+    // The status bar gives the stretching message what is left and may squeeze the readout
+    // below its text ("51 prune"): it claims its whole text, the message gives way.
+    reviewProgress_->setMinimumWidth(reviewProgress_->sizeHint().width());
     setWindowModified(review_->modified());
     // The views draw what the candidates say: give the current object's candidates the
     // review's statuses (a copy, only when one differs).
     if (!o.selection)
         return;
+    std::vector<CandidateId> pruned;
+    for (const auto& c : o.selection->candidates)
+        if (review_->pruned(key, c.id))
+            pruned.push_back(c.id);
+    depth_->setPruned(std::move(pruned));
     bool differs = false;
     for (const auto& c : o.selection->candidates)
         if (review_->pruned(key, c.id) != (c.status == "pruned")) {

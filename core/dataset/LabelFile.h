@@ -151,7 +151,8 @@ std::string spliceJsonLabels(std::string_view bytes, const LabelEditSpans& spans
 namespace detail {
 std::unique_ptr<LabelWriter> createHdf5Writer(const std::filesystem::path& file);
 LabelSummary readHdf5Summary(const std::filesystem::path& file);
-LabelData readHdf5Labels(const std::filesystem::path& file);
+/// `skim`: what skimJsonLabels reads of a JSON file, the rest left empty.
+LabelData readHdf5Labels(const std::filesystem::path& file, bool skim = false);
 /// The candidate columns both formats share, rounded.
 nlohmann::json filesJson(const std::vector<FileRecord>& files);
 std::vector<FileRecord> filesFromJson(const nlohmann::json& j, const std::string& where);

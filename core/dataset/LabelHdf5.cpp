@@ -533,7 +533,9 @@ LabelSummary readHdf5Summary(const fs::path& file) {
     return summaryOf(in, file);
 }
 
-LabelData readHdf5Labels(const fs::path& file) {
+LabelData readHdf5Labels(const fs::path& file, bool skim) {
+    // A skim (the review's open) leaves out the geometry, the poses, the trials and the
+    // pixels: the datasets it does not read are neither read nor decompressed.
     Hdf5In in(file);
     LabelData d;
     d.summary = summaryOf(in, file);
@@ -551,12 +553,15 @@ LabelData readHdf5Labels(const fs::path& file) {
     const std::size_t n = ids.size();
     const auto cdims = in.dims("grasps/contacts");
     const std::size_t c = cdims.size() == 3 ? std::size_t(cdims[1]) : 0;
-    const auto contacts = in.doubles("grasps/contacts");
-    const auto normals = in.doubles("grasps/normals");
-    const auto centers = in.doubles("grasps/centers");
-    const auto axes = in.doubles("grasps/axes");
-    const auto approaches = in.doubles("grasps/approaches");
-    const auto transforms = in.doubles("grasps/transforms");
+    auto geometry = [&](const char* name) {
+        return skim ? std::vector<double>() : in.doubles(name);
+    };
+    const auto contacts = geometry("grasps/contacts");
+    const auto normals = geometry("grasps/normals");
+    const auto centers = geometry("grasps/centers");
+    const auto axes = geometry("grasps/axes");
+    const auto approaches = geometry("grasps/approaches");
+    const auto transforms = geometry("grasps/transforms");
     const bool width = in.has("grasps/widths");
     const auto widths = width ? in.doubles("grasps/widths") : std::vector<double>();
     const auto modes = width ? in.strings("grasps/modes") : std::vector<std::string>();
@@ -564,8 +569,9 @@ LabelData readHdf5Labels(const fs::path& file) {
     const auto freeOff = in.longs("grasps/free_approach_offsets");
     const auto status = in.strings("grasps/status");
     const auto reviewed = in.bytes("grasps/reviewed");
-    if (contacts.size() != n * c * 3 || normals.size() != n * c * 3 || centers.size() != n * 3 ||
-        axes.size() != n * 3 || approaches.size() != n * 3 || transforms.size() != n * 16 ||
+    if ((!skim &&
+         (contacts.size() != n * c * 3 || normals.size() != n * c * 3 || centers.size() != n * 3 ||
+          axes.size() != n * 3 || approaches.size() != n * 3 || transforms.size() != n * 16)) ||
         freeOff.size() != n + 1 || status.size() != n || reviewed.size() != n ||
         (width && (widths.size() != n || modes.size() != n)))
         in.fail("grasps/* differ in length");
@@ -575,7 +581,7 @@ LabelData readHdf5Labels(const fs::path& file) {
         if (metrics[m].size() != n)
             in.fail("grasps/qualities/" + m + " has the wrong length");
     }
-    const bool trials = in.has("grasps/trials");
+    const bool trials = !skim && in.has("grasps/trials");
     std::vector<long long> tOff;
     std::vector<double> tGrav, tTrans, tRot;
     std::vector<unsigned char> tSucc;
@@ -596,18 +602,20 @@ LabelData readHdf5Labels(const fs::path& file) {
     for (std::size_t i = 0; i < n; ++i) {
         GraspCandidate g;
         g.id = ids[i];
-        for (std::size_t k = 0; k < c; ++k) {
-            g.contacts.push_back(v3(contacts, i * c + k));
-            g.normals.push_back(v3(normals, i * c + k));
+        if (!skim) {
+            for (std::size_t k = 0; k < c; ++k) {
+                g.contacts.push_back(v3(contacts, i * c + k));
+                g.normals.push_back(v3(normals, i * c + k));
+            }
+            g.center = v3(centers, i);
+            g.axis = v3(axes, i);
+            g.approach = v3(approaches, i);
+            Mat4 T;
+            for (int r = 0; r < 4; ++r)
+                for (int q = 0; q < 4; ++q)
+                    T(r, q) = transforms[i * 16 + std::size_t(r * 4 + q)];
+            d.T_object_gripper.push_back(T);
         }
-        g.center = v3(centers, i);
-        g.axis = v3(axes, i);
-        g.approach = v3(approaches, i);
-        Mat4 T;
-        for (int r = 0; r < 4; ++r)
-            for (int q = 0; q < 4; ++q)
-                T(r, q) = transforms[i * 16 + std::size_t(r * 4 + q)];
-        d.T_object_gripper.push_back(T);
         if (width) {
             g.width = widths[i];
             g.mode = modes[i];
@@ -632,41 +640,45 @@ LabelData readHdf5Labels(const fs::path& file) {
         d.candidates.push_back(std::move(g));
     }
     const auto vIndex = in.ints("views/index");
-    const auto vT = in.doubles("views/T_world_camera");
+    const auto vT = skim ? std::vector<double>() : in.doubles("views/T_world_camera");
     const auto vNoise = in.strings("views/noise");
     const auto vPng = in.strings("views/png"), vExr = in.strings("views/exr"),
                vPts = in.strings("views/points"), vCp = in.strings("views/clean_png"),
                vCe = in.strings("views/clean_exr");
     const auto vOff = in.longs("views/grasp_offsets");
     const auto vCand = in.ints("views/grasp_candidates");
-    const auto vPix = in.doubles("views/grasp_pixels");
-    const auto vVis = in.bytes("views/grasp_visible");
+    const auto vPix = skim ? std::vector<double>() : in.doubles("views/grasp_pixels");
+    const auto vVis = skim ? std::vector<unsigned char>() : in.bytes("views/grasp_visible");
     const bool haveStatus = in.has("views/grasp_status"); // 2.1
     const auto vStatus = haveStatus ? in.strings("views/grasp_status") : std::vector<std::string>();
     const std::size_t V = vIndex.size();
-    if (vT.size() != V * 16 || vNoise.size() != V || vPng.size() != V || vOff.size() != V + 1 ||
-        vPix.size() != vCand.size() * c * 2 || vVis.size() != vCand.size() * c ||
+    if ((!skim && (vT.size() != V * 16 || vPix.size() != vCand.size() * c * 2 ||
+                   vVis.size() != vCand.size() * c)) ||
+        vNoise.size() != V || vPng.size() != V || vOff.size() != V + 1 ||
         (haveStatus && vStatus.size() != vCand.size()))
         in.fail("views/* differ in length");
     for (std::size_t v = 0; v < V; ++v) {
         LabelView lv;
         lv.index = vIndex[v];
         lv.files = {vPng[v], vExr[v], vPts[v], vCp[v], vCe[v]};
-        for (int r = 0; r < 4; ++r)
-            for (int q = 0; q < 4; ++q)
-                lv.T_world_camera(r, q) = vT[v * 16 + std::size_t(r * 4 + q)];
+        if (!skim)
+            for (int r = 0; r < 4; ++r)
+                for (int q = 0; q < 4; ++q)
+                    lv.T_world_camera(r, q) = vT[v * 16 + std::size_t(r * 4 + q)];
         lv.noise = vNoise[v];
         for (long long k = vOff[v]; k < vOff[v + 1]; ++k) {
             const std::size_t q = std::size_t(k);
             lv.candidates.push_back(vCand.at(q));
-            std::vector<Vec2> px;
-            std::vector<char> vis;
-            for (std::size_t m = 0; m < c; ++m) {
-                px.emplace_back(vPix.at((q * c + m) * 2), vPix.at((q * c + m) * 2 + 1));
-                vis.push_back(char(vVis.at(q * c + m)));
+            if (!skim) {
+                std::vector<Vec2> px;
+                std::vector<char> vis;
+                for (std::size_t m = 0; m < c; ++m) {
+                    px.emplace_back(vPix.at((q * c + m) * 2), vPix.at((q * c + m) * 2 + 1));
+                    vis.push_back(char(vVis.at(q * c + m)));
+                }
+                lv.pixels.push_back(std::move(px));
+                lv.visible.push_back(std::move(vis));
             }
-            lv.pixels.push_back(std::move(px));
-            lv.visible.push_back(std::move(vis));
             if (haveStatus)
                 lv.status.push_back(vStatus[q]);
         }

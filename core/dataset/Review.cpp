@@ -140,7 +140,7 @@ ReviewDataset ReviewDataset::open(const fs::path& path) {
                 const std::string bytes = readFile(file);
                 o.labels = skimJsonLabels(bytes, file.string(), &o.spans);
             } else {
-                o.labels = readLabels(file);
+                o.labels = detail::readHdf5Labels(file, true);
             }
             if (o.labels.summary.identity.id != o.id)
                 throw IoError(file.string() + ": holds object \"" + o.labels.summary.identity.id +
@@ -164,13 +164,16 @@ std::shared_ptr<const LabelData> ReviewDataset::fullLabels(int object) const {
     if (slot)
         return slot;
     const ReviewObject& o = objects_[std::size_t(object)];
-    if (o.format == LabelFormat::Hdf5) // read whole at open
-        return slot = std::make_shared<const LabelData>(o.labels);
     const fs::path file = root_ / o.label.path;
-    const std::string bytes = readFile(file);
-    if (bytes.size() != o.spans.size || std::hash<std::string_view>()(bytes) != o.spans.hash)
+    if (o.format == LabelFormat::Json) {
+        const std::string bytes = readFile(file);
+        if (bytes.size() != o.spans.size || std::hash<std::string_view>()(bytes) != o.spans.hash)
+            throw IoError(file.string() + ": changed on disk since the dataset was opened; open "
+                                          "it again");
+    } else if (!fileMatches(root_, o.label)) {
         throw IoError(file.string() + ": changed on disk since the dataset was opened; open it "
                                       "again");
+    }
     LabelData d = readLabels(file);
     if (d.candidates.size() != o.labels.candidates.size())
         throw IoError(file.string() + ": changed on disk since the dataset was opened");
@@ -528,11 +531,8 @@ ReviewSaveResult ReviewDataset::save(const ReviewSaveOptions& opts) {
                 if (!fileDigest(temps[k], w.record.size, w.record.sha256))
                     throw WriteError(temps[k].string() + ": written file cannot be read back");
                 w.record.path = o.label.path;
-                if (o.format == LabelFormat::Json) {
+                if (o.format == LabelFormat::Json) // a 2.0 file, now one to edit in place
                     w.skim = skimJsonLabels(readFile(temps[k]), file.string(), &w.spans);
-                } else {
-                    w.skim = std::move(d); // HDF5 keeps its whole labels
-                }
             }
         } catch (const std::exception& e) {
             errors[k] = e.what();

@@ -8,6 +8,7 @@
 #include "core/dataset/Review.h"
 #include "ui/CandidateTable.h"
 #include "ui/Controller.h"
+#include "ui/DepthView.h"
 #include "ui/GuiMain.h"
 #include "ui/MainActions.h"
 #include "ui/MainWindow.h"
@@ -209,6 +210,15 @@ private slots:
         QTRY_COMPARE(w_->scene()->highlightedCandidates(), 0);
         const long long afterRule = w_->review()->dataset().counts().pruned;
         QVERIFY(afterRule > 3);
+        // The readout shows all of its text at 1280 x 800 (it clipped to "51 prune").
+        QCOMPARE(w_->size(), QSize(1280, 800));
+        QTRY_VERIFY2(progress->text().endsWith(" pruned"), qPrintable(progress->text()));
+        QTRY_VERIFY2(progress->width() >= progress->sizeHint().width(),
+                     qPrintable(QString("%1: %2 px of %3")
+                                    .arg(progress->text())
+                                    .arg(progress->width())
+                                    .arg(progress->sizeHint().width())));
+        QVERIFY(progress->visibleRegion().boundingRect().width() >= progress->sizeHint().width());
 
         QTest::keyClick(w_.get(), Qt::Key_Z, Qt::ControlModifier);
         QTRY_COMPARE(w_->review()->dataset().counts().pruned, 3LL);
@@ -276,6 +286,84 @@ private slots:
         QTest::mouseMove(w_->view3d(), r.center());
         QTest::mouseRelease(w_->view3d(), Qt::LeftButton, Qt::ControlModifier, r.bottomRight());
         QTRY_COMPARE(w_->table()->selectedCandidates(), expect);
+    }
+
+    // Pruned grasps in the depth view: drawn as crosses, hidden with the same toggle as in 3D;
+    // a drag selects exactly the grasps with a visible contact pixel in the rectangle.
+    void depthViewDrawsPrunedAndSelectsByRectangle() {
+        QTRY_VERIFY_WITH_TIMEOUT(currentLoaded(), 30000);
+        const std::string key = current().source.datasetId();
+        // The view with the most grasps.
+        int best = -1;
+        std::size_t most = 0;
+        for (const auto& [index, v] : current().views)
+            if (v && v->grasps.size() > most) {
+                most = v->grasps.size();
+                best = index;
+            }
+        QVERIFY(best >= 0 && most > 4);
+        w_->setCamera(best);
+        DepthView* dv = w_->depthView();
+        QTRY_VERIFY_WITH_TIMEOUT(dv->view() && dv->view()->pose.index == best, 20000);
+        // Prune half of this view's grasps' candidates (one undoable step), so both kinds show.
+        std::vector<CandidateId> half;
+        for (std::size_t g = 0; g < dv->view()->grasps.size(); g += 2)
+            half.push_back(dv->view()->grasps[g].candidate);
+        w_->table()->selectCandidates(std::vector<long long>(half.begin(), half.end()));
+        w_->table()->view()->setFocus();
+        QTest::keyClick(w_->table()->view(), Qt::Key_Delete);
+        int expectPruned = 0;
+        for (const ViewGrasp& g : dv->view()->grasps)
+            expectPruned += w_->review()->pruned(key, g.candidate) ? 1 : 0;
+        QVERIFY(expectPruned > 0 && expectPruned < int(most));
+        dv->repaint();
+        QTRY_COMPARE(dv->drawnPruned(), expectPruned);
+        QCOMPARE(dv->drawnGrasps(), int(most));
+        const QImage shot = gftest::windowPicture(*w_);
+        shot.save(QDir::tempPath() + "/graspforge-review-depth-pruned.png");
+        w_->actions()->hidePruned->setChecked(true);
+        dv->repaint();
+        QTRY_COMPARE(dv->drawnGrasps(), int(most) - expectPruned);
+        QCOMPARE(dv->drawnPruned(), 0);
+        w_->actions()->hidePruned->setChecked(false);
+        dv->repaint();
+        QTRY_COMPARE(dv->drawnGrasps(), int(most));
+
+        // A rectangle around the middle third of the drawn contacts.
+        std::vector<QPointF> pts;
+        for (const ViewGrasp& g : dv->view()->grasps)
+            for (std::size_t k = 0; k < g.pixels.size(); ++k)
+                if (k < g.visibility.size() && g.visibility[k].visible())
+                    pts.push_back(dv->widgetPoint(g.pixels[k]));
+        QVERIFY(pts.size() > 3);
+        std::sort(pts.begin(), pts.end(),
+                  [](const QPointF& a, const QPointF& b) { return a.x() < b.x(); });
+        const double x0 = pts[pts.size() / 3].x() - 0.5, x1 = pts[2 * pts.size() / 3].x() + 0.5;
+        const QRect r(QPoint(int(std::floor(x0)), 0), QPoint(int(std::ceil(x1)), dv->height() - 1));
+        std::vector<long long> expect;
+        for (const ViewGrasp& g : dv->view()->grasps)
+            for (std::size_t k = 0; k < g.pixels.size(); ++k)
+                if (k < g.visibility.size() && g.visibility[k].visible() &&
+                    QRectF(QPointF(r.left(), r.top()), QPointF(r.right(), r.bottom()))
+                        .contains(dv->widgetPoint(g.pixels[k]))) {
+                    expect.push_back((long long)g.candidate);
+                    break;
+                }
+        std::sort(expect.begin(), expect.end());
+        expect.erase(std::unique(expect.begin(), expect.end()), expect.end());
+        QVERIFY(!expect.empty() && expect.size() < most);
+        QTest::mousePress(dv, Qt::LeftButton, {}, r.topLeft());
+        QTest::mouseMove(dv, r.center());
+        QTest::mouseMove(dv, r.bottomRight());
+        const QImage band = gftest::windowPicture(*w_);
+        band.save(QDir::tempPath() + "/graspforge-review-depth-band.png");
+        QTest::mouseRelease(dv, Qt::LeftButton, {}, r.bottomRight());
+        QTRY_COMPARE(w_->table()->selectedCandidates(), expect);
+        // The selection is the table's: Delete prunes it.
+        w_->table()->view()->setFocus();
+        QTest::keyClick(w_->table()->view(), Qt::Key_Delete);
+        for (long long id : expect)
+            QTRY_VERIFY(w_->review()->pruned(key, CandidateId(id)));
     }
 
     void keyboardSteppingFollowsTheTableOrder() {
