@@ -12,6 +12,7 @@
 #include "BenchUtil.h"
 
 #include "core/mesh/Primitives.h"
+#include "ui/CandidateTable.h"
 #include "ui/Controller.h"
 #include "ui/FunnelPanel.h"
 #include "ui/GuiMain.h"
@@ -32,6 +33,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <random>
 
 using namespace gf;
 using namespace gf::ui;
@@ -100,6 +102,46 @@ public:
     static void initMain() { setDefaultSurfaceFormat(); }
 
 private slots:
+    // Sorting the review's table: 1000 candidates (the scale of one object of a reviewed
+    // dataset) with four metrics, sorted by each column both ways through the table the
+    // inspector shows (its QSortFilterProxyModel over the candidate model).
+    void sortThousandRows() {
+        auto sel = std::make_shared<SelectionResult>();
+        sel->gripper = "parallel_jaw";
+        std::mt19937 rng(3);
+        std::uniform_real_distribution<double> u(0, 1);
+        for (int i = 0; i < 1000; ++i) {
+            GraspCandidate c;
+            c.id = CandidateId(rng() % 1000000007ULL);
+            c.width = 0.02 + 0.05 * u(rng);
+            c.mode = i % 3 ? "squeeze" : "expand";
+            for (const char* m : {"epsilon", "ferrari_canny", "simulated_success", "wrench"})
+                c.metrics[m] = u(rng);
+            sel->candidates.push_back(std::move(c));
+        }
+        CandidateTable table;
+        table.resize(600, 800);
+        table.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&table));
+        table.setData(sel, std::vector<int>(1000, 2));
+        const int columns = table.model()->columnCount();
+        std::vector<double> ms;
+        for (int rep = 0; rep < 5; ++rep)
+            for (int c = 0; c < columns; ++c)
+                for (Qt::SortOrder o : {Qt::AscendingOrder, Qt::DescendingOrder}) {
+                    QElapsedTimer t;
+                    t.start();
+                    table.view()->sortByColumn(c, o);
+                    table.view()->viewport()->repaint();
+                    ms.push_back(t.nsecsElapsed() / 1e6);
+                }
+        std::sort(ms.begin(), ms.end());
+        qInfo("sort 1000 rows (%d columns x 2 orders x 5, sort + repaint): median %.1f ms, "
+              "max %.1f ms",
+              columns, ms[ms.size() / 2], ms.back());
+        QCOMPARE(table.model()->rowCount(), 1000);
+    }
+
     void thresholdChangeToScreen() {
         QTemporaryDir tmp;
         const QString file = tmp.filePath("torus25k.obj");

@@ -1006,17 +1006,33 @@ void MainWindow::openPruneWhere() {
     const int cur = controller_->current();
     if (cur < 0 || !controller_->object(cur).selection)
         return;
-    std::vector<RuleField> fields = review_->fields();
     const bool datasetWide = review_->hasDataset();
-    if (!datasetWide) {
-        showError(tr("Prune where"), tr("Rules apply to an opened dataset (File > Open dataset "
-                                        "for review); in live tuning, select and prune."));
-        return;
-    }
+    // Live tuning: the rule runs over the current object's candidates as computed now.
+    const std::vector<RuleField> fields =
+        datasetWide ? review_->fields()
+                    : ReviewSession::liveFields(controller_->object(cur).selection->candidates);
     const std::string key = reviewKey();
+    auto liveMatches = [this, key, fields](const ReviewRule& rule) {
+        const int c = controller_->current();
+        if (c < 0 || !controller_->object(c).selection)
+            return std::vector<long long>();
+        const ObjectState& o = controller_->object(c);
+        // A recompute that changed the columns: the rule's field indices are not theirs.
+        const auto now = ReviewSession::liveFields(o.selection->candidates);
+        if (now.size() != fields.size() ||
+            !std::equal(now.begin(), now.end(), fields.begin(),
+                        [](const RuleField& a, const RuleField& b) { return a.name == b.name; }))
+            return std::vector<long long>();
+        return review_->liveMatches(key, o.selection->candidates, o.visibleViews, rule);
+    };
     auto* dlg = new PruneWhereDialog(
         fields,
-        [this, key](const ReviewRule& rule, long long& total) {
+        [this, key, liveMatches](const ReviewRule& rule, long long& total) {
+            if (!review_->hasDataset()) {
+                std::vector<long long> ids = liveMatches(rule);
+                total = (long long)ids.size();
+                return ids;
+            }
             const ReviewDataset& ds = review_->dataset();
             std::vector<long long> ids;
             const int o = ds.findObject(key);
@@ -1036,10 +1052,17 @@ void MainWindow::openPruneWhere() {
     dlg->setAttribute(Qt::WA_DeleteOnClose);
     connect(dlg, &PruneWhereDialog::previewChanged, this,
             [this](std::vector<long long> ids) { scene_->setHighlighted(ids); });
-    connect(dlg, &QDialog::finished, this, [this, dlg, key](int result) {
+    connect(dlg, &QDialog::finished, this, [this, dlg, key, liveMatches](int result) {
         scene_->setHighlighted({});
         if (result != QDialog::Accepted || !dlg->valid())
             return;
+        if (!review_->hasDataset()) {
+            const int n = review_->pruneMatched(key, liveMatches(dlg->rule()), dlg->rule().text());
+            log(tr("prune where %1: %2 candidates pruned")
+                    .arg(QString::fromStdString(dlg->rule().text()))
+                    .arg(n));
+            return;
+        }
         const ReviewDataset& ds = review_->dataset();
         const int n = review_->pruneWhere(dlg->rule(), dlg->allObjects() ? -1 : ds.findObject(key));
         log(tr("prune where %1: %2 candidates pruned")

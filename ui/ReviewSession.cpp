@@ -5,6 +5,7 @@
 #include <QUndoCommand>
 #include <QUndoStack>
 
+#include <cmath>
 #include <set>
 
 namespace gf::ui {
@@ -169,6 +170,81 @@ int ReviewSession::pruneWhere(const ReviewRule& rule, int object) {
     if (!dataset_)
         return 0;
     return pushDataset(dataset_->pruneWhere(rule, object));
+}
+
+std::vector<RuleField> ReviewSession::liveFields(const std::vector<GraspCandidate>& cands) {
+    std::set<std::string> metrics;
+    bool width = false;
+    for (const auto& c : cands) {
+        for (const auto& [name, v] : c.metrics)
+            metrics.insert(name);
+        width = width || !c.mode.empty();
+    }
+    std::vector<RuleField> f;
+    for (const auto& m : metrics)
+        f.push_back({m, RuleField::Number, {}});
+    if (width) {
+        f.push_back({"width", RuleField::Number, {}});
+        f.push_back({"mode", RuleField::Text, {"squeeze", "expand"}});
+    }
+    for (const char* n : {"id", "views", "free_approaches", "reviewed"})
+        f.push_back({n, RuleField::Number, {}});
+    f.push_back({"status", RuleField::Text, {"kept", "pruned"}});
+    return f;
+}
+
+namespace {
+
+/// A live candidate as a rule sees it (the fields of liveFields, in their order).
+struct LiveRow : RuleRow {
+    const GraspCandidate* c = nullptr;
+    const std::vector<RuleField>* fields = nullptr;
+    int views = 0;
+    ReviewState state = 0;
+    double number(int i) const override {
+        const std::string& n = (*fields)[std::size_t(i)].name;
+        if (n == "width")
+            return c->mode.empty() ? NAN : c->width;
+        if (n == "id")
+            return double(c->id);
+        if (n == "views")
+            return views;
+        if (n == "free_approaches")
+            return double(c->freeApproaches.size());
+        if (n == "reviewed")
+            return (state & kReviewReviewed) ? 1 : 0;
+        const auto it = c->metrics.find(n);
+        return it == c->metrics.end() ? NAN : it->second;
+    }
+    std::string_view text(int i) const override {
+        const std::string& n = (*fields)[std::size_t(i)].name;
+        if (n == "mode")
+            return c->mode;
+        if (n == "status")
+            return (state & kReviewPruned) ? "pruned" : "kept";
+        return {};
+    }
+};
+
+} // namespace
+
+std::vector<long long> ReviewSession::liveMatches(const std::string& objectId,
+                                                  const std::vector<GraspCandidate>& cands,
+                                                  const std::vector<int>& views,
+                                                  const ReviewRule& rule) const {
+    // The rule was parsed against liveFields of these candidates: field indices are theirs.
+    const std::vector<RuleField> fields = liveFields(cands);
+    std::vector<long long> out;
+    LiveRow row;
+    row.fields = &fields;
+    for (std::size_t i = 0; i < cands.size(); ++i) {
+        row.c = &cands[i];
+        row.views = i < views.size() ? views[i] : 0;
+        row.state = state(objectId, cands[i].id);
+        if (!(row.state & kReviewPruned) && rule.matches(row))
+            out.push_back((long long)cands[i].id);
+    }
+    return out;
 }
 
 int ReviewSession::pruneMatched(const std::string& objectId, const std::vector<long long>& ids,

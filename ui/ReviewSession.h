@@ -52,6 +52,14 @@ public:
     std::vector<RuleField> fields() const;
     /// Dataset mode: prune what the rule matches, in one object (-1: all). One undo step.
     int pruneWhere(const ReviewRule& rule, int object = -1);
+    /// Live mode: what a rule can name of these candidates (their metrics, then width and mode
+    /// when they have them, id, views, free_approaches, reviewed, status: as for a dataset),
+    /// and the kept candidates a rule matches (`views`: per candidate row, how many views list
+    /// it; may be empty).
+    static std::vector<RuleField> liveFields(const std::vector<GraspCandidate>& cands);
+    std::vector<long long> liveMatches(const std::string& objectId,
+                                       const std::vector<GraspCandidate>& cands,
+                                       const std::vector<int>& views, const ReviewRule& rule) const;
     /// Live mode: prune these candidates as the result of `rule` (one undo step named by it).
     int pruneMatched(const std::string& objectId, const std::vector<long long>& ids,
                      const std::string& rule);
