@@ -26,6 +26,7 @@
 #include <QDoubleSpinBox>
 #include <QElapsedTimer>
 #include <QListWidget>
+#include <QTableView>
 #include <QTemporaryDir>
 #include <QTimer>
 #include <QVBoxLayout>
