@@ -360,6 +360,12 @@ void MainWindow::buildDocks() {
     dl->addLayout(row);
     depth_ = new DepthView;
     connect(depth_, &DepthView::candidateClicked, this, &MainWindow::selectCandidate);
+    connect(actions_->hidePruned, &QAction::toggled, depth_, &DepthView::setHidePruned);
+    connect(depth_, &DepthView::candidatesSelected, this, [this](std::vector<CandidateId> ids) {
+        table_->selectCandidates(std::vector<long long>(ids.begin(), ids.end()));
+        status_->setText(
+            tr("%n candidate(s) selected (Delete prunes, K keeps)", nullptr, int(ids.size())));
+    });
     dl->addWidget(depth_, 1);
     auto* dDepth = dock(tr("Depth view"), "depthDock", depthPanel, Qt::BottomDockWidgetArea);
 
@@ -821,7 +827,7 @@ bool MainWindow::openDataset(const QString& path) {
     cfg_ = dcfg;
     std::vector<ObjectState> objects;
     for (int i = 0; i < int(ds.objects().size()); ++i) {
-        DatasetObject d = datasetObject(ds, i);
+        DatasetObject d = datasetObject(ds, i, false); // geometry when shown
         ObjectState st;
         st.source = d.source;
         st.selection = d.selection;
@@ -852,7 +858,21 @@ void MainWindow::loadDatasetObject(int index) {
         datasetLoading_[std::size_t(index)])
         return;
     datasetLoading_[std::size_t(index)] = 1;
-    const DatasetObjectFiles files = datasetObjectFiles(review_->dataset(), index);
+    // The candidates' geometry and the camera poses now (one label file), the mesh and the
+    // depth images on a worker.
+    DatasetObjectFiles files;
+    try {
+        DatasetObject d = datasetObject(review_->dataset(), index);
+        controller_->updateObject(index, [&](ObjectState& o) {
+            o.selection = d.selection;
+            o.poses = d.poses;
+        });
+        files = datasetObjectFiles(review_->dataset(), index);
+    } catch (const std::exception& e) {
+        log(tr("error: ") + QString::fromStdString(e.what()));
+        status_->setText(QString::fromStdString(e.what()));
+        return;
+    }
     const Config cfg = cfg_;
     QPointer<MainWindow> self = this;
     const QString path = datasetPath_;
@@ -888,16 +908,25 @@ void MainWindow::reviewChanged() {
     const int cur = controller_->current();
     if (cur < 0) {
         reviewProgress_->clear();
+        reviewProgress_->setMinimumWidth(0);
         return;
     }
     const ObjectState& o = controller_->object(cur);
     const std::string key = o.source.datasetId();
     reviewProgress_->setText(reviewProgress());
+    // The status bar gives the stretching message what is left and may squeeze the readout
+    // below its text ("51 prune"): it claims its whole text, the message gives way.
+    reviewProgress_->setMinimumWidth(reviewProgress_->sizeHint().width());
     setWindowModified(review_->modified());
     // The views draw what the candidates say: give the current object's candidates the
     // review's statuses (a copy, only when one differs).
     if (!o.selection)
         return;
+    std::vector<CandidateId> pruned;
+    for (const auto& c : o.selection->candidates)
+        if (review_->pruned(key, c.id))
+            pruned.push_back(c.id);
+    depth_->setPruned(std::move(pruned));
     bool differs = false;
     for (const auto& c : o.selection->candidates)
         if (review_->pruned(key, c.id) != (c.status == "pruned")) {
@@ -977,17 +1006,33 @@ void MainWindow::openPruneWhere() {
     const int cur = controller_->current();
     if (cur < 0 || !controller_->object(cur).selection)
         return;
-    std::vector<RuleField> fields = review_->fields();
     const bool datasetWide = review_->hasDataset();
-    if (!datasetWide) {
-        showError(tr("Prune where"), tr("Rules apply to an opened dataset (File > Open dataset "
-                                        "for review); in live tuning, select and prune."));
-        return;
-    }
+    // Live tuning: the rule runs over the current object's candidates as computed now.
+    const std::vector<RuleField> fields =
+        datasetWide ? review_->fields()
+                    : ReviewSession::liveFields(controller_->object(cur).selection->candidates);
     const std::string key = reviewKey();
+    auto liveMatches = [this, key, fields](const ReviewRule& rule) {
+        const int c = controller_->current();
+        if (c < 0 || !controller_->object(c).selection)
+            return std::vector<long long>();
+        const ObjectState& o = controller_->object(c);
+        // A recompute that changed the columns: the rule's field indices are not theirs.
+        const auto now = ReviewSession::liveFields(o.selection->candidates);
+        if (now.size() != fields.size() ||
+            !std::equal(now.begin(), now.end(), fields.begin(),
+                        [](const RuleField& a, const RuleField& b) { return a.name == b.name; }))
+            return std::vector<long long>();
+        return review_->liveMatches(key, o.selection->candidates, o.visibleViews, rule);
+    };
     auto* dlg = new PruneWhereDialog(
         fields,
-        [this, key](const ReviewRule& rule, long long& total) {
+        [this, key, liveMatches](const ReviewRule& rule, long long& total) {
+            if (!review_->hasDataset()) {
+                std::vector<long long> ids = liveMatches(rule);
+                total = (long long)ids.size();
+                return ids;
+            }
             const ReviewDataset& ds = review_->dataset();
             std::vector<long long> ids;
             const int o = ds.findObject(key);
@@ -1007,10 +1052,17 @@ void MainWindow::openPruneWhere() {
     dlg->setAttribute(Qt::WA_DeleteOnClose);
     connect(dlg, &PruneWhereDialog::previewChanged, this,
             [this](std::vector<long long> ids) { scene_->setHighlighted(ids); });
-    connect(dlg, &QDialog::finished, this, [this, dlg, key](int result) {
+    connect(dlg, &QDialog::finished, this, [this, dlg, key, liveMatches](int result) {
         scene_->setHighlighted({});
         if (result != QDialog::Accepted || !dlg->valid())
             return;
+        if (!review_->hasDataset()) {
+            const int n = review_->pruneMatched(key, liveMatches(dlg->rule()), dlg->rule().text());
+            log(tr("prune where %1: %2 candidates pruned")
+                    .arg(QString::fromStdString(dlg->rule().text()))
+                    .arg(n));
+            return;
+        }
         const ReviewDataset& ds = review_->dataset();
         const int n = review_->pruneWhere(dlg->rule(), dlg->allObjects() ? -1 : ds.findObject(key));
         log(tr("prune where %1: %2 candidates pruned")
