@@ -20,13 +20,18 @@
 //      it, and grips that settle on a decomposition piece off the mesh, against the escaped /
 //      missed outcomes;
 //  (e) the rest detector: recorded trials (the whole hold simulated) against the early "held"
-//      verdicts, and how long the settle phase lasted.
-// Numbers and their reading: docs/PHYSICS.md.
+//      verdicts, and how long the settle phase lasted;
+//  (f) the friction cones' orientation: how much epsilon moves when the linearised cones turn
+//      about their normals, at 8 and 16 edges, and the documented orientation rule against the
+//      earlier frame-fixed one (docs/METRICS.md).
+// Numbers and their reading: docs/PHYSICS.md and docs/METRICS.md.
 //
 //   build/bench/physics_study [--candidates N] [--threads N] [--meshes a.off,b.off] [--only a,b]
-//                             [--parts sensitivity,agreement,disagreements,rest] [--explain N]
+//                             [--parts sensitivity,agreement,disagreements,rest,cones] [--explain
+//                             N]
 //                             [--show OBJECT:ID[:DIR],...] [--set KEY=VALUE]... [--extra]
 #include "BenchUtil.h"
+#include "core/grasp/Wrench.h"
 #include "core/metrics/Metric.h"
 #include "core/options/Options.h"
 #include "core/physics/Physics.h"
@@ -221,7 +226,8 @@ double meanSim(const std::vector<GraspCandidate>& cs) {
     return cs.empty() ? 0 : s / double(cs.size());
 }
 
-const std::vector<std::string> kResults = {"held", "slipped", "rotated", "escaped", "missed"};
+const std::vector<std::string> kResults = {"held",    "slipped", "rotated",
+                                           "escaped", "missed",  "shaken"};
 
 std::map<std::string, int> outcomes(const std::vector<GraspCandidate>& cs) {
     std::map<std::string, int> m;
@@ -270,6 +276,9 @@ void sensitivity(std::vector<StudyObject>& objs, bool extra) {
     add("density", {250, 500, 1000, 2000}, def.physics.density);
     add("max_translation", {0.005, 0.01, 0.02}, def.physics.max_translation);
     add("max_rotation", {5, 10, 20}, def.physics.max_rotation);
+    // The shake phase (off by default): shake_time 1 s at the default amplitudes, and the two
+    // amplitudes on their own.
+    add("shake_time", {0, 1}, def.physics.shake_time);
     if (extra) { // the numerical and fingertip defaults
         add("time_step", {0.0005, 0.001, 0.002}, def.physics.time_step);
         add("solver_iterations", {10, 30, 60}, def.physics.solver_iterations);
@@ -314,6 +323,8 @@ void sensitivity(std::vector<StudyObject>& objs, bool extra) {
                     P.finger_size = vs[v].value;
                 else if (vs[v].key == "hold_time")
                     P.hold_time = vs[v].value;
+                else if (vs[v].key == "shake_time")
+                    P.shake_time = vs[v].value;
                 cs = runSim(o, c, *model);
             }
             std::printf(" %10.3f", meanSim(cs));
@@ -322,7 +333,7 @@ void sensitivity(std::vector<StudyObject>& objs, bool extra) {
         }
         std::printf(" %8.1f\n", secondsSince(t0));
     }
-    std::printf("\nOutcome breakdown, %% of trials held/slipped/rotated/escaped/missed:\n");
+    std::printf("\nOutcome breakdown, %% of trials held/slipped/rotated/escaped/missed/shaken:\n");
     std::printf("%-17s %7s", "physics.", "value");
     for (const StudyObject& o : objs)
         std::printf(" %19s", o.name.c_str());
@@ -467,9 +478,10 @@ void agreement(std::vector<StudyObject>& objs, bool clean) {
         std::printf("\n== (b) Agreement of simulated_success with the analytic metrics ==\n");
     std::printf("(r_P = Pearson, r_S = Spearman over the candidates; const = one series is "
                 "constant)\n");
-    std::printf("%-10s %4s %6s %8s %6s %6s | %6s %6s | %6s %6s | %6s %6s | %-17s | %-17s | %6s\n",
-                "object", "n", "sim", "eps", "rfc", "fc", "eps_rP", "eps_rS", "rfc_rP", "rfc_rS",
-                "lev_rP", "lev_rS", "fc 2x2 ++/+-/-+/--", "rfc 2x2 ++/+-/-+/--", "static");
+    std::printf(
+        "%-10s %4s %6s %6s %8s %6s %6s | %6s %6s | %6s %6s | %6s %6s | %-17s | %-17s | %6s\n",
+        "object", "n", "sim", "sim_sd", "eps", "rfc", "fc", "eps_rP", "eps_rS", "rfc_rP", "rfc_rS",
+        "lev_rP", "lev_rS", "fc 2x2 ++/+-/-+/--", "rfc 2x2 ++/+-/-+/--", "static");
     std::vector<double> allSim, allEps, allRfc, allLev;
     for (const StudyObject& o : objs) {
         std::vector<double> sim, eps, rfc, fc, lev;
@@ -513,16 +525,25 @@ void agreement(std::vector<StudyObject>& objs, bool clean) {
         auto mean = [](const std::vector<double>& v) {
             return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
         };
-        std::printf("%-10s %4zu %6.3f %8.5f %6.3f %6.3f | %6s %6s | %6s %6s | %6s %6s | %-17s | "
-                    "%-17s | %5.1f%%\n",
-                    o.name.c_str(), sim.size(), mean(sim), mean(eps), mean(rfc), mean(fc),
+        auto sd = [&](const std::vector<double>& v) {
+            if (v.size() < 2)
+                return 0.0;
+            const double mv = mean(v);
+            double ss = 0;
+            for (double x : v)
+                ss += (x - mv) * (x - mv);
+            return std::sqrt(ss / double(v.size() - 1));
+        };
+        std::printf("%-10s %4zu %6.3f %6.3f %8.5f %6.3f %6.3f | %6s %6s | %6s %6s | %6s %6s | "
+                    "%-17s | %-17s | %5.1f%%\n",
+                    o.name.c_str(), sim.size(), mean(sim), sd(sim), mean(eps), mean(rfc), mean(fc),
                     fmtCorr(pearson(sim, eps)).c_str(), fmtCorr(spearman(sim, eps)).c_str(),
                     fmtCorr(pearson(sim, rfc)).c_str(), fmtCorr(spearman(sim, rfc)).c_str(),
                     fmtCorr(pearson(sim, lev)).c_str(), fmtCorr(spearman(sim, lev)).c_str(),
                     table(fc).c_str(), table(rfc).c_str(), total ? 100.0 * agree / total : 0.0);
     }
-    std::printf("%-10s %4zu %6s %8s %6s %6s | %6s %6s | %6s %6s | %6s %6s |\n", "pooled",
-                allSim.size(), "", "", "", "", fmtCorr(pearson(allSim, allEps)).c_str(),
+    std::printf("%-10s %4zu %6s %6s %8s %6s %6s | %6s %6s | %6s %6s | %6s %6s |\n", "pooled",
+                allSim.size(), "", "", "", "", "", fmtCorr(pearson(allSim, allEps)).c_str(),
                 fmtCorr(spearman(allSim, allEps)).c_str(), fmtCorr(pearson(allSim, allRfc)).c_str(),
                 fmtCorr(spearman(allSim, allRfc)).c_str(), fmtCorr(pearson(allSim, allLev)).c_str(),
                 fmtCorr(spearman(allSim, allLev)).c_str());
@@ -554,6 +575,8 @@ char resultCode(const std::string& r) {
         return 'e';
     if (r == "missed")
         return 'm';
+    if (r == "shaken")
+        return 'k';
     return '?';
 }
 
@@ -823,6 +846,70 @@ void startOverlaps(const std::vector<StudyObject>& objs) {
 /// (e) The rest detector: a trial is decided "held" as soon as the object is nearly at rest, so
 /// a recorded trial (which simulates the whole hold) shows whether the object later left the
 /// tolerances after all. Also: how long the settle phase lasted.
+/// (f) The friction cones' orientation: epsilon of every candidate with its cones turned about
+/// each normal by a fraction of the edge spacing (all contacts alike), against the documented rule
+/// (first edge towards the approach, docs/METRICS.md), at 8 and 16 edges; and the rule against
+/// the earlier frame-fixed orientation (anyPerpendicular).
+void coneOrientation(const std::vector<StudyObject>& objs) {
+    std::printf("\n== (f) Epsilon and the orientation of the linearised friction cones ==\n"
+                "(relative change of epsilon, candidates with epsilon > 0: median / 95th "
+                "percentile / max; turned = cones turned by 1/4, 1/2, 3/4 of the edge spacing; "
+                "frame = the frame-fixed orientation of earlier versions)\n");
+    std::printf("%-10s %5s | %-24s | %-24s | %-24s\n", "object", "n", "turned, 8 edges",
+                "turned, 16 edges", "frame vs rule, 8 edges");
+    auto eps = [](const GraspCandidate& c, const StudyObject& o, int m, double turn, bool rule) {
+        const double mu = trialFriction(o.cfg, o.cfg.gripper.type);
+        const PreparedMesh& pm = o.prepared->mesh;
+        const double L = torqueLength(pm), r = o.cfg.metrics.epsilon.pad_radius;
+        std::vector<Wrench> w;
+        for (std::size_t k = 0; k < c.contacts.size(); ++k) {
+            const Vec3 n = -c.normals[k].normalized();
+            Vec3 ref = Vec3::Zero();
+            if (rule) {
+                const Vec3 u = (c.approach - n * n.dot(c.approach)).normalized();
+                ref = Eigen::AngleAxisd(turn * 2 * kPi / m, n) * u;
+            }
+            const auto cw = contactWrenches({c.contacts[k]}, {n}, mu, m, pm.mass.com, L, ref);
+            w.insert(w.end(), cw.begin(), cw.end());
+            for (double sgn : {1.0, -1.0}) {
+                Wrench t = Wrench::Zero();
+                t.tail<3>() = sgn * mu * r * n / L;
+                w.push_back(t);
+            }
+        }
+        return epsilonQuality(w);
+    };
+    auto stats = [](std::vector<double> v) {
+        char b[64];
+        if (v.empty())
+            return std::string("-");
+        std::sort(v.begin(), v.end());
+        auto q = [&](double f) { return v[std::min(v.size() - 1, std::size_t(f * v.size()))]; };
+        std::snprintf(b, sizeof b, "%5.2f%% %5.2f%% %6.2f%%", 100 * q(0.5), 100 * q(0.95),
+                      100 * v.back());
+        return std::string(b);
+    };
+    for (const StudyObject& o : objs) {
+        std::vector<double> d8, d16, frame;
+        for (const GraspCandidate& c : o.cands) {
+            const double e8 = eps(c, o, 8, 0, true), e16 = eps(c, o, 16, 0, true);
+            if (!(e8 > 0))
+                continue;
+            double w8 = 0, w16 = 0;
+            for (double t : {0.25, 0.5, 0.75}) {
+                w8 = std::max(w8, std::abs(eps(c, o, 8, t, true) - e8) / e8);
+                if (e16 > 0)
+                    w16 = std::max(w16, std::abs(eps(c, o, 16, t, true) - e16) / e16);
+            }
+            d8.push_back(w8);
+            d16.push_back(w16);
+            frame.push_back(std::abs(eps(c, o, 8, 0, false) - e8) / e8);
+        }
+        std::printf("%-10s %5zu | %-24s | %-24s | %-24s\n", o.name.c_str(), d8.size(),
+                    stats(d8).c_str(), stats(d16).c_str(), stats(frame).c_str());
+    }
+}
+
 void restCheck(const std::vector<StudyObject>& objs, int maxCands) {
     std::printf("\n== (e) Early 'held' verdicts of the rest detector vs the full hold (recorded "
                 "trials, first %d candidates) ==\n",
@@ -1212,13 +1299,14 @@ int main(int argc, char** argv) {
     int candidates = 100, threads = 2, nExplain = 1, restCandidates = 40;
     bool extra = false;
     std::string meshes = "elephant.off,homer.off,rotor.off";
-    std::set<std::string> parts = {"sensitivity", "agreement", "disagreements", "rest"};
+    std::set<std::string> parts = {"sensitivity", "agreement", "disagreements", "rest", "cones"};
     std::vector<ShowRequest> show;
     std::set<std::string> only;
     const char* usage =
         "usage: physics_study [--candidates N] [--threads N] [--meshes a.off,b.off] [--only "
         "a,b]\n"
-        "                     [--parts sensitivity,agreement,disagreements,rest] [--explain N]\n"
+        "                     [--parts sensitivity,agreement,disagreements,rest,cones] [--explain "
+        "N]\n"
         "                     [--rest-candidates N] [--show OBJECT:ID[:DIR],...] [--set K=V]\n"
         "                     [--extra]\n"
         "  --candidates N  selection.max_candidates per object (default 100)\n"
@@ -1226,7 +1314,7 @@ int main(int argc, char** argv) {
         "  --meshes LIST   CGAL data meshes (file names in data/meshes of libcgal-dev's "
         "data.tar.gz, or paths), fit to 0.1 m (default elephant.off,homer.off,rotor.off)\n"
         "  --only LIST     only these objects (names: sphere, cube, cylinder, mesh stems)\n"
-        "  --parts LIST    which parts to run: sensitivity, agreement, disagreements, rest\n"
+        "  --parts LIST    which parts to run: sensitivity, agreement, disagreements, rest, cones\n"
         "                  (default: all; rest re-runs the first\n"
         "                  --rest-candidates N (40) candidates recorded over the whole hold)\n"
         "  --extra         sensitivity also over time_step, solver_iterations, finger_size and\n"
@@ -1373,6 +1461,11 @@ int main(int argc, char** argv) {
         agreement(objs, true);
         startOverlaps(objs);
         std::printf("agreement: %.1f s\n", secondsSince(t0));
+    }
+    if (parts.count("cones")) {
+        const auto t0 = Clock::now();
+        coneOrientation(objs);
+        std::printf("cones: %.1f s\n", secondsSince(t0));
     }
     if (parts.count("rest")) {
         const auto t0 = Clock::now();

@@ -18,7 +18,8 @@ struct TrialOutcome {
     double rotation = 0;    ///< deg, largest rotation after the grip settled
     /// "held"; "slipped" / "rotated" (moved or turned beyond the tolerance under gravity);
     /// "missed" (a fingertip never touched the object); "escaped" (the squeeze pushed the
-    /// object out of the grip before gravity was applied); "released" (the suction broke)
+    /// object out of the grip before gravity was applied); "released" (the suction broke);
+    /// "shaken" (held under gravity, then moved or turned beyond the tolerance in the shake)
     std::string result;
 };
 

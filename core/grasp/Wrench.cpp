@@ -24,12 +24,16 @@ double cosAtanMu(double mu) {
 
 } // namespace
 
-std::vector<Vec3> frictionConeEdges(const Vec3& inward, double mu, int edges) {
+std::vector<Vec3> frictionConeEdges(const Vec3& inward, double mu, int edges,
+                                    const Vec3& tangentRef) {
     std::vector<Vec3> out;
     if (edges <= 0)
         return out;
     const Vec3 n = inward.normalized();
-    const Vec3 u = anyPerpendicular(n);
+    const Vec3 t = tangentRef - n * n.dot(tangentRef);
+    const double refNorm = tangentRef.norm();
+    const Vec3 u =
+        refNorm > 0 && t.norm() > 1e-6 * refNorm ? Vec3(t.normalized()) : anyPerpendicular(n);
     const Vec3 v = n.cross(u);
     // cos / sin of the edge angles, computed once per thread and edge count (the same values as
     // computing them each time; robust_force_closure asks for them millions of times).
@@ -49,14 +53,14 @@ std::vector<Vec3> frictionConeEdges(const Vec3& inward, double mu, int edges) {
 
 std::vector<Wrench> contactWrenches(const std::vector<Vec3>& contacts,
                                     const std::vector<Vec3>& inwardNormals, double mu, int edges,
-                                    const Vec3& com, double length) {
+                                    const Vec3& com, double length, const Vec3& tangentRef) {
     std::vector<Wrench> out;
     const double invL = length > 0 ? 1.0 / length : 1.0;
     const std::size_t n = std::min(contacts.size(), inwardNormals.size());
     out.reserve(n * std::size_t(std::max(0, edges)));
     for (std::size_t c = 0; c < n; ++c) {
         const Vec3 r = contacts[c] - com;
-        for (const Vec3& f : frictionConeEdges(inwardNormals[c], mu, edges)) {
+        for (const Vec3& f : frictionConeEdges(inwardNormals[c], mu, edges, tangentRef)) {
             Wrench w;
             w.head<3>() = f;
             w.tail<3>() = r.cross(f) * invL;
@@ -68,8 +72,10 @@ std::vector<Wrench> contactWrenches(const std::vector<Vec3>& contacts,
 
 std::vector<Wrench> softFingerWrenches(const std::vector<Vec3>& contacts,
                                        const std::vector<Vec3>& inwardNormals, double mu, int edges,
-                                       const Vec3& com, double length, double torsional) {
-    std::vector<Wrench> out = contactWrenches(contacts, inwardNormals, mu, edges, com, length);
+                                       const Vec3& com, double length, double torsional,
+                                       const Vec3& tangentRef) {
+    std::vector<Wrench> out =
+        contactWrenches(contacts, inwardNormals, mu, edges, com, length, tangentRef);
     if (torsional <= 0)
         return out;
     const double invL = length > 0 ? 1.0 / length : 1.0;
@@ -265,7 +271,7 @@ double twoContactMinFriction(const Vec3& p1, const Vec3& n1, const Vec3& p2, con
 
 bool pointContactForceClosure(const std::vector<Vec3>& contacts,
                               const std::vector<Vec3>& inwardNormals, double mu, int edges,
-                              const Vec3& com, double length) {
+                              const Vec3& com, double length, const Vec3& tangentRef) {
     if (contacts.size() < 2 || inwardNormals.size() != contacts.size())
         return false;
     if (contacts.size() == 2)
@@ -273,7 +279,8 @@ bool pointContactForceClosure(const std::vector<Vec3>& contacts,
                                       mu);
     // Exact LP test (no hull): the origin strictly inside the convex hull of the wrenches, up to
     // kForceClosureTolerance (Wrench.h).
-    return wrenchForceClosure(contactWrenches(contacts, inwardNormals, mu, edges, com, length));
+    return wrenchForceClosure(
+        contactWrenches(contacts, inwardNormals, mu, edges, com, length, tangentRef));
 }
 
 } // namespace gf

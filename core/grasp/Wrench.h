@@ -14,13 +14,21 @@ using Wrench = Eigen::Matrix<double, 6, 1>;
 
 /// Unit force directions on the boundary of the friction cone at a contact whose inward normal
 /// (the direction the finger pushes) is `inward`, linearized with `edges` edges:
-/// f_k = inward + mu (cos t_k u + sin t_k v), normalized.
-std::vector<Vec3> frictionConeEdges(const Vec3& inward, double mu, int edges);
+/// f_k = normalize(n + mu (cos t_k u + sin t_k v)), t_k = 2 pi k / edges, n = unit inward,
+/// v = n x u. The first edge's tangent u is the part of `tangentRef` perpendicular to n,
+/// normalized (the metrics pass the grasp's approach direction, so a grasp's cones turn with the
+/// grasp and its quality does not depend on the object frame's axes; docs/METRICS.md). When
+/// tangentRef is zero or within 1e-6 of parallel to n, u = anyPerpendicular(n), which depends on
+/// the frame's axes.
+std::vector<Vec3> frictionConeEdges(const Vec3& inward, double mu, int edges,
+                                    const Vec3& tangentRef = Vec3::Zero());
 
-/// Contact wrenches of all cone edges of all contacts: (f, (p - com) x f / length).
+/// Contact wrenches of all cone edges of all contacts: (f, (p - com) x f / length), the cones
+/// oriented by `tangentRef` (frictionConeEdges).
 std::vector<Wrench> contactWrenches(const std::vector<Vec3>& contacts,
                                     const std::vector<Vec3>& inwardNormals, double mu, int edges,
-                                    const Vec3& com, double length);
+                                    const Vec3& com, double length,
+                                    const Vec3& tangentRef = Vec3::Zero());
 
 /// Soft-finger contact wrenches: the cone-edge wrenches of contactWrenches() plus, per contact,
 /// the two pure torsional wrenches (0, +-torsional * inward / length). `torsional` is the largest
@@ -29,7 +37,8 @@ std::vector<Wrench> contactWrenches(const std::vector<Vec3>& contacts,
 /// of every two-finger grasp is 0 without this term (Dex-Net and GraspIt use soft fingers too).
 std::vector<Wrench> softFingerWrenches(const std::vector<Vec3>& contacts,
                                        const std::vector<Vec3>& inwardNormals, double mu, int edges,
-                                       const Vec3& com, double length, double torsional);
+                                       const Vec3& com, double length, double torsional,
+                                       const Vec3& tangentRef = Vec3::Zero());
 
 /// Default pad radius of the soft-finger torsional friction model used by the epsilon metric (m),
 /// the default of metrics.epsilon.pad_radius: moment limit = pad radius * mu per unit normal force.
@@ -89,9 +98,10 @@ double twoContactMinFriction(const Vec3& p1, const Vec3& n1, const Vec3& p2, con
 /// Force closure of point contacts with friction (hard fingers): closed form for two contacts
 /// (Nguyen 1988); for three or more, the origin strictly inside the convex hull of the contact
 /// wrenches with `edges`-edge cones: wrenchForceClosure() (small LPs, no hull; exact up to
-/// kForceClosureTolerance relative to the largest wrench).
+/// kForceClosureTolerance relative to the largest wrench), the cones oriented by `tangentRef`.
 bool pointContactForceClosure(const std::vector<Vec3>& contacts,
                               const std::vector<Vec3>& inwardNormals, double mu, int edges,
-                              const Vec3& com, double length);
+                              const Vec3& com, double length,
+                              const Vec3& tangentRef = Vec3::Zero());
 
 } // namespace gf

@@ -157,7 +157,7 @@ bool passApproach(const Triple& t, const Params& P, const RayScene& scene, int& 
 
 bool passForceClosure(const Triple& t, const Params& P, const PreparedMesh& mesh) {
     return pointContactForceClosure({t.p[0], t.p[1], t.p[2]}, {-t.n[0], -t.n[1], -t.n[2]}, P.mu,
-                                    kConeEdges, mesh.mass.com, torqueLength(mesh));
+                                    kConeEdges, mesh.mass.com, torqueLength(mesh), t.axis);
 }
 
 void fillCandidate(const Triple& t, int freeMask, GraspCandidate& c) {

@@ -23,11 +23,12 @@ std::vector<Vec3> inward(const GraspCandidate& c) {
     return out;
 }
 
-// Force closure of point contacts with friction at the metrics' cone linearization.
+// Force closure of point contacts with friction at the metrics' cone linearization, the cones
+// oriented by the grasp's approach (docs/METRICS.md).
 bool forceClosure(const std::vector<Vec3>& contacts, const std::vector<Vec3>& inwardNormals,
-                  double mu, const PreparedMesh& mesh, const Config& cfg) {
+                  double mu, const Vec3& approach, const PreparedMesh& mesh, const Config& cfg) {
     return pointContactForceClosure(contacts, inwardNormals, mu, cfg.metrics.epsilon.cone_edges,
-                                    mesh.mass.com, torqueLength(mesh));
+                                    mesh.mass.com, torqueLength(mesh), approach);
 }
 
 // The friction coefficient the metrics evaluate at: the gripper's pads'.
@@ -39,8 +40,11 @@ class ForceClosureMetric : public Metric {
 public:
     MetricInfo describe() const override {
         return {"force_closure",
-                "1 when the contacts with friction mu (the gripper's) are in force closure "
-                "(two contacts: the axis lies in both friction cones, Nguyen 1988), else 0",
+                "1 when the point contacts with friction mu (the gripper's) are in force "
+                "closure, else 0. Two contacts: the segment p1p2 lies in both friction cones "
+                "(angle of each inward normal to the axis <= atan(mu), Nguyen 1988); three or "
+                "more: the origin strictly inside the convex hull of the epsilon metric's cone "
+                "wrenches without the torsional ones (docs/METRICS.md)",
                 0,
                 1,
                 true,
@@ -49,8 +53,10 @@ public:
                 {}};
     }
     double evaluate(const GraspCandidate& c, const MetricContext& ctx) const override {
-        return forceClosure(c.contacts, inward(c), padFriction(ctx), ctx.mesh, ctx.config) ? 1.0
-                                                                                           : 0.0;
+        return forceClosure(c.contacts, inward(c), padFriction(ctx), c.approach, ctx.mesh,
+                            ctx.config)
+                   ? 1.0
+                   : 0.0;
     }
 };
 
@@ -78,10 +84,14 @@ class EpsilonMetric : public Metric {
 public:
     MetricInfo describe() const override {
         return {"epsilon",
-                "Ferrari-Canny L1 quality: radius of the largest origin-centred ball in the convex "
-                "hull of the contact wrenches (friction cones with metrics.epsilon.cone_edges "
-                "edges at the gripper's mu, torques / characteristic length, soft fingers with a "
-                "torsional moment of metrics.epsilon.pad_radius x mu per unit normal force)",
+                "Ferrari-Canny L1 quality: distance from the origin to the nearest facet of the "
+                "convex hull of the contact wrenches (0 without force closure). Per contact p "
+                "with inward unit normal n: m = metrics.epsilon.cone_edges unit forces "
+                "f_k = normalize(n + mu (cos(2 pi k/m) u + sin(2 pi k/m) v)), u = the grasp's "
+                "approach made perpendicular to n, v = n x u, wrenches (f_k, (p - c) x f_k / L), "
+                "and two torsional wrenches (0, +-mu r n / L); mu = the gripper's friction, "
+                "r = metrics.epsilon.pad_radius, c = center_of_mass, L = characteristic_length "
+                "(docs/METRICS.md)",
                 0,
                 1,
                 true,
@@ -95,7 +105,7 @@ public:
         const double mu = padFriction(ctx);
         return epsilonQuality(softFingerWrenches(
             c.contacts, inward(c), mu, ctx.config.metrics.epsilon.cone_edges, ctx.mesh.mass.com,
-            torqueLength(ctx.mesh), ctx.config.metrics.epsilon.pad_radius * mu));
+            torqueLength(ctx.mesh), ctx.config.metrics.epsilon.pad_radius * mu, c.approach));
     }
 };
 
@@ -103,9 +113,12 @@ class RobustForceClosureMetric : public Metric {
 public:
     MetricInfo describe() const override {
         return {"robust_force_closure",
-                "Fraction of metrics.robust_force_closure.samples random perturbations (contact "
-                "position along the tangent plane, normal direction, friction) that keep force "
-                "closure",
+                "Fraction of metrics.robust_force_closure.samples perturbed copies of the grasp "
+                "in force closure (the force_closure test). Per copy and contact: the position "
+                "moved in the tangent plane by a 2-D Gaussian of std position_sigma, the normal "
+                "tilted by a Gaussian angle of std normal_sigma about a uniformly random tangent "
+                "axis; per copy: mu drawn from N(mu, friction_sigma), clipped at 0; one seeded "
+                "stream per candidate (docs/METRICS.md)",
                 0,
                 1,
                 true,
@@ -140,7 +153,7 @@ public:
                 n[k] = -(nk * std::cos(theta) + axis.cross(nk) * std::sin(theta)).normalized();
             }
             const double m = std::max(0.0, rng.normal(mu, rc.friction_sigma));
-            if (forceClosure(p, n, m, ctx.mesh, ctx.config))
+            if (forceClosure(p, n, m, c.approach, ctx.mesh, ctx.config))
                 ++kept;
         }
         return double(kept) / double(rc.samples);

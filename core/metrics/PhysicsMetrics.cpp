@@ -12,9 +12,11 @@ class SimulatedSuccessMetric final : public Metric {
 public:
     MetricInfo describe() const override {
         return {"simulated_success",
-                "Fraction of physics trials (Bullet; one per gravity direction) in which the "
-                "gripped object stays within physics.max_translation and physics.max_rotation "
-                "of where the grip left it",
+                "Fraction of physics trials (Bullet; one per gravity direction, "
+                "physics.gravity_directions) in which the gripped object stays within "
+                "physics.max_translation and physics.max_rotation of where the grip left it, "
+                "relative to the hand, through the gravity hold and the shake (when "
+                "physics.shake_time > 0; docs/PHYSICS.md)",
                 0.0,
                 1.0,
                 true,

@@ -11,6 +11,12 @@
 // direction for hold_time. The trial fails as soon as the object moved or turned more than the
 // tolerances from where the grip left it.
 //
+// With physics.shake_time > 0 a held grasp is then shaken (as ACRONYM's evaluation does): the
+// sliders and the cup hang from a kinematic palm instead of the static world, and the palm
+// oscillates along the approach and about the grasp axis through the grasp centre while gravity
+// keeps pulling (see shakePose()). The object's pose is then judged relative to the palm. Without
+// a shake the palm is the static world, so the gravity-only trial is the paper's, bit for bit.
+//
 // Point contacts cannot resist twisting about their normal, so each fingertip gets Bullet's
 // torsional ("spinning") friction mu x pad_radius: the soft-finger model of the epsilon metric.
 //
@@ -25,6 +31,7 @@
 #include "core/grippers/Gripper.h"
 #include "internal/PhysicsInternal.h"
 
+#include <BulletCollision/CollisionShapes/btEmptyShape.h>
 #include <BulletDynamics/ConstraintSolver/btFixedConstraint.h>
 #include <BulletDynamics/ConstraintSolver/btSliderConstraint.h>
 
@@ -49,6 +56,10 @@ struct World {
     btSequentialImpulseConstraintSolver solver;
     btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
     btRigidBody ground{btRigidBody::btRigidBodyConstructionInfo(0, nullptr, nullptr)};
+    /// The shake's moving palm (kinematic, colliding with nothing); absent without a shake.
+    btEmptyShape palmShape;
+    btDefaultMotionState palmMotion;
+    std::unique_ptr<btRigidBody> palm;
     std::vector<std::unique_ptr<btCollisionShape>> shapes;
     std::vector<std::unique_ptr<btRigidBody>> bodies;
     std::vector<std::unique_ptr<btTypedConstraint>> constraints;
@@ -58,7 +69,11 @@ struct World {
             world.removeConstraint(c.get());
         for (auto& b : bodies)
             world.removeRigidBody(b.get());
+        if (palm)
+            world.removeRigidBody(palm.get());
     }
+    /// What the hand hangs from: the shake's palm, else the static world.
+    btRigidBody& anchor() { return palm ? *palm : ground; }
 };
 
 /// Whether two objects overlap (penetrate by more than 0.05 mm).
@@ -83,6 +98,45 @@ double rotationDeg(const btTransform& a, const btTransform& b) {
     const btQuaternion q = a.getRotation() * b.getRotation().inverse();
     const double w = std::min(1.0, std::abs((double)q.getW()));
     return 2.0 * std::acos(w) * 180.0 / kPi;
+}
+
+/// The axes of the shake (world = object frame at the start): it translates along `linear` and
+/// turns about `angular` through `centre`.
+struct ShakeAxes {
+    Vec3 centre = Vec3::Zero();
+    Vec3 linear = Vec3::UnitZ();
+    Vec3 angular = Vec3::UnitX();
+};
+
+/// The approach (linear) and the grasp axis (angular) of a hand, through its grasp centre: the
+/// fingertips' centroid and the first fingertip's closing direction, or the cup's contact and its
+/// frame's y axis (perpendicular to the cup axis).
+ShakeAxes shakeAxes(const GraspCandidate& c, const PhysicsHand& hand) {
+    ShakeAxes a;
+    a.linear = c.approach.norm() > 0 ? Vec3(c.approach.normalized()) : Vec3::UnitZ();
+    if (hand.cup) {
+        a.centre = hand.cup->contact;
+        a.angular = hand.cup->attach.linear().col(1);
+        return a;
+    }
+    for (const PhysicsFingertip& f : hand.fingers)
+        a.centre += f.start.translation();
+    a.centre /= double(std::max<std::size_t>(1, hand.fingers.size()));
+    a.angular = hand.fingers.empty() ? Vec3::UnitX() : hand.fingers[0].closing();
+    return a;
+}
+
+/// The palm's pose at time t of the shake: x(t) = A e(t) sin(2 pi f t) along the linear axis and
+/// theta(t) = R e(t) sin(2 pi f t) about the angular axis through the centre, e(t) = min(1, f t)
+/// (one period of linear ramp, so the palm starts at rest and the first jolt is bounded).
+Isometry shakePose(const ShakeAxes& a, const Config::physics_t& P, double t) {
+    const double e = std::min(1.0, P.shake_frequency * t);
+    const double s = e * std::sin(2.0 * kPi * P.shake_frequency * t);
+    const Eigen::AngleAxisd turn(degToRad(P.shake_rotation) * s, a.angular);
+    Isometry pose = Isometry::Identity();
+    pose.linear() = turn.toRotationMatrix();
+    pose.translation() = a.centre - pose.linear() * a.centre + a.linear * (P.shake_translation * s);
+    return pose;
 }
 
 /// The state of a trial world when the grip has settled: every direction's hold starts from it
@@ -140,6 +194,16 @@ public:
         obj_ = w_.bodies.back().get();
         obj_->setActivationState(DISABLE_DEACTIVATION);
         w_.world.addRigidBody(obj_);
+        if (P_.shake_time > 0) {
+            btRigidBody::btRigidBodyConstructionInfo pci(0, &w_.palmMotion, &w_.palmShape);
+            w_.palm = std::make_unique<btRigidBody>(pci);
+            w_.palm->setCollisionFlags(w_.palm->getCollisionFlags() |
+                                       btCollisionObject::CF_KINEMATIC_OBJECT |
+                                       btCollisionObject::CF_NO_CONTACT_RESPONSE);
+            w_.palm->setActivationState(DISABLE_DEACTIVATION);
+            // Mask 0: the palm takes part in no collision pair; it only carries the constraints.
+            w_.world.addRigidBody(w_.palm.get(), btBroadphaseProxy::KinematicFilter, 0);
+        }
     }
 
     /// Hand set-up: the cup's attachment, or every fingertip on its slider.
@@ -183,6 +247,9 @@ public:
     }
     /// Hold: gravity along `gravity` (unit) for hold_time; decides run.outcome.
     void hold(const Vec3& gravity, double mu);
+    /// Shake a held grasp for shake_time (gravity stays on): "shaken" when the object moves or
+    /// turns beyond the tolerances relative to the palm.
+    void shake(const ShakeAxes& axes, double mu);
 
 private:
     void addCup(const PhysicsCup& cup);
@@ -199,6 +266,22 @@ private:
     void updateFingerPoses() {
         for (std::size_t i = 0; i < fingers_.size(); ++i)
             fingerPoses_[i] = fromBt(fingers_[i].body->getWorldTransform());
+    }
+    /// The object's pose relative to the palm (the world without a shake).
+    btTransform objectInHand() const {
+        return w_.palm ? w_.palm->getWorldTransform().inverse() * obj_->getWorldTransform()
+                       : obj_->getWorldTransform();
+    }
+    /// Tracks the object against the tolerances from `ref` (relative to the palm); decides
+    /// `failure` once they are exceeded. Returns the displacement (m, deg).
+    std::pair<double, double> track(const btTransform& ref) {
+        const btTransform now = objectInHand();
+        const double dT = (now.getOrigin() - ref.getOrigin()).length();
+        const double dR = rotationDeg(now, ref);
+        TrialOutcome& out = run_.outcome;
+        out.translation = std::max(out.translation, dT);
+        out.rotation = std::max(out.rotation, dR);
+        return {dT, dR};
     }
     void record(int step, bool gravityOn) {
         if (recordEvery_ <= 0 || step % recordEvery_ != 0)
@@ -235,7 +318,7 @@ void Trial::addCup(const PhysicsCup& cup) {
     // The attachment, at the contact, in the object's body frame and in the world.
     cupSpec_ = cup;
     const btTransform inObj = toBt(bodyToObject_ * cup.attach);
-    auto fixed = std::make_unique<btFixedConstraint>(*obj_, w_.ground, inObj, toBt(cup.attach));
+    auto fixed = std::make_unique<btFixedConstraint>(*obj_, w_.anchor(), inObj, toBt(cup.attach));
     fixed->setJointFeedback(&cupFeedback_);
     cup_ = fixed.get();
     w_.world.addConstraint(cup_, true);
@@ -290,7 +373,7 @@ void Trial::addFingertip(const PhysicsFingertip& tip, double mu) {
     f.body->setActivationState(DISABLE_DEACTIVATION);
     w_.world.addRigidBody(f.body);
     // Slider along the fingertip's x axis (= closing direction), no rotation.
-    auto slider = std::make_unique<btSliderConstraint>(w_.ground, *f.body, toBt(pose),
+    auto slider = std::make_unique<btSliderConstraint>(w_.anchor(), *f.body, toBt(pose),
                                                        btTransform::getIdentity(), true);
     slider->setLowerAngLimit(0);
     slider->setUpperAngLimit(0);
@@ -373,9 +456,12 @@ bool Trial::cupBreaks(double mu) const {
     // The wrench the cup exerts on the object, about the contact point.
     const Vec3 f = fromBt(cupFeedback_.m_appliedForceBodyA);
     const Vec3 comWorld = fromBt(obj_->getWorldTransform().getOrigin());
+    // The cup's contact and axis move with the palm during a shake.
+    const Isometry palm =
+        w_.palm ? fromBt(w_.palm->getWorldTransform()) : Isometry(Isometry::Identity());
     const Vec3 tau =
-        fromBt(cupFeedback_.m_appliedTorqueBodyA) + (comWorld - cupSpec_.contact).cross(f);
-    const Vec3& n = cupSpec_.normal;
+        fromBt(cupFeedback_.m_appliedTorqueBodyA) + (comWorld - palm * cupSpec_.contact).cross(f);
+    const Vec3 n = palm.linear() * cupSpec_.normal;
     const double pull = f.dot(n);
     const double shear = (f - pull * n).norm();
     const double suction = cupSpec_.cup.force;
@@ -384,7 +470,7 @@ bool Trial::cupBreaks(double mu) const {
 
 void Trial::hold(const Vec3& gravity, double mu) {
     const double dt = P_.time_step;
-    const btTransform ref = obj_->getWorldTransform();
+    const btTransform ref = objectInHand();
     obj_->setGravity(toBt(Vec3(gravity * P_.gravity)));
     const int holdSteps = (int)std::ceil(P_.hold_time / dt - 1e-9);
     const double maxT = P_.max_translation, maxR = P_.max_rotation;
@@ -413,12 +499,11 @@ void Trial::hold(const Vec3& gravity, double mu) {
             if (!decided)
                 decide(false, "released");
         }
-        const btTransform& now = obj_->getWorldTransform();
+        const btTransform now = objectInHand();
         const double dT = (now.getOrigin() - ref.getOrigin()).length();
         const double dR = rotationDeg(now, ref);
         if (!decided) {
-            out.translation = std::max(out.translation, dT);
-            out.rotation = std::max(out.rotation, dR);
+            track(ref);
             if (dT > maxT || dR > maxR)
                 decide(false, dT > maxT ? "slipped" : "rotated");
         }
@@ -450,6 +535,48 @@ void Trial::hold(const Vec3& gravity, double mu) {
     }
 }
 
+void Trial::shake(const ShakeAxes& axes, double mu) {
+    TrialOutcome& out = run_.outcome;
+    if (!w_.palm || !out.success)
+        return;
+    const double dt = P_.time_step;
+    // Whole periods, so that the shake ends where it began.
+    const double period = 1.0 / P_.shake_frequency;
+    const int periods = std::max(1, (int)std::ceil(P_.shake_time / period - 1e-9));
+    const int steps = (int)std::ceil(periods * period / dt - 1e-9);
+    const btTransform ref = objectInHand();
+    bool attached = cup_ != nullptr, decided = false;
+    for (int i = 0; i < steps; ++i) {
+        // The kinematic palm's next pose; Bullet derives its velocity from the motion state.
+        w_.palmMotion.setWorldTransform(toBt(shakePose(axes, P_, double(i + 1) * dt)));
+        if (cup_)
+            cupFeedback_ = btJointFeedback();
+        advance(true);
+        if (attached && cupBreaks(mu)) {
+            w_.world.removeConstraint(cup_);
+            attached = false;
+        }
+        if (!decided) {
+            const auto [dT, dR] = track(ref);
+            if (!attached && cup_ != nullptr) {
+                out.success = false;
+                out.result = "released";
+                decided = true;
+            } else if (dT > P_.max_translation || dR > P_.max_rotation) {
+                out.success = false;
+                out.result = "shaken";
+                decided = true;
+            }
+        }
+        if (decided && recordEvery_ <= 0)
+            break;
+        if (decided && (fromBt(obj_->getWorldTransform().getOrigin()) -
+                        fromBt(w_.palm->getWorldTransform().getOrigin()))
+                               .norm() > 0.5)
+            break; // the replay has shown the fall
+    }
+}
+
 /// The friction coefficient of a trial with `hand`.
 double handFriction(const Config& cfg, const PhysicsHand& hand) {
     return cfg.physics.friction >= 0 ? cfg.physics.friction : hand.friction;
@@ -475,6 +602,7 @@ TrialRun simulate(const GraspCandidate& c, const PhysicsHand& hand, const Vec3& 
     if (from)
         trial.lockFirstFinger(from->lock);
     trial.hold(run.outcome.gravity, mu);
+    trial.shake(shakeAxes(c, hand), mu);
     return run;
 }
 

@@ -303,6 +303,122 @@ private slots:
         QVERIFY(frictionConeEdges(n, 0.5, 0).empty());
     }
 
+    // The first edge of each cone lies in the plane of the normal and the tangent reference, on
+    // the reference's side; with no usable reference the frame's anyPerpendicular decides.
+    void coneFollowsTheTangentReference() {
+        Rng rng(5);
+        for (int i = 0; i < 50; ++i) {
+            const Vec3 n = Vec3(rng.normal(), rng.normal(), rng.normal()).normalized();
+            const Vec3 ref(rng.normal(), rng.normal(), rng.normal());
+            const auto e = frictionConeEdges(n, 0.4, 7, ref);
+            const Vec3 t0 = e[0] - n * n.dot(e[0]);
+            const Vec3 tr = ref - n * n.dot(ref);
+            QVERIFY(t0.normalized().dot(tr.normalized()) > 1 - 1e-12);
+            // Edge k is edge 0 turned by 2 pi k / m about n (right-handed).
+            const Eigen::AngleAxisd turn(2 * kPi * 3 / 7, n);
+            QVERIFY((turn * e[0] - e[3]).norm() < 1e-12);
+        }
+        const Vec3 n = Vec3(0.3, -0.2, 0.9).normalized();
+        QCOMPARE(frictionConeEdges(n, 0.5, 8, 2.0 * n), frictionConeEdges(n, 0.5, 8));
+        QCOMPARE(frictionConeEdges(n, 0.5, 8, Vec3::Zero()), frictionConeEdges(n, 0.5, 8));
+    }
+
+    // The same grasp in a rotated object frame has the same epsilon when the cones follow the
+    // grasp's approach; with the frame's own perpendicular (the earlier definition) it does not.
+    void epsilonDoesNotDependOnTheObjectFrame() {
+        Rng rng(11);
+        int frameDependent = 0;
+        double worst = 0;
+        for (int i = 0; i < 200; ++i) {
+            const int nc = 2 + i % 2;
+            std::vector<Vec3> p, n;
+            const Vec3 approach = Vec3(rng.normal(), rng.normal(), rng.normal()).normalized();
+            for (int k = 0; k < nc; ++k) {
+                // Contacts around the approach axis, inward normals tilted within the cone.
+                const double a = 2 * kPi * k / nc + rng.uniform(-0.2, 0.2);
+                const Vec3 u = anyPerpendicular(approach), v = approach.cross(u);
+                const Vec3 radial = std::cos(a) * u + std::sin(a) * v;
+                p.push_back(0.03 * radial + rng.uniform(-0.005, 0.005) * approach);
+                n.push_back(
+                    (-radial + Vec3(rng.normal(), rng.normal(), rng.normal()) * 0.15).normalized());
+            }
+            const Vec3 com(rng.uniform(-0.005, 0.005), rng.uniform(-0.005, 0.005), 0.0);
+            const double mu = 0.5, L = 0.05, tors = 0.01 * mu;
+            const Eigen::Matrix3d R =
+                Eigen::AngleAxisd(rng.uniform(0.0, 2 * kPi),
+                                  Vec3(rng.normal(), rng.normal(), rng.normal()).normalized())
+                    .toRotationMatrix();
+            std::vector<Vec3> pr, nr;
+            for (int k = 0; k < nc; ++k) {
+                pr.push_back(R * p[std::size_t(k)]);
+                nr.push_back(R * n[std::size_t(k)]);
+            }
+            const double e =
+                epsilonQuality(softFingerWrenches(p, n, mu, 8, com, L, tors, approach));
+            const double er =
+                epsilonQuality(softFingerWrenches(pr, nr, mu, 8, R * com, L, tors, R * approach));
+            worst = std::max(worst, std::abs(e - er));
+            QVERIFY2(std::abs(e - er) <= 1e-9 * std::max(1e-3, e),
+                     qPrintable(QString("%1 vs %2").arg(e).arg(er)));
+            const double f = epsilonQuality(softFingerWrenches(p, n, mu, 8, com, L, tors));
+            const double fr = epsilonQuality(softFingerWrenches(pr, nr, mu, 8, R * com, L, tors));
+            if (std::abs(f - fr) > 1e-4 * std::max(1e-3, f))
+                ++frameDependent;
+        }
+        qInfo() << "largest frame difference" << worst
+                << "; frame-dependent without the rule:" << frameDependent << "of 200";
+        QVERIFY(frameDependent > 20);
+    }
+
+    // The epsilon metric equals what docs/METRICS.md writes down, rebuilt here from the formula
+    // (own cone edges, own wrenches) and measured with Qhull's full hull (another algorithm).
+    void epsilonMatchesItsWrittenDefinition() {
+        const PreparedMesh mesh = preparedSphere(0.05);
+        const RayScene scene(mesh.mesh);
+        Config cfg;
+        const MetricContext ctx{mesh, scene, cfg, 1};
+        const double mu = cfg.gripper.parallel_jaw.friction;
+        const double r = cfg.metrics.epsilon.pad_radius, L = mesh.mass.characteristicLength;
+        const int m = cfg.metrics.epsilon.cone_edges;
+        const Vec3 c = mesh.mass.com;
+        Rng rng(3);
+        int closed = 0;
+        for (int i = 0; i < 40; ++i) {
+            const Vec3 axis = Vec3(rng.normal(), rng.normal(), rng.normal()).normalized();
+            const Vec3 off = 0.01 * Vec3(rng.normal(), rng.normal(), rng.normal());
+            GraspCandidate g = pairCandidate(
+                off - 0.04 * axis, (-axis + 0.2 * Vec3(rng.normal(), rng.normal(), rng.normal())),
+                off + 0.04 * axis, (axis + 0.2 * Vec3(rng.normal(), rng.normal(), rng.normal())),
+                i);
+            g.approach = anyPerpendicular(axis);
+            std::vector<Wrench> w;
+            for (std::size_t k = 0; k < 2; ++k) {
+                const Vec3 n = -g.normals[k]; // inward
+                Vec3 u = g.approach - n * n.dot(g.approach);
+                u.normalize();
+                const Vec3 v = n.cross(u);
+                for (int j = 0; j < m; ++j) {
+                    const double t = 2 * kPi * j / m;
+                    const Vec3 f = (n + mu * (std::cos(t) * u + std::sin(t) * v)).normalized();
+                    Wrench x;
+                    x << f, (g.contacts[k] - c).cross(f) / L;
+                    w.push_back(x);
+                }
+                for (double sgn : {1.0, -1.0}) {
+                    Wrench x = Wrench::Zero();
+                    x.tail<3>() = sgn * mu * r * n / L;
+                    w.push_back(x);
+                }
+            }
+            const double expected = epsilonQualityHull(w);
+            const double got = findMetric("epsilon")->evaluate(g, ctx);
+            closed += expected > 0 ? 1 : 0;
+            QVERIFY2(std::abs(got - expected) < 1e-9,
+                     qPrintable(QString("%1 vs %2").arg(got).arg(expected)));
+        }
+        QVERIFY(closed > 10);
+    }
+
     void contactWrenchesHaveScaledTorques() {
         const std::vector<Vec3> p = {Vec3(0.1, 0, 0)}, n = {Vec3(-1, 0, 0)};
         const auto w = contactWrenches(p, n, 0.5, 4, Vec3::Zero(), 0.2);

@@ -5,6 +5,10 @@
 // gravity lies in the contact plane; a fingertip that misses fails; a suction cup on a box face
 // holds and one at the end of a heavy bar is torn off; results are identical with 1 and 2
 // threads; concave meshes get a convex decomposition (or HACD's, on request) with the mesh's mass.
+// The shake phase: a box whose friction holds its weight fails ("shaken") once the shake's peak
+// acceleration along the approach needs more friction than the grip has, and holds below it; a
+// firm grip turned 30 degrees by the shake holds (the object is judged relative to the hand);
+// a shake of zero amplitude changes no outcome.
 #include "core/common/Error.h"
 #include "core/geometry/RayScene.h"
 #include "core/mesh/Mesh.h"
@@ -96,6 +100,9 @@ private slots:
     void sameResultsWithOneAndTwoThreads();
     void concaveMeshGetsDecomposition();
     void flatMeshIsRejectedClearly();
+    void shakeBeyondFrictionFails();
+    void shakeJudgesRelativeToTheHand();
+    void shakeOfZeroAmplitudeChangesNoOutcome();
 };
 
 void TestPhysics::gravityDirections() {
@@ -393,6 +400,118 @@ void TestPhysics::flatMeshIsRejectedClearly() {
     } catch (const Error& e) {
         QVERIFY2(QString(e.what()).contains("flat") || QString(e.what()).contains("mass"),
                  e.what());
+    }
+}
+
+namespace {
+
+/// A 5 cm box (0.0625 kg at 500 kg/m^3) gripped at two opposite face centres, approach +z.
+GraspCandidate boxGrasp(double a) {
+    return jawGrasp(Vec3(0, -a / 2, 0), -Vec3::UnitY(), Vec3(0, a / 2, 0), Vec3::UnitY(),
+                    Vec3::UnitZ());
+}
+
+} // namespace
+
+void TestPhysics::shakeBeyondFrictionFails() {
+    // Friction holds at most 2 mu F = 2 N against the box's weight m g = 0.61 N. The shake along
+    // the approach adds m A (2 pi f)^2: at f = 5 Hz, A = 5 mm the peak load is at most
+    // m (g + 4.9) = 0.92 N (every direction holds); at A = 10 cm it is m x 99 = 6.2 N from the
+    // shake alone, three times what the friction can give in any direction: the box slides
+    // through most of the 10 cm stroke relative to the hand ("shaken").
+    Config cfg;
+    cfg.physics.grip_force = 2.0;
+    cfg.physics.shake_time = 0.4;
+    cfg.physics.shake_frequency = 5.0;
+    cfg.physics.shake_rotation = 0.0;
+    const double a = 0.05;
+    const Object o = makeObject(primitives::box(a, a, a), cfg);
+    const double m = o.model->mass(), mu = 0.5, F = cfg.physics.grip_force;
+    const double w = 2 * kPi * cfg.physics.shake_frequency;
+    QVERIFY(m * cfg.physics.gravity < 0.5 * 2 * mu * F);
+
+    cfg.physics.shake_translation = 0.005;
+    QVERIFY(m * (cfg.physics.gravity + 0.005 * w * w) < 0.5 * 2 * mu * F);
+    const auto gentle = trials(boxGrasp(a), o, cfg);
+    qInfo().noquote() << "gentle:" << describe(gentle);
+    QCOMPARE(held(gentle), 6);
+
+    cfg.physics.shake_translation = 0.1;
+    QVERIFY(m * 0.1 * w * w > 3 * 2 * mu * F);
+    const auto hard = trials(boxGrasp(a), o, cfg);
+    qInfo().noquote() << "hard:" << describe(hard);
+    QCOMPARE(held(hard), 0);
+    for (const TrialRun& t : hard)
+        QCOMPARE(t.outcome.result, std::string("shaken"));
+
+    // The same hard shake on a cup (20 N against m x 99 = 6.2 N): the seal holds.
+    Config cup = cfg;
+    cup.gripper.type = "vacuum";
+    GraspCandidate c;
+    c.id = 0;
+    c.contacts = {Vec3(0, 0, a / 2)};
+    c.normals = {Vec3::UnitZ()};
+    c.center = c.contacts[0];
+    c.axis = -Vec3::UnitZ();
+    c.approach = -Vec3::UnitZ();
+    const auto sucked = trials(c, o, cup);
+    qInfo().noquote() << "cup:" << describe(sucked);
+    QCOMPARE(held(sucked), 6);
+}
+
+void TestPhysics::shakeJudgesRelativeToTheHand() {
+    // A firm grip (200 N) on the box, turned +-30 degrees about the grasp axis: the object turns
+    // with the hand by about 30 degrees in the world, far beyond max_rotation (10), and holds,
+    // since the trial measures it relative to the hand.
+    Config cfg;
+    cfg.physics.grip_force = 200.0;
+    cfg.physics.shake_time = 1.0;
+    cfg.physics.shake_frequency = 2.0;
+    cfg.physics.shake_translation = 0.0;
+    cfg.physics.shake_rotation = 30.0;
+    const double a = 0.05;
+    const Object o = makeObject(primitives::box(a, a, a), cfg);
+    const auto runs = trials(boxGrasp(a), o, cfg);
+    qInfo().noquote() << describe(runs);
+    QCOMPARE(held(runs), 6);
+    const TrialRun rec = runTrial(boxGrasp(a), -Vec3::UnitZ(), *o.model, cfg, cfg.gripper.type, 10);
+    QVERIFY(rec.outcome.success);
+    double worldTurn = 0;
+    for (const TrialFrame& f : rec.frames)
+        worldTurn = std::max(worldTurn, Eigen::AngleAxisd(f.object.linear()).angle());
+    QVERIFY2(worldTurn > degToRad(25.0) && worldTurn < degToRad(35.0),
+             qPrintable(QString::number(worldTurn * 180 / kPi)));
+    QVERIFY(rec.outcome.rotation < cfg.physics.max_rotation);
+    // The recorded fingertips moved with the hand: the first one turned as far as the object.
+    double fingerTurn = 0;
+    for (const TrialFrame& f : rec.frames)
+        fingerTurn =
+            std::max(fingerTurn, Eigen::AngleAxisd(f.fingers[0].linear() *
+                                                   rec.frames[0].fingers[0].linear().transpose())
+                                     .angle());
+    QVERIFY(std::abs(fingerTurn - worldTurn) < degToRad(3.0));
+}
+
+void TestPhysics::shakeOfZeroAmplitudeChangesNoOutcome() {
+    // The bar of longBarFailsWhereTorqueExceedsFriction: the hand hangs from the shake's still
+    // palm instead of the world; every direction's verdict is the same.
+    Config cfg;
+    cfg.physics.density = 2000;
+    const double L = 0.4, s = 0.02, x = 0.18;
+    const Object o = makeObject(primitives::box(L, s, s), cfg);
+    const GraspCandidate c = jawGrasp(Vec3(x, -s / 2, 0), -Vec3::UnitY(), Vec3(x, s / 2, 0),
+                                      Vec3::UnitY(), Vec3::UnitZ());
+    const auto still = trials(c, o, cfg);
+    Config shaken = cfg;
+    shaken.physics.shake_time = 0.5;
+    shaken.physics.shake_translation = 0.0;
+    shaken.physics.shake_rotation = 0.0;
+    const auto zero = trials(c, o, shaken);
+    qInfo().noquote() << describe(still) << "|" << describe(zero);
+    QCOMPARE(zero.size(), still.size());
+    for (std::size_t i = 0; i < still.size(); ++i) {
+        QCOMPARE(zero[i].outcome.success, still[i].outcome.success);
+        QCOMPARE(zero[i].outcome.result, still[i].outcome.result);
     }
 }
 
