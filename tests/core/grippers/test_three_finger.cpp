@@ -233,8 +233,9 @@ private slots:
             }
             const int verdict = g.classifyTriple(p, n, *o.scene, *o.mesh, cfg, nullptr);
             QVERIFY2(verdict == -1 || verdict == 4, qPrintable(QString::number(verdict)));
+            // The filter orients the cones by the contact plane's normal (docs/METRICS.md).
             const auto w = contactWrenches({p[0], p[1], p[2]}, inward, mu, 8, o.mesh->mass.com,
-                                           torqueLength(*o.mesh));
+                                           torqueLength(*o.mesh), axis);
             const double eps = epsilonQualityHull(w);
             double s = 0;
             for (const Wrench& x : w)

@@ -170,6 +170,9 @@ Config baseFor(const std::string& key) {
     }
     if (key == "physics.direction_count")
         c.physics.gravity_directions = "fibonacci";
+    // The shake's shape matters only when there is a shake.
+    if (key.rfind("physics.shake_", 0) == 0 && key != "physics.shake_time")
+        c.physics.shake_time = 0.5;
     if (starts("physics.hacd_"))
         c.physics.collision = "hacd";
     // The box-like test needs both its volume and its depth rule to hold: each of the two
