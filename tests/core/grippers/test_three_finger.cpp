@@ -202,9 +202,9 @@ private slots:
     }
 
     // The force_closure filter (the LP test) decides like Qhull's hull. Contacts at 120 deg on a
-    // great circle of the sphere (in a random plane) with the normals tilted within that plane,
-    // all in the same sense, by up to atan mu: they pass inward_normals, and force closure then
-    // decides, because the 8-edge cones (inscribed in the circular ones) reach atan mu only
+    // great circle of the sphere (in a random plane) with the normals tilted, all in the same
+    // sense, by up to atan mu, between two cone edges: they pass inward_normals, and force closure
+    // then decides, because the 8-edge cones (inscribed in the circular ones) reach atan mu only
     // along their edges. The filter's verdict (-1: passed, 4: rejected by force_closure) must
     // equal "epsilonQualityHull > 0" for the hard-finger wrenches, except in the tolerance band
     // (epsilon within (0, 2e-9 s]); and every candidate of a whole selection must be in force
@@ -222,13 +222,18 @@ private slots:
             const Vec3 axis = Vec3(rng.normal(), rng.normal(), rng.normal()).normalized();
             const Vec3 e1 = anyPerpendicular(axis), e2 = axis.cross(e1);
             const double tilt = std::atan(mu) * rng.uniform(0.7, 1.0) * (1 - 1e-9);
+            // The cones' first edge points along the plane's normal (docs/METRICS.md), so an
+            // in-plane tilt meets an edge exactly; tilting between two edges (by phi towards the
+            // normal) is where the linearisation decides.
+            const double phi = kPi / 8 * rng.uniform(0.5, 1.0);
             std::array<Vec3, 3> p, n;
             std::vector<Vec3> inward;
             for (int k = 0; k < 3; ++k) {
                 const double a = 2 * kPi * k / 3;
                 const Vec3 u = std::cos(a) * e1 + std::sin(a) * e2, t = axis.cross(u);
                 p[std::size_t(k)] = R * u;
-                inward.push_back(-u * std::cos(tilt) + t * std::sin(tilt));
+                const Vec3 d = std::cos(phi) * t + std::sin(phi) * axis;
+                inward.push_back(-u * std::cos(tilt) + d * std::sin(tilt));
                 n[std::size_t(k)] = -inward.back();
             }
             const int verdict = g.classifyTriple(p, n, *o.scene, *o.mesh, cfg, nullptr);
