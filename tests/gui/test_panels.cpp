@@ -176,6 +176,10 @@ private slots:
         QCOMPARE(depth->value(), 0.04);
         QTRY_COMPARE(w_->controller()->config().gripper.parallel_jaw.max_width, 0.08);
         QVERIFY(!panel->applyPreset("no such preset"));
+        // The paper's preset brings back its gravity-only trial at 20 N.
+        QVERIFY(panel->applyPreset(names.first()));
+        QTRY_COMPARE(w_->controller()->config().physics.grip_force, 20.0);
+        QCOMPARE(w_->controller()->config().physics.shake_time, 0.0);
         // Reset all: every editor back to the default config.
         QTest::mouseClick(w_->findChild<QPushButton*>("resetAll"), Qt::LeftButton);
         QCOMPARE(width->value(), 0.07);

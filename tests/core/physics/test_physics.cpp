@@ -60,6 +60,14 @@ GraspCandidate jawGrasp(const Vec3& p1, const Vec3& n1, const Vec3& p2, const Ve
     return c;
 }
 
+/// The paper's trial (preset paper): 20 N, gravity only. The analytic answers below are its.
+Config paperTrial() {
+    Config c;
+    c.physics.grip_force = 20.0;
+    c.physics.shake_time = 0.0;
+    return c;
+}
+
 std::vector<TrialRun> trials(const GraspCandidate& c, const Object& o, const Config& cfg) {
     return runTrials(c, *o.model, cfg, cfg.gripper.type);
 }
@@ -106,7 +114,7 @@ private slots:
 };
 
 void TestPhysics::gravityDirections() {
-    Config cfg;
+    Config cfg = paperTrial();
     const auto axes = gf::gravityDirections(cfg);
     QCOMPARE(int(axes.size()), 6);
     Vec3 sum = Vec3::Zero();
@@ -133,7 +141,7 @@ void TestPhysics::gravityDirections() {
 }
 
 void TestPhysics::sphereThroughCentreHoldsEverywhere() {
-    Config cfg;
+    Config cfg = paperTrial();
     const double r = 0.03;
     const Object o = makeObject(primitives::sphere(r, 4), cfg);
     QCOMPARE(o.model->kind(), std::string("hull"));
@@ -151,7 +159,7 @@ void TestPhysics::sphereThroughCentreHoldsEverywhere() {
 }
 
 void TestPhysics::boxFaceCentresHoldEverywhere() {
-    Config cfg;
+    Config cfg = paperTrial();
     const double a = 0.05;
     const Object o = makeObject(primitives::box(a, a, a), cfg);
     QCOMPARE(o.model->kind(), std::string("hull"));
@@ -170,7 +178,7 @@ void TestPhysics::longBarFailsWhereTorqueExceedsFriction() {
     // axis) it tilts the bar in the jaws' plane: at most the friction couple mu F s plus each
     // pad's pressure moment F h, 0.2 + 0.2 = 0.4 N m. Both are exceeded: those four directions
     // fail. Along the bar the lever is zero and friction holds m g = 3.1 N < 2 mu F = 20 N.
-    Config cfg;
+    Config cfg = paperTrial();
     cfg.physics.density = 2000;
     const double L = 0.4, s = 0.02, x = 0.18;
     const Object o = makeObject(primitives::box(L, s, s), cfg);
@@ -206,7 +214,7 @@ void TestPhysics::frictionlessFailsInContactPlane() {
     // gravity anywhere in the contact plane pulls it out of the jaws. (Along the axis the
     // frictionless grip is only neutrally stable, nothing keeps the box from drifting sideways,
     // so those two directions are not asserted.)
-    Config cfg;
+    Config cfg = paperTrial();
     cfg.physics.friction = 0;
     const double a = 0.05;
     const Object o = makeObject(primitives::box(a, a, a), cfg);
@@ -221,7 +229,7 @@ void TestPhysics::frictionlessFailsInContactPlane() {
         QCOMPARE(t.outcome.result, std::string("slipped"));
     }
     // The same grasp with the default friction holds in every direction.
-    Config withFriction;
+    Config withFriction = paperTrial();
     QCOMPARE(held(trials(c, o, withFriction)), 6);
     // A sphere squeezed through its centre without friction: the same, gravity anywhere in
     // the contact plane pulls it out.
@@ -237,7 +245,7 @@ void TestPhysics::frictionlessFailsInContactPlane() {
 
 void TestPhysics::missingFingertipFails() {
     // The second jaw closes along a line 5 cm beside the sphere: it never touches.
-    Config cfg;
+    Config cfg = paperTrial();
     const double r = 0.03;
     const Object o = makeObject(primitives::sphere(r, 4), cfg);
     GraspCandidate c =
@@ -250,7 +258,7 @@ void TestPhysics::missingFingertipFails() {
 }
 
 void TestPhysics::suctionCupHoldsOnBoxAndTearsOffBar() {
-    Config cfg;
+    Config cfg = paperTrial();
     cfg.gripper.type = "vacuum";
     {
         const double a = 0.05; // 0.0625 kg: 0.6 N, far below the 20 N cup
@@ -293,7 +301,7 @@ void TestPhysics::suctionCupHoldsOnBoxAndTearsOffBar() {
 }
 
 void TestPhysics::threeFingersOnSphereHold() {
-    Config cfg;
+    Config cfg = paperTrial();
     cfg.gripper.type = "three_finger";
     const double r = 0.03;
     const Object o = makeObject(primitives::sphere(r, 4), cfg);
@@ -315,7 +323,7 @@ void TestPhysics::threeFingersOnSphereHold() {
 }
 
 void TestPhysics::sameResultsWithOneAndTwoThreads() {
-    Config cfg;
+    Config cfg = paperTrial();
     cfg.metrics.enabled = {"simulated_success"};
     cfg.physics.gravity_directions = "fibonacci";
     cfg.physics.direction_count = 5;
@@ -364,7 +372,7 @@ void TestPhysics::sameResultsWithOneAndTwoThreads() {
 }
 
 void TestPhysics::concaveMeshGetsDecomposition() {
-    Config cfg;
+    Config cfg = paperTrial();
 
     const Object o = makeObject(primitives::lShape(0.08, 0.02, 0.03), cfg);
     QVERIFY(!o.model->convex());
@@ -389,7 +397,7 @@ void TestPhysics::concaveMeshGetsDecomposition() {
 }
 
 void TestPhysics::flatMeshIsRejectedClearly() {
-    Config cfg;
+    Config cfg = paperTrial();
     TriMesh quad;
     quad.vertices = {Vec3(0, 0, 0), Vec3(0.1, 0, 0), Vec3(0.1, 0.1, 0), Vec3(0, 0.1, 0)};
     quad.faces = {{0, 1, 2}, {0, 2, 3}};
@@ -419,7 +427,7 @@ void TestPhysics::shakeBeyondFrictionFails() {
     // m (g + 4.9) = 0.92 N (every direction holds); at A = 10 cm it is m x 99 = 6.2 N from the
     // shake alone, three times what the friction can give in any direction: the box slides
     // through most of the 10 cm stroke relative to the hand ("shaken").
-    Config cfg;
+    Config cfg = paperTrial();
     cfg.physics.grip_force = 2.0;
     cfg.physics.shake_time = 0.4;
     cfg.physics.shake_frequency = 5.0;
@@ -463,7 +471,7 @@ void TestPhysics::shakeJudgesRelativeToTheHand() {
     // A firm grip (200 N) on the box, turned +-30 degrees about the grasp axis: the object turns
     // with the hand by about 30 degrees in the world, far beyond max_rotation (10), and holds,
     // since the trial measures it relative to the hand.
-    Config cfg;
+    Config cfg = paperTrial();
     cfg.physics.grip_force = 200.0;
     cfg.physics.shake_time = 1.0;
     cfg.physics.shake_frequency = 2.0;
@@ -495,7 +503,7 @@ void TestPhysics::shakeJudgesRelativeToTheHand() {
 void TestPhysics::shakeOfZeroAmplitudeChangesNoOutcome() {
     // The bar of longBarFailsWhereTorqueExceedsFriction: the hand hangs from the shake's still
     // palm instead of the world; every direction's verdict is the same.
-    Config cfg;
+    Config cfg = paperTrial();
     cfg.physics.density = 2000;
     const double L = 0.4, s = 0.02, x = 0.18;
     const Object o = makeObject(primitives::box(L, s, s), cfg);
