@@ -293,6 +293,17 @@ private:
         f.gravityOn = gravityOn;
         run_.frames.push_back(std::move(f));
     }
+    /// One step with gravity on; a cup still `attached` that breaks in it is released (true).
+    bool stepWithGravity(double mu, bool& attached) {
+        if (cup_)
+            cupFeedback_ = btJointFeedback();
+        advance(true);
+        if (!attached || !cupBreaks(mu))
+            return false;
+        w_.world.removeConstraint(cup_);
+        attached = false;
+        return true;
+    }
     /// Per fingertip: it touches the object now (a contact closer than 1 mm).
     std::vector<bool> touching() const;
     /// The cup breaks: the wrench it exerted on the object in the last step exceeds its limits.
@@ -490,15 +501,8 @@ void Trial::hold(const Vec3& gravity, double mu) {
         decided = true;
     };
     for (int i = 0; i < holdSteps; ++i) {
-        if (cup_)
-            cupFeedback_ = btJointFeedback();
-        advance(true);
-        if (attached && cupBreaks(mu)) {
-            w_.world.removeConstraint(cup_);
-            attached = false;
-            if (!decided)
-                decide(false, "released");
-        }
+        if (stepWithGravity(mu, attached) && !decided)
+            decide(false, "released");
         const btTransform now = objectInHand();
         const double dT = (now.getOrigin() - ref.getOrigin()).length();
         const double dR = rotationDeg(now, ref);
@@ -528,7 +532,9 @@ void Trial::hold(const Vec3& gravity, double mu) {
             if (restSteps >= restNeeded)
                 decide(true, "held");
         }
-        if (decided && recordEvery_ <= 0)
+        // A held grasp goes on to the shake at once, recorded or not, so that a recorded trial
+        // (the replay) shakes from the same state and ends as the unrecorded one.
+        if (decided && (recordEvery_ <= 0 || (out.success && w_.palm)))
             break;
         if (decided && !out.success && dT > 5.0 * std::max(maxT, 0.01))
             break; // the replay has shown the fall
@@ -549,13 +555,7 @@ void Trial::shake(const ShakeAxes& axes, double mu) {
     for (int i = 0; i < steps; ++i) {
         // The kinematic palm's next pose; Bullet derives its velocity from the motion state.
         w_.palmMotion.setWorldTransform(toBt(shakePose(axes, P_, double(i + 1) * dt)));
-        if (cup_)
-            cupFeedback_ = btJointFeedback();
-        advance(true);
-        if (attached && cupBreaks(mu)) {
-            w_.world.removeConstraint(cup_);
-            attached = false;
-        }
+        stepWithGravity(mu, attached);
         if (!decided) {
             const auto [dT, dR] = track(ref);
             if (!attached && cup_ != nullptr) {

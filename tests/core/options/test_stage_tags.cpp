@@ -167,6 +167,10 @@ Config baseFor(const std::string& key) {
         c.selection.max_candidates = 1;
         c.physics.hold_time = 0.1;
         c.physics.time_step = 0.002;
+        // The paper's trial (20 N, no shake): there the grip drifts through the whole settle
+        // phase, so settle_time shows; at the defaults the grip calms before it ends.
+        c.physics.grip_force = 20.0;
+        c.physics.shake_time = 0.0;
     }
     if (key == "physics.direction_count")
         c.physics.gravity_directions = "fibonacci";
