@@ -1,7 +1,6 @@
 #include "ui/DatasetObjects.h"
 
 #include "core/common/Error.h"
-#include "core/common/Sha256.h"
 #include "core/dataset/ImageIO.h"
 #include "core/options/Options.h"
 
@@ -83,12 +82,20 @@ std::string readAll(const fs::path& p) {
 
 } // namespace
 
-DatasetObjectFiles datasetObjectFiles(const ReviewDataset& ds, int o) {
+DatasetObjectFiles datasetObjectFiles(const ReviewDataset& ds, int o, const fs::path& meshDir) {
     const ReviewObject& r = ds.objects()[std::size_t(o)];
     std::vector<CandidateId> ids;
     for (const auto& c : r.labels.candidates)
         ids.push_back(c.id);
-    return {ds.root(), r.id, r.source, r.sha256, ds.fullLabels(o)->views, ids};
+    return {ds.root(), meshDir, r.id, r.source, r.sha256, ds.fullLabels(o)->views, ids};
+}
+
+std::vector<MeshRecord> datasetMeshRecords(const ReviewDataset& ds) {
+    std::vector<MeshRecord> out;
+    out.reserve(ds.objects().size());
+    for (const ReviewObject& r : ds.objects())
+        out.push_back({r.source, r.sha256});
+    return out;
 }
 
 LoadedDatasetObject loadDatasetObject(const DatasetObjectFiles& f, const Config& cfg) {
@@ -99,39 +106,25 @@ LoadedDatasetObject loadDatasetObject(const DatasetObjectFiles& f, const Config&
     if (f.source.rfind("builtin:", 0) == 0)
         src.builtin = f.source.substr(8);
     if (src.builtin.empty()) {
-        // Relative to the dataset first (a moved dataset with its meshes beside it), then the
-        // path as the export was given it.
-        const fs::path given = f.source;
-        std::vector<fs::path> tries;
-        if (given.is_relative())
-            tries.push_back(f.root / given);
-        tries.push_back(given);
-        fs::path found;
-        for (const auto& t : tries) {
-            std::error_code ec;
-            if (fs::is_regular_file(t, ec)) {
-                found = t;
-                break;
-            }
-        }
-        if (found.empty()) {
-            QString where;
-            for (const auto& t : tries)
-                where += (where.isEmpty() ? "" : ", ") + QString::fromStdString(t.string());
-            out.meshProblem = QObject::tr("mesh of %1 not found (looked for %2); its labels can "
-                                          "still be reviewed in the table and the depth view")
-                                  .arg(QString::fromStdString(f.id), where);
-        } else if (sha256File(found) != f.sha256) {
+        out.mesh = locateMesh(f.source, f.sha256, f.root, f.meshDir);
+        if (out.mesh.status == MeshStatus::Found) {
+            src.file = out.mesh.path;
+        } else if (out.mesh.status == MeshStatus::Changed) {
             out.meshProblem = QObject::tr("mesh %1 has changed since the export (its SHA-256 "
                                           "differs from the dataset's); it is not shown")
-                                  .arg(QString::fromStdString(found.string()));
+                                  .arg(QString::fromStdString(out.mesh.path.string()));
         } else {
-            src.file = found;
+            out.meshProblem =
+                QObject::tr("mesh of %1 %2; its labels can still be reviewed in the table and "
+                            "the depth view (File > Locate meshes… names a folder to look in)")
+                    .arg(QString::fromStdString(f.id), QString::fromStdString(out.mesh.describe()));
         }
     }
     if (out.meshProblem.isEmpty()) {
         try {
             ObjectSession s(src);
+            if (!src.file.empty())
+                s.setContentDigest(f.sha256); // the lookup has just checked the file's bytes
             auto prep = s.prepared(cfg);
             if (!src.builtin.empty() && prep->sha256 != f.sha256)
                 out.meshProblem = QObject::tr("built-in shape %1 differs from the one exported "

@@ -42,6 +42,12 @@ MainActions::MainActions(QMainWindow* window) : QObject(window), window_(window)
         makeAction(this, tr("Open &dataset for review…"), QKeySequence("Ctrl+Alt+O"),
                    tr("Open an export (its folder or dataset.json) to review its labels"));
     openDataset->setObjectName("openDataset");
+    locateMeshes =
+        makeAction(this, tr("&Locate meshes…"), {},
+                   tr("Name a folder to look for the dataset's meshes that were not found "
+                      "(by file name and relative path; each checked against its SHA-256)"));
+    locateMeshes->setObjectName("locateMeshes");
+    locateMeshes->setEnabled(false); // while a dataset is open
     closeObject = makeAction(this, tr("Close object"), QKeySequence("Ctrl+W"));
     saveReview = makeAction(this, tr("&Save review"), QKeySequence::Save,
                             tr("Write the statuses and reviewed flags into the dataset (Ctrl+S)"));
@@ -124,6 +130,7 @@ void MainActions::buildMenus(const std::vector<QDockWidget*>& docks, const QStri
     file->addAction(open);
     file->addAction(openFolder);
     file->addAction(openDataset);
+    file->addAction(locateMeshes);
     recent = file->addMenu(tr("Open &recent"));
     file->addAction(closeObject);
     file->addSeparator();

@@ -1,6 +1,7 @@
 // The inspector's actions with their shortcuts, the menus and the view toolbar. This builds
 // them; MainWindow connects them to what they do.
-//   File: Ctrl+O open meshes, Ctrl+Shift+O open folder, Ctrl+Alt+O open dataset, recent,
+//   File: Ctrl+O open meshes, Ctrl+Shift+O open folder, Ctrl+Alt+O open dataset, locate the
+//         dataset's meshes in a folder, recent,
 //         Ctrl+W close object, Ctrl+S save the review, Ctrl+L / Ctrl+Alt+S load / save config,
 //         Ctrl+E export, Ctrl+Shift+S / Ctrl+Shift+D screenshots, Ctrl+Q quit.
 //   Edit: Ctrl+Z undo, Ctrl+Shift+Z (or Ctrl+Y) redo.
@@ -40,8 +41,8 @@ public:
     const std::vector<QAction*>& presetActions() const { return presetActions_; }
 
     // File
-    QAction *open, *openFolder, *openDataset, *closeObject, *saveReview, *loadConfig, *saveConfig,
-        *exportDataset, *screenshot3d, *screenshotDepth, *quit;
+    QAction *open, *openFolder, *openDataset, *locateMeshes, *closeObject, *saveReview, *loadConfig,
+        *saveConfig, *exportDataset, *screenshot3d, *screenshotDepth, *quit;
     // Edit
     QAction *undo = nullptr, *redo = nullptr;
     // Review

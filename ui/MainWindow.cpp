@@ -31,6 +31,7 @@
 #include <QDropEvent>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QFrame>
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QListWidget>
@@ -40,6 +41,7 @@
 #include <QPlainTextEdit>
 #include <QPointer>
 #include <QProgressBar>
+#include <QPushButton>
 #include <QScreen>
 #include <QSettings>
 #include <QStatusBar>
@@ -56,6 +58,29 @@ namespace gf::ui {
 namespace {
 /// Bumped when the docks change, so that an old saved layout is not applied to new docks.
 constexpr int kLayoutVersion = 3;
+
+// The mesh folder named for each dataset (by its folder's absolute path), and the last one named.
+constexpr const char* kMeshFolders = "review/meshFolders";
+constexpr const char* kLastMeshFolder = "review/lastMeshFolder";
+constexpr int kMeshFoldersKept = 100;
+
+QString rememberedMeshFolder(const QString& dataset) {
+    QSettings s;
+    const QVariantMap m = s.value(kMeshFolders).toMap();
+    if (m.contains(dataset))
+        return m.value(dataset).toString();
+    return s.value(kLastMeshFolder).toString();
+}
+
+void rememberMeshFolder(const QString& dataset, const QString& folder) {
+    QSettings s;
+    QVariantMap m = s.value(kMeshFolders).toMap();
+    m.insert(dataset, folder);
+    while (m.size() > kMeshFoldersKept) // bounded (not by age: the settings hold no times)
+        m.remove(m.firstKey() != dataset ? m.firstKey() : m.lastKey());
+    s.setValue(kMeshFolders, m);
+    s.setValue(kLastMeshFolder, folder);
+}
 } // namespace
 
 MainWindow::MainWindow(const Config& cfg, const std::vector<ObjectSource>& objects, QWidget* parent)
@@ -179,7 +204,10 @@ MainWindow::MainWindow(const Config& cfg, const std::vector<ObjectSource>& objec
 
 MainWindow::~MainWindow() {
     // Stop every worker before the views they report to go away: the export (its records stay
-    // valid), the trials (TrialPanel joins its worker), the pipeline (Controller joins).
+    // valid), the trials (TrialPanel joins its worker), the pipeline (Controller joins); the
+    // mesh search stops at its next object and reports to no one.
+    if (meshCancel_)
+        meshCancel_->store(true);
     export_->cancel();
     trials_->cancel();
     controller_->cancel();
@@ -205,6 +233,14 @@ void MainWindow::connectActions() {
                                          tr("Dataset manifest (dataset.json);;All files (*)"));
         if (!f.isEmpty())
             openDataset(f);
+    });
+    connect(a->locateMeshes, &QAction::triggered, this, [this] {
+        const QString d = folderPicker_
+                              ? folderPicker_()
+                              : QFileDialog::getExistingDirectory(
+                                    this, tr("Folder holding the dataset's meshes"), meshDir_);
+        if (!d.isEmpty())
+            setMeshFolder(d);
     });
     connect(a->closeObject, &QAction::triggered, this,
             [this] { controller_->removeObject(controller_->current()); });
@@ -299,7 +335,30 @@ void MainWindow::buildDocks() {
         if (r >= 0)
             controller_->setCurrent(r);
     });
-    auto* dObjects = dock(tr("Objects"), "objectsDock", objects_, Qt::LeftDockWidgetArea);
+    // Over the list, while some of an opened dataset's meshes are not found: what and a way out.
+    meshBanner_ = new QFrame;
+    meshBanner_->setObjectName("meshBanner");
+    meshBanner_->setFrameShape(QFrame::StyledPanel);
+    meshBanner_->setStyleSheet("#meshBanner { background: #fff3cd; border: 1px solid #e0b84c; }"
+                               "#meshBanner QLabel { color: #4a3b00; }");
+    auto* bl = new QVBoxLayout(meshBanner_);
+    bl->setContentsMargins(6, 4, 6, 4);
+    meshBannerText_ = new QLabel;
+    meshBannerText_->setObjectName("meshBannerText");
+    meshBannerText_->setWordWrap(true);
+    bl->addWidget(meshBannerText_);
+    auto* locate = new QPushButton(tr("Locate meshes…"));
+    locate->setObjectName("meshBannerLocate");
+    connect(locate, &QPushButton::clicked, this, [this] { actions_->locateMeshes->trigger(); });
+    bl->addWidget(locate, 0, Qt::AlignLeft);
+    meshBanner_->hide();
+    auto* objectsPanel = new QWidget;
+    auto* ol = new QVBoxLayout(objectsPanel);
+    ol->setContentsMargins(0, 0, 0, 0);
+    ol->setSpacing(2);
+    ol->addWidget(meshBanner_);
+    ol->addWidget(objects_, 1);
+    auto* dObjects = dock(tr("Objects"), "objectsDock", objectsPanel, Qt::LeftDockWidgetArea);
 
     params_ = new ParameterPanel(cfg_);
     params_->setObjectName("parameterPanel");
@@ -432,7 +491,19 @@ void MainWindow::refreshObjectList() {
         const ObjectState& o = controller_->object(i);
         QString text = QString::fromStdString(o.source.name);
         auto* it = new QListWidgetItem(objects_);
-        if (!o.error.isEmpty()) {
+        // A frozen object's mesh that was looked for and not found, or found changed.
+        const MeshLookup* mesh =
+            o.frozen && std::size_t(i) < meshes_.size() ? &meshes_[std::size_t(i)] : nullptr;
+        const bool meshLost =
+            mesh && (mesh->status == MeshStatus::Missing || mesh->status == MeshStatus::Changed);
+        if (meshLost) {
+            text += mesh->status == MeshStatus::Missing ? tr(" — mesh not found")
+                                                        : tr(" — mesh changed");
+            if (o.selection)
+                text += tr(", %1 candidates").arg(o.selection->candidates.size());
+            it->setForeground(QColor(176, 110, 0));
+            it->setToolTip(QString::fromStdString(mesh->describe()));
+        } else if (!o.error.isEmpty()) {
             text += tr(" — error");
             it->setForeground(QColor(200, 50, 40));
             it->setToolTip(o.error);
@@ -521,8 +592,19 @@ void MainWindow::showCurrent() {
     }
     const ObjectState& o = controller_->object(cur);
     const QString name = QString::fromStdString(o.source.name);
+    if (o.selection && o.selection.get() == shownSelection_ && o.prepared.get() != shownPrepared_) {
+        // The mesh arrived after the candidates (an opened dataset reads it on a worker, and
+        // again once a mesh folder names where it is): the 3D view only, the table keeps its
+        // sort and selection.
+        shownPrepared_ = o.prepared.get();
+        scene_->setObject(o.prepared, o.samples, o.selection, controller_->config());
+        applyTableFilter();
+        if (selected_ >= 0)
+            scene_->setSelected(selected_);
+    }
     if (o.selection.get() != shownSelection_ || !o.selection) {
         shownSelection_ = o.selection.get();
+        shownPrepared_ = o.prepared.get();
         QElapsedTimer t;
         t.start();
         if (o.selection)
@@ -836,6 +918,11 @@ bool MainWindow::openDataset(const QString& path) {
         objects.push_back(std::move(st));
     }
     datasetLoading_.assign(objects.size(), 0);
+    datasetLoadTicket_.assign(objects.size(), 0);
+    meshes_.clear();
+    meshDir_ = rememberedMeshFolder(datasetPath_);
+    updateMeshBanner();
+    actions_->locateMeshes->setEnabled(true);
     {
         const QSignalBlocker b(params_);
         params_->setConfig(dcfg);
@@ -850,6 +937,7 @@ bool MainWindow::openDataset(const QString& path) {
             .arg(ds.objects().size())
             .arg(ds.counts().candidates));
     reviewChanged();
+    checkMeshes();
     return true;
 }
 
@@ -867,7 +955,7 @@ void MainWindow::loadDatasetObject(int index) {
             o.selection = d.selection;
             o.poses = d.poses;
         });
-        files = datasetObjectFiles(review_->dataset(), index);
+        files = datasetObjectFiles(review_->dataset(), index, meshDir_.toStdString());
     } catch (const std::exception& e) {
         log(tr("error: ") + QString::fromStdString(e.what()));
         status_->setText(QString::fromStdString(e.what()));
@@ -876,13 +964,18 @@ void MainWindow::loadDatasetObject(int index) {
     const Config cfg = cfg_;
     QPointer<MainWindow> self = this;
     const QString path = datasetPath_;
-    (void)QtConcurrent::run([self, files, cfg, index, path] {
+    const int ticket = ++datasetLoadTicket_[std::size_t(index)];
+    const QString usedDir = meshDir_;
+    (void)QtConcurrent::run([self, files, cfg, index, path, ticket, usedDir] {
         LoadedDatasetObject loaded = gf::ui::loadDatasetObject(files, cfg);
         QMetaObject::invokeMethod(
             qApp,
-            [self, loaded, index, path] {
-                if (!self || self->datasetPath_ != path)
-                    return; // another dataset was opened meanwhile
+            [self, loaded, index, path, ticket, usedDir] {
+                if (!self || self->datasetPath_ != path ||
+                    std::size_t(index) >= self->datasetLoadTicket_.size() ||
+                    self->datasetLoadTicket_[std::size_t(index)] != ticket)
+                    return; // another dataset was opened, or this object reloaded, meanwhile
+                self->datasetLoading_[std::size_t(index)] = 2;
                 self->controller_->updateObject(index, [&](ObjectState& o) {
                     o.prepared = loaded.prepared;
                     o.views = loaded.views;
@@ -894,9 +987,147 @@ void MainWindow::loadDatasetObject(int index) {
                 }
                 if (!loaded.viewProblem.isEmpty())
                     self->log(tr("warning: depth images: ") + loaded.viewProblem);
+                // The load looked again (the files may have moved since the check).
+                if (loaded.mesh.status != MeshStatus::Builtin &&
+                    std::size_t(index) < self->meshes_.size() &&
+                    self->meshes_[std::size_t(index)].status != loaded.mesh.status) {
+                    self->meshes_[std::size_t(index)] = loaded.mesh;
+                    self->updateMeshBanner();
+                    self->refreshObjectList();
+                }
+                // A mesh folder was named while this load looked without it: look again.
+                if (!loaded.prepared && loaded.mesh.status != MeshStatus::Builtin &&
+                    usedDir != self->meshDir_) {
+                    self->datasetLoading_[std::size_t(index)] = 0;
+                    if (index == self->controller_->current())
+                        self->loadDatasetObject(index);
+                }
             },
             Qt::QueuedConnection);
     });
+}
+
+void MainWindow::setMeshFolder(const QString& folder) {
+    if (!review_->hasDataset())
+        return;
+    meshDir_ = QFileInfo(folder).absoluteFilePath();
+    rememberMeshFolder(datasetPath_, meshDir_);
+    log(tr("looking for the dataset's meshes in %1 too").arg(meshDir_));
+    checkMeshes();
+}
+
+void MainWindow::checkMeshes() {
+    if (!review_->hasDataset())
+        return;
+    if (meshCancel_)
+        meshCancel_->store(true); // a search with the previous folder: its result is not wanted
+    meshCancel_ = std::make_shared<std::atomic<bool>>(false);
+    const int ticket = ++meshCheckTicket_;
+    meshChecking_ = true;
+    const std::vector<MeshRecord> records = datasetMeshRecords(review_->dataset());
+    const std::filesystem::path root = review_->dataset().root();
+    const std::filesystem::path dir = meshDir_.toStdString();
+    const int total = int(records.size());
+    status_->setText(tr("Looking for the meshes of %n object(s)…", nullptr, total));
+    QPointer<MainWindow> self = this;
+    auto cancel = meshCancel_;
+    (void)QtConcurrent::run([self, records, root, dir, total, ticket, cancel] {
+        TaskContext task;
+        task.cancelFlag = cancel.get();
+        int shown = -1;
+        task.onProgress = [&](double f) {
+            const int done = int(f * total + 0.5);
+            if (done == shown)
+                return;
+            shown = done;
+            QMetaObject::invokeMethod(
+                qApp,
+                [self, done, total, ticket] {
+                    if (self && self->meshCheckTicket_ == ticket && self->meshChecking_)
+                        self->status_->setText(
+                            tr("Looking for the meshes: %1 of %2 objects").arg(done).arg(total));
+                },
+                Qt::QueuedConnection);
+        };
+        std::vector<MeshLookup> found;
+        try {
+            found = locateMeshes(records, root, dir, task);
+        } catch (const Cancelled&) {
+            return;
+        }
+        QMetaObject::invokeMethod(
+            qApp,
+            [self, found, ticket] {
+                if (self && self->meshCheckTicket_ == ticket)
+                    self->meshesFound(found);
+            },
+            Qt::QueuedConnection);
+    });
+}
+
+void MainWindow::meshesFound(std::vector<MeshLookup> found) {
+    meshChecking_ = false;
+    meshes_ = std::move(found);
+    int missing = 0, changed = 0, files = 0;
+    for (std::size_t i = 0; i < meshes_.size(); ++i) {
+        const MeshLookup& m = meshes_[i];
+        missing += m.status == MeshStatus::Missing;
+        changed += m.status == MeshStatus::Changed;
+        files += m.status != MeshStatus::Builtin;
+        // An object loaded without its mesh gets it now (or says it changed): loaded again,
+        // the current one at once, the others when they are shown. One still loading looks
+        // again when its result arrives if the folder changed meanwhile.
+        const bool lookAgain = m.status == MeshStatus::Found || m.status == MeshStatus::Changed;
+        if (lookAgain && int(i) < controller_->objectCount() && i < datasetLoading_.size() &&
+            datasetLoading_[i] == 2 && !controller_->object(int(i)).prepared) {
+            datasetLoading_[i] = 0;
+            if (m.found())
+                controller_->updateObject(int(i), [](ObjectState& o) { o.error.clear(); });
+            if (int(i) == controller_->current())
+                loadDatasetObject(int(i));
+        }
+    }
+    updateMeshBanner();
+    refreshObjectList();
+    if (missing + changed == 0) {
+        if (files > 0)
+            status_->setText(tr("All %n mesh(es) found", nullptr, files));
+    } else {
+        const QString msg = meshBannerText_->text();
+        status_->setText(msg);
+        log(tr("warning: ") + msg);
+        for (std::size_t i = 0; i < meshes_.size(); ++i)
+            if (meshes_[i].status == MeshStatus::Missing ||
+                meshes_[i].status == MeshStatus::Changed)
+                log(tr("  %1: %2")
+                        .arg(QString::fromStdString(review_->dataset().objects()[i].id),
+                             QString::fromStdString(meshes_[i].describe())));
+    }
+    emit meshesChecked(missing, changed);
+}
+
+void MainWindow::updateMeshBanner() {
+    int missing = 0, changed = 0;
+    for (const MeshLookup& m : meshes_) {
+        missing += m.status == MeshStatus::Missing;
+        changed += m.status == MeshStatus::Changed;
+    }
+    if (missing + changed == 0) {
+        meshBanner_->hide();
+        return;
+    }
+    const int n = int(meshes_.size());
+    QStringList parts;
+    if (missing)
+        parts << tr("%1 of %2 objects' meshes not found").arg(missing).arg(n);
+    if (changed)
+        parts << tr("%1 changed since the export (not shown)").arg(changed);
+    QString text = parts.join(tr(", ")) +
+                   tr(". Their labels can still be reviewed in the table and the depth view.");
+    if (!meshDir_.isEmpty())
+        text += tr(" Also looked in %1.").arg(meshDir_);
+    meshBannerText_->setText(text);
+    meshBanner_->show();
 }
 
 std::string MainWindow::reviewKey() const {

@@ -5,22 +5,31 @@
 // views; it computes nothing itself. The actions and menus are built by MainActions, the export
 // runs in ExportRunner.
 //
+// An opened dataset's meshes are looked for on a worker (core/dataset/MeshLocator.h); when some
+// are not found or changed, a banner over the object list says so and offers File > Locate
+// meshes…: the folder picked there is searched and remembered per dataset (QSettings
+// "review/meshFolders", and "review/lastMeshFolder" for datasets not seen before).
+//
 // The window fits a 1280 x 800 screen (its minimum size is smaller) and the dock layout is saved
 // on close and restored at the next start (QSettings "window/geometry", "window/state").
 #pragma once
 
+#include "core/dataset/MeshLocator.h"
 #include "core/options/Config.h"
 #include "core/pipeline/BatchExporter.h"
 
 #include <QElapsedTimer>
 #include <QMainWindow>
 
+#include <atomic>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 class QCheckBox;
+class QFrame;
 class QComboBox;
 class QLabel;
 class QListWidget;
@@ -67,6 +76,19 @@ public:
     bool openDataset(const QString& path);
     /// The dataset under review ("" in live tuning).
     QString datasetPath() const { return datasetPath_; }
+    /// Look for the dataset's meshes (those not found relative to it or as written) in `folder`
+    /// too, remember it for this dataset, and show the meshes found without reopening. The
+    /// search runs on a worker (meshesChecked() at its end). File > Locate meshes… asks for
+    /// the folder and calls this.
+    void setMeshFolder(const QString& folder);
+    /// The folder searched for this dataset's meshes ("" when none).
+    QString meshFolder() const { return meshDir_; }
+    /// Per object of the dataset, where its mesh was found (or not), once meshesChecked().
+    const std::vector<MeshLookup>& meshLookups() const { return meshes_; }
+    bool meshCheckRunning() const { return meshChecking_; }
+    /// What Locate meshes… asks the user for a folder with (a folder dialog by default; tests
+    /// give another, since a file dialog cannot be driven). Returns "" when cancelled.
+    void setFolderPicker(std::function<QString()> pick) { folderPicker_ = std::move(pick); }
     /// Prune (or keep) the candidates selected in the table: one undo step.
     void pruneSelected(bool prune);
     /// Mark the selected candidates reviewed (or unmark them when all are).
@@ -112,6 +134,8 @@ signals:
     void exportFinished(bool ok, QString message);
     /// Emitted after the scene of the current object was rebuilt and drawn.
     void currentShown();
+    /// The dataset's meshes were looked for: how many were not found, and found changed.
+    void meshesChecked(int missing, int changed);
 
 protected:
     void dragEnterEvent(QDragEnterEvent* e) override;
@@ -134,6 +158,10 @@ private:
     std::string reviewKey() const;
     void reviewChanged();
     void loadDatasetObject(int index);
+    /// Look for every object's mesh on a worker (with meshDir_); then show what was found.
+    void checkMeshes();
+    void meshesFound(std::vector<MeshLookup> found);
+    void updateMeshBanner();
     void log(const QString& text);
     std::string colorMetric() const;
     /// When the shown gripper changes, colour by a metric that applies to it (the one last used
@@ -147,7 +175,17 @@ private:
     ReviewSession* review_ = nullptr;
     QLabel* reviewProgress_ = nullptr;
     QString datasetPath_;
-    std::vector<char> datasetLoading_; ///< per frozen object: its mesh and images were asked for
+    /// Per frozen object: 0 its mesh and images not asked for, 1 loading, 2 loaded.
+    std::vector<char> datasetLoading_;
+    std::vector<int> datasetLoadTicket_; ///< per frozen object: the latest load (older: ignored)
+    QString meshDir_;                    ///< the user's mesh folder for this dataset
+    std::vector<MeshLookup> meshes_;     ///< per dataset object, after a check
+    bool meshChecking_ = false;
+    int meshCheckTicket_ = 0;
+    std::shared_ptr<std::atomic<bool>> meshCancel_;
+    std::function<QString()> folderPicker_;
+    QFrame* meshBanner_ = nullptr;
+    QLabel* meshBannerText_ = nullptr;
     VtkView* view3d_ = nullptr;
     Scene3D* scene_ = nullptr;
     ParameterPanel* params_ = nullptr;
@@ -166,7 +204,8 @@ private:
     int cameraIndex_ = 0;
     CandidateId selected_ = -1;
     const void* shownSelection_ = nullptr;
-    std::string shownGripper_;                                ///< gripper of the shown selection
+    const void* shownPrepared_ = nullptr; ///< the mesh the 3D view was given with it
+    std::string shownGripper_;            ///< gripper of the shown selection
     std::map<std::string, std::string> colorMetricOfGripper_; ///< last colour metric per gripper
     // Change-to-screen latency measurement.
     bool measuring_ = false, awaitingFrame_ = false;
