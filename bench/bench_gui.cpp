@@ -4,12 +4,18 @@
 // thresholdChangeToScreen: 1000 samples on a 25.6k-triangle torus, a selection threshold changed
 // through the parameter panel, time until the new candidates are on screen.
 //
+// sortThousandRows: the review table (1000 candidates) sorted by each column both ways.
+//
+// reviewHundredObjects: a dataset of 100 objects x 1000 candidates (bench/ReviewBenchData.h)
+// reviewed through the window: File > Open dataset, a rule over every object, undo, save.
+//
 // stallsWithFiveObjects: five real scans open (CGAL's data set, fitted to 0.1 m, default
 // config), then object switches through the object list and gripper presets through the
 // parameter panel. A 5 ms timer on the GUI thread records how late each of its ticks comes: the
 // longest delay from the action until everything is computed and drawn is that action's
 // GUI-thread stall (what the user feels as a frozen window).
 #include "BenchUtil.h"
+#include "ReviewBenchData.h"
 
 #include "core/mesh/Primitives.h"
 #include "ui/CandidateTable.h"
@@ -18,6 +24,7 @@
 #include "ui/GuiMain.h"
 #include "ui/MainWindow.h"
 #include "ui/ParameterPanel.h"
+#include "ui/ReviewSession.h"
 #include "ui/Scene3D.h"
 #include "ui/VtkView.h"
 
@@ -29,6 +36,7 @@
 #include <QTableView>
 #include <QTemporaryDir>
 #include <QTimer>
+#include <QUndoStack>
 #include <QVBoxLayout>
 #include <QtTest>
 
@@ -141,6 +149,65 @@ private slots:
               "max %.1f ms",
               columns, ms[ms.size() / 2], ms.back());
         QCOMPARE(table.model()->rowCount(), 1000);
+    }
+
+    // Review at scale (docs/PERFORMANCE.md, "Review at scale") through the main window, each
+    // step as the GUI thread runs it: open (MainWindow::openDataset: manifest and every label
+    // file skimmed, the object list, the first object's geometry; then, on workers, its mesh
+    // and depth images until the table, the 3D view and the depth view show it), a rule over
+    // every object (the core action plus the views' update), undo, and Ctrl+S.
+    void reviewHundredObjects() {
+        QTemporaryDir tmp;
+        QVERIFY(tmp.isValid());
+        const std::filesystem::path root = tmp.path().toStdString() + "/dataset";
+        Config cfg;
+        bench::makeReviewDataset(root, 100, "json", cfg);
+        auto shown = [](MainWindow& w) {
+            Controller* c = w.controller();
+            if (c->current() < 0)
+                return false;
+            const ObjectState& o = c->object(c->current());
+            return o.selection && o.prepared && !o.views.empty() &&
+                   w.table()->model()->rowCount() == int(o.selection->candidates.size());
+        };
+        std::vector<double> tOpen, tShown, tRule, tUndo, tSave;
+        long long candidates = 0;
+        int pruned = 0;
+        for (int rep = 0; rep < 5; ++rep) {
+            MainWindow w(Config(), {});
+            w.resize(1280, 800);
+            w.show();
+            QVERIFY(QTest::qWaitForWindowExposed(&w));
+            QElapsedTimer t;
+            t.start();
+            QVERIFY(w.openDataset(QString::fromStdString(root.string())));
+            tOpen.push_back(t.nsecsElapsed() / 1e6);
+            QTRY_VERIFY_WITH_TIMEOUT(shown(w), 60000);
+            tShown.push_back(t.nsecsElapsed() / 1e6);
+            candidates = w.review()->dataset().counts().candidates;
+            const ReviewRule rule =
+                w.review()->dataset().parseRule("epsilon < 0.05 or width > 0.045");
+            t.restart();
+            pruned = w.review()->pruneWhere(rule, -1);
+            QCoreApplication::processEvents(); // the views' update and repaint
+            tRule.push_back(t.nsecsElapsed() / 1e6);
+            QVERIFY(pruned > 0);
+            t.restart();
+            w.review()->undoStack()->undo();
+            QCoreApplication::processEvents();
+            tUndo.push_back(t.nsecsElapsed() / 1e6);
+            w.review()->undoStack()->redo();
+            t.restart();
+            QVERIFY(w.saveReview());
+            tSave.push_back(t.nsecsElapsed() / 1e6);
+            // Back to the unreviewed statuses for the next repetition.
+            w.review()->undoStack()->undo();
+            QVERIFY(w.saveReview());
+        }
+        auto med = [](std::vector<double> v) { return bench::median(std::move(v)); };
+        qInfo("review of %lld candidates in 100 objects, median of 5 (ms): open %.0f (shown %.0f) "
+              "| rule over all %.1f (%d pruned) | undo %.1f | save after the rule %.0f",
+              candidates, med(tOpen), med(tShown), med(tRule), pruned, med(tUndo), med(tSave));
     }
 
     void thresholdChangeToScreen() {

@@ -6,6 +6,7 @@
 //
 //     bench_review [--objects N] [--reps R] [--labels json|hdf5] [--keep DIR]
 #include "BenchUtil.h"
+#include "ReviewBenchData.h"
 
 #include "core/dataset/LabelFile.h"
 #include "core/dataset/Manifest.h"
@@ -25,46 +26,7 @@ using namespace gf;
 using bench::seconds;
 namespace fs = std::filesystem;
 
-namespace {
-
-/// Export one demo shape with up to 1000 candidates, then list its label file under `n` ids.
-void makeDataset(const fs::path& root, int n, const std::string& labels, Config& cfg) {
-    cfg.selection.max_candidates = 1000;
-    cfg.export_.labels = labels;
-    ObjectSource src;
-    src.name = "cube";
-    src.builtin = "cube";
-    ExportOptions opts;
-    opts.output = root;
-    runExport(cfg, {src}, opts);
-    const LabelFormat f = labelFormatFromName(labels);
-    const fs::path base = root / labelPath("cube", f);
-    LabelData d = readLabels(base);
-    std::vector<ObjectSummary> objects;
-    for (int k = 0; k < n; ++k) {
-        char id[32];
-        std::snprintf(id, sizeof id, "obj%04d", k);
-        d.summary.identity.id = id;
-        const std::string rel = labelPath(id, f);
-        fs::create_directories((root / rel).parent_path());
-        writeLabelFile(d, f, root / rel, cfg.export_.json_indent);
-        ObjectSummary s;
-        s.id = id;
-        s.name = id;
-        s.source = "builtin:cube";
-        s.sha256 = d.summary.identity.sha256;
-        s.counts = d.summary.counts;
-        s.label.path = rel;
-        fileDigest(root / rel, s.label.size, s.label.sha256);
-        for (const auto& file : d.summary.files)
-            s.images.push_back(file.path);
-        objects.push_back(s);
-    }
-    fs::remove(base);
-    writeManifest(root / "dataset.json", cfg, objects, {}, true, f);
-}
-
-} // namespace
+namespace {} // namespace
 
 int main(int argc, char** argv) {
     int n = 100, reps = 5;
@@ -91,7 +53,7 @@ int main(int argc, char** argv) {
     fs::remove_all(root);
     Config cfg;
     std::printf("building %d objects (%s labels) in %s ...\n", n, labels.c_str(), root.c_str());
-    const double build = seconds([&] { makeDataset(root, n, labels, cfg); });
+    const double build = seconds([&] { bench::makeReviewDataset(root, n, labels, cfg); });
     std::vector<double> tOpen, tRule, tApply, tUndo, tSaveAll, tSaveOne;
     long long candidates = 0, matched = 0;
     for (int r = 0; r < reps; ++r) {
