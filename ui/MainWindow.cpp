@@ -1093,7 +1093,7 @@ void MainWindow::meshesFound(std::vector<MeshLookup> found) {
         if (files > 0)
             status_->setText(tr("All %n mesh(es) found", nullptr, files));
     } else {
-        const QString msg = meshBannerText_->text();
+        const QString msg = meshBanner_->toolTip();
         status_->setText(msg);
         log(tr("warning: ") + msg);
         for (std::size_t i = 0; i < meshes_.size(); ++i)
@@ -1121,12 +1121,15 @@ void MainWindow::updateMeshBanner() {
     if (missing)
         parts << tr("%1 of %2 objects' meshes not found").arg(missing).arg(n);
     if (changed)
-        parts << tr("%1 changed since the export (not shown)").arg(changed);
-    QString text = parts.join(tr(", ")) +
-                   tr(". Their labels can still be reviewed in the table and the depth view.");
+        parts << tr("%1 changed since the export").arg(changed);
+    // Short over the list (the dock is small); the whole sentence in its tooltip and the status.
+    const QString summary = parts.join(tr(", ")) + ".";
+    QString text =
+        summary + tr(" Their labels can still be reviewed in the table and the depth view.");
     if (!meshDir_.isEmpty())
         text += tr(" Also looked in %1.").arg(meshDir_);
-    meshBannerText_->setText(text);
+    meshBannerText_->setText(summary);
+    meshBanner_->setToolTip(text);
     meshBanner_->show();
 }
 
