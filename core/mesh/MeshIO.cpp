@@ -4,6 +4,7 @@
 #include "core/common/Error.h"
 #include "core/mesh/Mesh.h"
 #include "core/mesh/MeshPreflight.h"
+#include "internal/BigBuffer.h"
 #include "internal/MeshLoad.h"
 
 #include <algorithm>
@@ -56,6 +57,8 @@ FileBytes readMeshFile(const std::filesystem::path& file) {
         ::close(fd);
         fail(file, "is not a regular file");
     }
+    // Huge pages for the buffer before resize() writes it (internal/BigBuffer.h).
+    reserveBig(out.bytes, std::size_t(st.st_size));
     out.bytes.resize(std::size_t(st.st_size));
     std::size_t got = 0;
     while (got < out.bytes.size()) {

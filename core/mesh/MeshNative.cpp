@@ -23,6 +23,7 @@
 // isolated loader process instead; files that are plainly broken (a PLY header without
 // end_header, data cut short) get a MeshError here.
 #include "core/common/Error.h"
+#include "internal/BigBuffer.h"
 #include "internal/MeshLoad.h"
 
 #include <assimp/defs.h>
@@ -217,78 +218,124 @@ struct Text {
 
 // ---- assimp's post-processing ----------------------------------------------------------------
 
-/// One vertex as JoinIdenticalVertices sees it (positions, normals and one texture channel; the
-/// parsers decline colours, tangents do not occur).
-struct JVertex {
-    std::array<float, 3> p{};
-    std::array<float, 3> n{};
-    std::array<float, 3> t{};
-};
+void pollCancel(const TaskContext& task, std::size_t i) {
+    if ((i & (kCancelEvery - 1)) == 0)
+        task.checkCancel();
+}
 
-std::size_t hashPosition(const JVertex& v) {
+/// A vertex as JoinIdenticalVertices sees it: the position, then the normal (K >= 6), then one
+/// texture coordinate (K == 9); the parsers decline colours, tangents do not occur. Attributes a
+/// mesh does not have are left out of the key: assimp compares them as zeros, which are always
+/// equal.
+template <int K> using JoinKey = std::array<float, K>;
+
+using Point = std::array<float, 3>;
+using Points = BigVector<Point>;
+
+template <int K> std::size_t hashPosition(const JoinKey<K>& v) {
     // Same combination as assimp's std::hash<Vertex>, over std::hash<float> of x, y, z.
     std::size_t seed = 0;
     const std::hash<float> h;
-    for (float c : v.p)
-        seed ^= h(c) + 0x9e3779b9 + (seed << 6) + (seed >> 2);
+    for (int k = 0; k < 3; ++k)
+        seed ^= h(v[std::size_t(k)]) + 0x9e3779b9 + (seed << 6) + (seed >> 2);
     return seed;
 }
 
-float squareDistance(const std::array<float, 3>& a, const std::array<float, 3>& b) {
+inline float squareDistance(const float* a, const float* b) {
     const float x = a[0] - b[0], y = a[1] - b[1], z = a[2] - b[2];
     return x * x + y * y + z * z;
 }
 
 /// assimp's areVerticesEqual for our attributes. NaN distances compare as "equal", as there.
-bool nearlyEqual(const JVertex& a, const JVertex& b, bool uv) {
+template <int K> bool nearlyEqual(const JoinKey<K>& a, const JoinKey<K>& b) {
     static const float eps = 1e-5f;
     static const float sq = eps * eps;
-    if (squareDistance(a.p, b.p) > sq)
-        return false;
-    if (squareDistance(a.n, b.n) > sq)
-        return false;
-    if (uv && squareDistance(a.t, b.t) > sq)
-        return false;
+    for (int k = 0; k < K; k += 3)
+        if (squareDistance(a.data() + k, b.data() + k) > sq)
+            return false;
     return true;
 }
 
+/// libstdc++'s bucket count for an std::unordered_map constructed with and reserved for `n`
+/// elements (what assimp's table has). The probe's bucket array is 8 bytes per bucket; it gets
+/// huge pages like the other large buffers.
+std::size_t tableBuckets(std::size_t n) {
+    std::unordered_map<int, int, std::hash<int>, std::equal_to<int>,
+                       BigAllocator<std::pair<const int, int>>>
+        probe(n);
+    probe.reserve(n);
+    return probe.bucket_count();
+}
+
 /// The table of JoinIdenticalVertices: buckets of unique vertices, newest first in each bucket,
-/// with libstdc++'s bucket count for a table constructed with and reserved for `n` elements.
-class Joiner {
+/// with libstdc++'s bucket count for a table constructed with and reserved for `tableSize`
+/// elements. Each unique vertex is one node (its key and the next node of its bucket), so that
+/// walking a bucket touches one cache line per candidate.
+template <int K> class Joiner {
 public:
-    Joiner(std::size_t n, bool uv) : uv_(uv) {
-        std::unordered_map<int, int> probe(n);
-        probe.reserve(n);
-        buckets_ = probe.bucket_count();
+    struct Node {
+        JoinKey<K> key;
+        int next;
+    };
+
+    explicit Joiner(std::size_t tableSize) : buckets_(tableBuckets(tableSize)) {
+        reserveBig(head_, buckets_);
         head_.assign(buckets_, -1);
-        unique_.reserve(n / 4 + 16);
-        next_.reserve(n / 4 + 16);
     }
-    /// Index of the unique vertex `v` joins, adding it when it brings something new.
-    int add(const JVertex& v) {
-        const std::size_t b = hashPosition(v) % buckets_;
-        for (int i = head_[b]; i >= 0; i = next_[std::size_t(i)])
-            if (nearlyEqual(unique_[std::size_t(i)], v, uv_))
+
+    /// The unique vertex of every key, in order (the keys joined one after the other as assimp
+    /// does). The buckets of the next keys are computed, and their heads fetched from memory, a
+    /// few keys ahead: the table is far larger than the caches and is read at random.
+    template <class Keys> void addAll(const Keys& keys, int* ids, const TaskContext& task) {
+        const std::size_t n = keys.size();
+        reserveBig(nodes_, nodes_.size() + n); // untouched capacity costs no memory
+        constexpr std::size_t ahead = 16;      // a power of two
+        std::array<std::size_t, ahead> ring{};
+        for (std::size_t i = 0; i < std::min(n, ahead); ++i) {
+            ring[i] = bucketOf(keys[i]);
+            __builtin_prefetch(&head_[ring[i]]);
+        }
+        for (std::size_t i = 0; i < n; ++i) {
+            pollCancel(task, i);
+            const std::size_t b = ring[i & (ahead - 1)];
+            if (i + ahead < n) {
+                const std::size_t nb = bucketOf(keys[i + ahead]);
+                ring[i & (ahead - 1)] = nb;
+                __builtin_prefetch(&head_[nb]);
+            }
+            if (i + ahead / 2 < n) {
+                // Its head was requested ahead/2 keys ago: fetch the first candidate node.
+                const int h = head_[ring[(i + ahead / 2) & (ahead - 1)]];
+                if (h >= 0)
+                    __builtin_prefetch(&nodes_[std::size_t(h)]);
+            }
+            ids[i] = add(keys[i], b);
+        }
+    }
+
+    std::size_t size() const { return nodes_.size(); }
+    const Node& node(std::size_t i) const { return nodes_[i]; }
+
+private:
+    std::size_t bucketOf(const JoinKey<K>& v) const { return hashPosition<K>(v) % buckets_; }
+
+    int add(const JoinKey<K>& v, std::size_t b) {
+        for (int i = head_[b]; i >= 0; i = nodes_[std::size_t(i)].next)
+            if (nearlyEqual<K>(nodes_[std::size_t(i)].key, v))
                 return i;
-        const int id = int(unique_.size());
-        unique_.push_back(v);
-        next_.push_back(head_[b]);
+        const int id = int(nodes_.size());
+        nodes_.push_back(Node{v, head_[b]});
         head_[b] = id;
         return id;
     }
-    const std::vector<JVertex>& unique() const { return unique_; }
 
-private:
-    bool uv_;
-    std::size_t buckets_ = 1;
-    std::vector<int> head_;
-    std::vector<int> next_;
-    std::vector<JVertex> unique_;
+    std::size_t buckets_;
+    BigVector<int> head_;
+    BigVector<Node> nodes_;
 };
-
 /// assimp's quad split: fan from the concave corner, if any (computed on assimp's own vector type
 /// so that every float operation is the same).
-int quadStart(const std::array<std::array<float, 3>, 4>& q) {
+int quadStart(const std::array<Point, 4>& q) {
     for (int i = 0; i < 4; ++i) {
         const aiVector3D v0(q[(i + 3) % 4][0], q[(i + 3) % 4][1], q[(i + 3) % 4][2]);
         const aiVector3D v1(q[(i + 2) % 4][0], q[(i + 2) % 4][1], q[(i + 2) % 4][2]);
@@ -334,8 +381,8 @@ private:
 
 /// A polygon (3 or 4 corners) given as indices into `pos`, triangulated the way assimp does;
 /// `encode` applies the n-gon encoding (only meshes that contained polygons get it).
-void triangulate(const int* idx, int count, const std::vector<std::array<float, 3>>& pos,
-                 bool encode, NgonEncoder& enc, std::vector<Face>& out) {
+void triangulate(const int* idx, int count, const Points& pos, bool encode, NgonEncoder& enc,
+                 std::vector<Face>& out) {
     if (count == 3) {
         Face t{idx[0], idx[1], idx[2]};
         if (encode)
@@ -343,9 +390,8 @@ void triangulate(const int* idx, int count, const std::vector<std::array<float, 
         out.push_back(t);
         return;
     }
-    const std::array<std::array<float, 3>, 4> q = {
-        pos[std::size_t(idx[0])], pos[std::size_t(idx[1])], pos[std::size_t(idx[2])],
-        pos[std::size_t(idx[3])]};
+    const std::array<Point, 4> q = {pos[std::size_t(idx[0])], pos[std::size_t(idx[1])],
+                                    pos[std::size_t(idx[2])], pos[std::size_t(idx[3])]};
     const int s = quadStart(q);
     Face a{idx[s], idx[(s + 1) % 4], idx[(s + 2) % 4]};
     Face b{idx[s], idx[(s + 2) % 4], idx[(s + 3) % 4]};
@@ -354,18 +400,27 @@ void triangulate(const int* idx, int count, const std::vector<std::array<float, 
     out.push_back(b);
 }
 
+/// Triangles of polygons with these corner counts (3 or 4).
+std::size_t triangleCount(const BigVector<int>& faceSize) {
+    std::size_t n = 0;
+    for (int s : faceSize)
+        n += std::size_t(s - 2);
+    return n;
+}
+
 /// appendMesh()'s identity node transform, 1*x + 0*y + 0*z + 0 in float: -0 becomes +0.
 double fromFloat(float x) {
     return double(x + 0.0f);
 }
 
-/// The final soup: unique vertices in join order, faces through `remap`.
-TriMesh emit(const std::vector<JVertex>& unique, std::vector<Face> faces,
-             const std::vector<int>& remap) {
+/// The final soup: the unique vertices in join order, faces through `remap`.
+template <int K> TriMesh emit(const Joiner<K>& join, std::vector<Face> faces, const int* remap) {
     TriMesh out;
-    out.vertices.reserve(unique.size());
-    for (const JVertex& v : unique)
-        out.vertices.emplace_back(fromFloat(v.p[0]), fromFloat(v.p[1]), fromFloat(v.p[2]));
+    reserveBig(out.vertices, join.size());
+    for (std::size_t i = 0; i < join.size(); ++i) {
+        const JoinKey<K>& v = join.node(i).key;
+        out.vertices.emplace_back(fromFloat(v[0]), fromFloat(v[1]), fromFloat(v[2]));
+    }
     for (Face& f : faces)
         for (int& i : f)
             i = remap[std::size_t(i)];
@@ -373,22 +428,42 @@ TriMesh emit(const std::vector<JVertex>& unique, std::vector<Face> faces,
     return out;
 }
 
-void pollCancel(const TaskContext& task, std::size_t i) {
-    if ((i & (kCancelEvery - 1)) == 0)
-        task.checkCancel();
+/// The join of an indexed mesh: the vertices the faces use, in index order.
+template <int K>
+TriMesh joinIndexed(const Points& pos, const Points& nrm, const std::vector<char>& used,
+                    std::vector<Face> faces, const TaskContext& task) {
+    BigVector<JoinKey<K>> keys;
+    keys.reserve(pos.size());
+    for (std::size_t i = 0; i < pos.size(); ++i) {
+        if (!used[i])
+            continue;
+        JoinKey<K> key;
+        std::copy(pos[i].begin(), pos[i].end(), key.begin());
+        if constexpr (K == 6)
+            std::copy(nrm[i].begin(), nrm[i].end(), key.begin() + 3);
+        keys.push_back(key);
+    }
+    Joiner<K> join(pos.size());
+    BigVector<int> ids(keys.size());
+    join.addAll(keys, ids.data(), task);
+    BigVector<int> remap(pos.size(), -1);
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < pos.size(); ++i)
+        if (used[i])
+            remap[i] = ids[k++];
+    return emit(join, std::move(faces), remap.data());
 }
 
 /// An indexed mesh (PLY, OFF) as assimp post-processes it: polygons triangulated on the vertex
 /// array (with the n-gon encoding when there were quads), then the vertices the faces use joined
 /// in index order. `nrm` is empty or one normal per vertex.
-TriMesh indexedMesh(const std::vector<std::array<float, 3>>& pos,
-                    const std::vector<std::array<float, 3>>& nrm, const std::vector<int>& idx,
-                    const std::vector<int>& faceSize, const TaskContext& task) {
+TriMesh indexedMesh(const Points& pos, const Points& nrm, const BigVector<int>& idx,
+                    const BigVector<int>& faceSize, const TaskContext& task) {
     bool anyQuad = false;
     for (int n : faceSize)
         anyQuad = anyQuad || n == 4;
     std::vector<Face> faces;
-    faces.reserve(idx.size());
+    reserveBig(faces, triangleCount(faceSize));
     NgonEncoder enc;
     std::size_t base = 0;
     for (int n : faceSize) {
@@ -398,19 +473,9 @@ TriMesh indexedMesh(const std::vector<std::array<float, 3>>& pos,
     std::vector<char> used(pos.size(), 0);
     for (int i : idx)
         used[std::size_t(i)] = 1;
-    Joiner join(pos.size(), false);
-    std::vector<int> remap(pos.size(), -1);
-    for (std::size_t i = 0; i < pos.size(); ++i) {
-        pollCancel(task, i);
-        if (!used[i])
-            continue;
-        JVertex jv;
-        jv.p = pos[i];
-        if (!nrm.empty())
-            jv.n = nrm[i];
-        remap[i] = join.add(jv);
-    }
-    return emit(join.unique(), std::move(faces), remap);
+    if (nrm.empty())
+        return joinIndexed<3>(pos, nrm, used, std::move(faces), task);
+    return joinIndexed<6>(pos, nrm, used, std::move(faces), task);
 }
 
 // ---- OBJ -------------------------------------------------------------------------------------
@@ -423,8 +488,8 @@ struct ObjCorner {
 struct ObjMesh {
     bool hasMaterial = false;
     std::string material;
-    std::vector<ObjCorner> corners;
-    std::vector<int> faceSize;
+    BigVector<ObjCorner> corners;
+    BigVector<int> faceSize;
     bool anyT = false, anyN = false;
 };
 
@@ -483,9 +548,76 @@ std::string objName(Text& s) {
     return std::string(w);
 }
 
+/// Which corner last set the join of an OBJ position index (in mesh number `mesh`).
+struct ObjSeen {
+    int mesh = -1, t = -2, n = -2, key = -1;
+};
+
+/// One OBJ mesh, verbose (one vertex per corner, in corner order), triangulated and joined.
+template <int K>
+TriMesh objMesh(const ObjMesh& m, const Points& v, const Points& vt, const Points& vn, bool hasN,
+                bool hasT, int meshNo, BigVector<ObjSeen>& seen, const TaskContext& task) {
+    Points pos(m.corners.size());
+    for (std::size_t i = 0; i < m.corners.size(); ++i)
+        pos[i] = v[std::size_t(m.corners[i].v)];
+    std::vector<Face> faces;
+    reserveBig(faces, triangleCount(m.faceSize));
+    NgonEncoder enc;
+    bool anyQuad = false;
+    for (int n : m.faceSize)
+        anyQuad = anyQuad || n == 4;
+    std::size_t base = 0;
+    for (int n : m.faceSize) {
+        int idx[4];
+        for (int k = 0; k < n; ++k)
+            idx[k] = int(base) + k;
+        triangulate(idx, n, pos, anyQuad, enc, faces);
+        base += std::size_t(n);
+    }
+    // Corners repeating an earlier corner's (v, vt, vn) have its values, so they join the same
+    // unique vertex (with assimp's bucket order there is no other candidate unless three
+    // distinct vertices lie within 1e-5 of each other); a cache per position index saves most
+    // table look-ups. Which corners go to the table depends on the indices only, so the keys
+    // are collected first and joined in one go, and the repeating corners take the unique
+    // vertex of the key they repeat.
+    BigVector<JoinKey<K>> keys;
+    keys.reserve(m.corners.size());
+    BigVector<int> keyOf(m.corners.size());
+    for (std::size_t i = 0; i < m.corners.size(); ++i) {
+        const ObjCorner& c = m.corners[i];
+        ObjSeen& sv = seen[std::size_t(c.v)];
+        const int t = hasT ? c.t : -1, n = hasN ? c.n : -1;
+        if (sv.mesh == meshNo && sv.t == t && sv.n == n) {
+            keyOf[i] = sv.key;
+            continue;
+        }
+        JoinKey<K> key{};
+        const Point& p = v[std::size_t(c.v)];
+        std::copy(p.begin(), p.end(), key.begin());
+        if constexpr (K >= 6) {
+            if (n >= 0)
+                std::copy(vn[std::size_t(n)].begin(), vn[std::size_t(n)].end(), key.begin() + 3);
+        }
+        if constexpr (K == 9) {
+            if (t >= 0)
+                std::copy(vt[std::size_t(t)].begin(), vt[std::size_t(t)].end(), key.begin() + 6);
+        }
+        keyOf[i] = int(keys.size());
+        if (sv.mesh != meshNo)
+            sv = {meshNo, t, n, int(keys.size())};
+        keys.push_back(key);
+    }
+    Joiner<K> join(m.corners.size());
+    BigVector<int> ids(keys.size());
+    join.addAll(keys, ids.data(), task);
+    for (int& k : keyOf)
+        k = ids[std::size_t(k)];
+    return emit(join, std::move(faces), keyOf.data());
+}
+
 TriMesh parseObj(const FileBytes& data, const TaskContext& task) {
     Text s{data.bytes.c_str(), data.bytes.c_str() + data.bytes.size()};
-    std::vector<std::array<float, 3>> v, vt, vn;
+    Points v, vt, vn;
     ObjModel model;
     std::size_t line = 0;
     while (!s.atEnd()) {
@@ -627,10 +759,7 @@ TriMesh parseObj(const FileBytes& data, const TaskContext& task) {
     // Every mesh with faces, object by object: verbose (one vertex per corner, in corner
     // order), triangulated, joined on its own, appended.
     TriMesh out;
-    struct Seen {
-        int mesh = -1, t = -2, n = -2, id = -1;
-    };
-    std::vector<Seen> seen(v.size());
+    BigVector<ObjSeen> seen(v.size());
     int meshNo = 0;
     for (const auto& object : model.objects) {
         for (int mi : object.second) {
@@ -644,50 +773,13 @@ TriMesh parseObj(const FileBytes& data, const TaskContext& task) {
                     decline("a face index out of range");
             const bool hasN = m.anyN && !vn.empty();
             const bool hasT = m.anyT && !vt.empty();
-            std::vector<std::array<float, 3>> pos(m.corners.size());
-            for (std::size_t i = 0; i < m.corners.size(); ++i)
-                pos[i] = v[std::size_t(m.corners[i].v)];
-            std::vector<Face> faces;
-            faces.reserve(m.corners.size());
-            NgonEncoder enc;
-            bool anyQuad = false;
-            for (int n : m.faceSize)
-                anyQuad = anyQuad || n == 4;
-            std::size_t base = 0;
-            for (int n : m.faceSize) {
-                int idx[4];
-                for (int k = 0; k < n; ++k)
-                    idx[k] = int(base) + k;
-                triangulate(idx, n, pos, anyQuad, enc, faces);
-                base += std::size_t(n);
+            TriMesh part = hasT   ? objMesh<9>(m, v, vt, vn, hasN, hasT, meshNo, seen, task)
+                           : hasN ? objMesh<6>(m, v, vt, vn, hasN, hasT, meshNo, seen, task)
+                                  : objMesh<3>(m, v, vt, vn, hasN, hasT, meshNo, seen, task);
+            if (out.faces.empty()) {
+                out = std::move(part);
+                continue;
             }
-            // Corners repeating an earlier corner's (v, vt, vn) have its values, so they join
-            // the same unique vertex (with assimp's bucket order there is no other candidate
-            // unless three distinct vertices lie within 1e-5 of each other); a cache per
-            // position index saves most table look-ups.
-            Joiner join(m.corners.size(), hasT);
-            std::vector<int> remap(m.corners.size());
-            for (std::size_t i = 0; i < m.corners.size(); ++i) {
-                pollCancel(task, i);
-                const ObjCorner& c = m.corners[i];
-                Seen& sv = seen[std::size_t(c.v)];
-                const int t = hasT ? c.t : -1, n = hasN ? c.n : -1;
-                if (sv.mesh == meshNo && sv.t == t && sv.n == n) {
-                    remap[i] = sv.id;
-                    continue;
-                }
-                JVertex jv;
-                jv.p = v[std::size_t(c.v)];
-                if (n >= 0)
-                    jv.n = vn[std::size_t(n)];
-                if (t >= 0)
-                    jv.t = vt[std::size_t(t)];
-                const int id = join.add(jv);
-                remap[i] = id;
-                if (sv.mesh != meshNo)
-                    sv = {meshNo, t, n, id};
-            }
-            TriMesh part = emit(join.unique(), std::move(faces), remap);
             const int offset = int(out.vertices.size());
             out.vertices.insert(out.vertices.end(), part.vertices.begin(), part.vertices.end());
             for (Face f : part.faces) {
@@ -713,23 +805,18 @@ float readF32(const unsigned char* p, bool bigEndian) {
     return f;
 }
 
-/// Corners of STL facets (verbose, each with the facet normal) through join and emit.
-TriMesh stlMesh(const std::vector<std::array<float, 3>>& pos,
-                const std::vector<std::array<float, 3>>& nrm, const TaskContext& task) {
-    const std::size_t n = pos.size();
-    Joiner join(n, false);
-    std::vector<int> remap(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        pollCancel(task, i);
-        JVertex jv;
-        jv.p = pos[i];
-        jv.n = nrm[i / 3];
-        remap[i] = join.add(jv);
-    }
-    std::vector<Face> faces(n / 3);
-    for (std::size_t f = 0; f < faces.size(); ++f)
-        faces[f] = Face{int(3 * f), int(3 * f + 1), int(3 * f + 2)};
-    return emit(join.unique(), std::move(faces), remap);
+/// Corners of STL facets (verbose: each corner's key is its position and the facet normal)
+/// through join and emit.
+TriMesh stlMesh(const BigVector<JoinKey<6>>& keys, const TaskContext& task) {
+    const std::size_t n = keys.size();
+    Joiner<6> join(n);
+    BigVector<int> remap(n);
+    join.addAll(keys, remap.data(), task);
+    std::vector<Face> faces;
+    reserveBig(faces, n / 3);
+    for (std::size_t f = 0; f < n / 3; ++f)
+        faces.push_back(Face{int(3 * f), int(3 * f + 1), int(3 * f + 2)});
+    return emit(join, std::move(faces), remap.data());
 }
 
 TriMesh parseStl(const std::filesystem::path& file, const FileBytes& data,
@@ -744,20 +831,21 @@ TriMesh parseStl(const std::filesystem::path& file, const FileBytes& data,
                 decline("an empty binary STL");
             if (std::string_view(b.data(), 80).find("COLOR=") != std::string_view::npos)
                 decline("a binary STL with colours");
-            std::vector<std::array<float, 3>> pos(std::size_t(n) * 3), nrm(n);
+            BigVector<JoinKey<6>> keys(std::size_t(n) * 3);
             for (std::uint32_t f = 0; f < n; ++f) {
                 pollCancel(task, f);
                 const unsigned char* r = u + 84 + std::size_t(f) * 50;
                 if ((r[48] | r[49] << 8) & 0x8000)
                     decline("a binary STL with colours");
-                for (int k = 0; k < 3; ++k)
-                    nrm[f][std::size_t(k)] = readF32(r + 4 * k, false);
-                for (int c = 0; c < 3; ++c)
-                    for (int k = 0; k < 3; ++k)
-                        pos[std::size_t(f) * 3 + std::size_t(c)][std::size_t(k)] =
-                            readF32(r + 12 + 12 * c + 4 * k, false);
+                for (int c = 0; c < 3; ++c) {
+                    JoinKey<6>& key = keys[std::size_t(f) * 3 + std::size_t(c)];
+                    for (int k = 0; k < 3; ++k) {
+                        key[std::size_t(k)] = readF32(r + 12 + 12 * c + 4 * k, false);
+                        key[std::size_t(k) + 3] = readF32(r + 4 * k, false);
+                    }
+                }
             }
-            return stlMesh(pos, nrm, task);
+            return stlMesh(keys, task);
         }
     }
     Text s{b.c_str(), b.c_str() + b.size()};
@@ -765,7 +853,10 @@ TriMesh parseStl(const std::filesystem::path& file, const FileBytes& data,
     if (s.end - s.p < 6 || std::strncmp(s.p, "solid", 5) != 0)
         decline("neither an ASCII STL nor a binary STL of matching size");
     s.skipLine(); // "solid <name>"
-    std::vector<std::array<float, 3>> pos, nrm;
+    // At least ~150 bytes per facet in practice ("facet normal", three "vertex" lines and the
+    // closing words with numbers); the vector grows past that if need be.
+    BigVector<JoinKey<6>> keys;
+    keys.reserve(b.size() / 150 * 3);
     auto expect = [&](const char* w) {
         s.skipSpaces();
         if (s.word() != w)
@@ -793,12 +884,13 @@ TriMesh parseStl(const std::filesystem::path& file, const FileBytes& data,
         if (w != "facet")
             decline("an ASCII STL statement \"" + std::string(w.substr(0, 16)) + "\"");
         expect("normal");
-        nrm.push_back(triple());
+        const Point normal = triple();
         expect("outer");
         expect("loop");
         for (int k = 0; k < 3; ++k) {
             expect("vertex");
-            pos.push_back(triple());
+            const Point p = triple();
+            keys.push_back({p[0], p[1], p[2], normal[0], normal[1], normal[2]});
         }
         expect("endloop");
         expect("endfacet");
@@ -807,9 +899,9 @@ TriMesh parseStl(const std::filesystem::path& file, const FileBytes& data,
     s.skipSpaces();
     if (!s.atEnd())
         decline("several solids in one ASCII STL");
-    if (nrm.empty())
+    if (keys.empty())
         decline("an ASCII STL without facets");
-    return stlMesh(pos, nrm, task);
+    return stlMesh(keys, task);
 }
 
 // ---- OFF -------------------------------------------------------------------------------------
@@ -851,7 +943,7 @@ TriMesh parseOff(const std::filesystem::path& file, const FileBytes& data,
     const auto size = (long long)data.bytes.size();
     if (nv <= 0 || nf <= 0 || nv > size / 6 || nf > size / 8)
         decline("an OFF header with counts assimp rejects");
-    std::vector<std::array<float, 3>> v(static_cast<std::size_t>(nv));
+    Points v(static_cast<std::size_t>(nv));
     for (long long i = 0; i < nv; ++i) {
         pollCancel(task, std::size_t(i));
         if (!nextContentLine(s))
@@ -865,8 +957,8 @@ TriMesh parseOff(const std::filesystem::path& file, const FileBytes& data,
         if (!s.restOfLineEmpty())
             decline("an OFF vertex line with more than 3 numbers");
     }
-    std::vector<int> cornerVertex;
-    std::vector<int> faceSize;
+    BigVector<int> cornerVertex;
+    BigVector<int> faceSize;
     cornerVertex.reserve(std::size_t(nf) * 3);
     faceSize.reserve(std::size_t(nf));
     for (long long i = 0; i < nf; ++i) {
@@ -1217,7 +1309,7 @@ TriMesh parsePly(const std::filesystem::path& file, const FileBytes& data,
                   " bytes after it can hold (truncated file?)");
 
     PlyReader r(data, at, format);
-    std::vector<std::array<float, 3>> pos(static_cast<std::size_t>(ve.count)), nrm;
+    Points pos(static_cast<std::size_t>(ve.count)), nrm;
     if (hasN)
         nrm.resize(std::size_t(ve.count));
     PlyValue val;
@@ -1243,8 +1335,8 @@ TriMesh parsePly(const std::filesystem::path& file, const FileBytes& data,
                 nrm[std::size_t(i)][2] = val.asFloat;
         }
     }
-    std::vector<int> idx;
-    std::vector<int> faceSize;
+    BigVector<int> idx;
+    BigVector<int> faceSize;
     idx.reserve(std::size_t(fe.count) * 3);
     faceSize.reserve(std::size_t(fe.count));
     for (long long i = 0; i < fe.count; ++i) {
