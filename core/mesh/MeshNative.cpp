@@ -24,6 +24,7 @@
 // end_header, data cut short) get a MeshError here.
 #include "core/common/Error.h"
 #include "internal/BigBuffer.h"
+#include "internal/JoinHash.h"
 #include "internal/MeshLoad.h"
 
 #include <assimp/defs.h>
@@ -81,6 +82,26 @@ bool matchNoCase(const char* c, const char* word) {
         if ((*c | 0x20) != *word)
             return false;
     return true;
+}
+
+/// std::pow(Real(10), exponent) with the exponent as assimp computes it (the digits converted
+/// to Real, then negated), from a table of the same calls for the common exponents.
+template <class Real> Real powerOfTen(std::uint64_t e, bool negative) {
+    constexpr std::uint64_t kTable = 64;
+    static const auto table = [] {
+        std::array<std::array<Real, kTable>, 2> t{};
+        for (std::uint64_t k = 0; k < kTable; ++k) {
+            t[0][k] = std::pow(static_cast<Real>(10.0), static_cast<Real>(k));
+            t[1][k] = std::pow(static_cast<Real>(10.0), -static_cast<Real>(k));
+        }
+        return t;
+    }();
+    if (e < kTable)
+        return table[negative ? 1 : 0][e];
+    Real exp = static_cast<Real>(e);
+    if (negative)
+        exp = -exp;
+    return std::pow(static_cast<Real>(10.0), exp);
 }
 
 /// Parses a real number the way assimp's fast_atoreal_move<Real> does (with its comma-as-point
@@ -145,10 +166,7 @@ template <class Real> bool parseReal(const char*& c, Real& out) {
                 e = e * 10 + std::uint64_t(*p - '0');
                 ++p;
             }
-            Real exp = static_cast<Real>(e);
-            if (eneg)
-                exp = -exp;
-            f *= std::pow(static_cast<Real>(10.0), exp);
+            f *= powerOfTen<Real>(e, eneg);
         }
         out = neg ? -f : f;
     }
@@ -235,9 +253,8 @@ using Points = BigVector<Point>;
 template <int K> std::size_t hashPosition(const JoinKey<K>& v) {
     // Same combination as assimp's std::hash<Vertex>, over std::hash<float> of x, y, z.
     std::size_t seed = 0;
-    const std::hash<float> h;
     for (int k = 0; k < 3; ++k)
-        seed ^= h(v[std::size_t(k)]) + 0x9e3779b9 + (seed << 6) + (seed >> 2);
+        seed ^= floatHash(v[std::size_t(k)]) + 0x9e3779b9 + (seed << 6) + (seed >> 2);
     return seed;
 }
 
@@ -279,45 +296,61 @@ public:
     };
 
     explicit Joiner(std::size_t tableSize) : buckets_(tableBuckets(tableSize)) {
-        reserveBig(head_, buckets_);
-        head_.assign(buckets_, -1);
+        reserveBig(head_, buckets_.divisor());
+        head_.assign(buckets_.divisor(), -1);
+        // Room for every key at once: capacity that is never written costs no memory.
+        reserveBig(nodes_, tableSize);
+        reserveBig(ids_, tableSize);
     }
 
-    /// The unique vertex of every key, in order (the keys joined one after the other as assimp
-    /// does). The buckets of the next keys are computed, and their heads fetched from memory, a
-    /// few keys ahead: the table is far larger than the caches and is read at random.
-    template <class Keys> void addAll(const Keys& keys, int* ids, const TaskContext& task) {
-        const std::size_t n = keys.size();
-        reserveBig(nodes_, nodes_.size() + n); // untouched capacity costs no memory
-        constexpr std::size_t ahead = 16;      // a power of two
-        std::array<std::size_t, ahead> ring{};
-        for (std::size_t i = 0; i < std::min(n, ahead); ++i) {
-            ring[i] = bucketOf(keys[i]);
-            __builtin_prefetch(&head_[ring[i]]);
-        }
-        for (std::size_t i = 0; i < n; ++i) {
-            pollCancel(task, i);
-            const std::size_t b = ring[i & (ahead - 1)];
-            if (i + ahead < n) {
-                const std::size_t nb = bucketOf(keys[i + ahead]);
-                ring[i & (ahead - 1)] = nb;
-                __builtin_prefetch(&head_[nb]);
-            }
-            if (i + ahead / 2 < n) {
-                // Its head was requested ahead/2 keys ago: fetch the first candidate node.
-                const int h = head_[ring[(i + ahead / 2) & (ahead - 1)]];
-                if (h >= 0)
-                    __builtin_prefetch(&nodes_[std::size_t(h)]);
-            }
-            ids[i] = add(keys[i], b);
-        }
+    /// Joins the next key; its unique vertex is ids()[number of keys pushed before]. The keys
+    /// are joined one after the other as assimp does, a few behind the pushes: the table is far
+    /// larger than the caches and read at random, so each key's bucket head is fetched from
+    /// memory when it is pushed, its first candidate node half-way through the queue.
+    void push(const JoinKey<K>& key) {
+        if (pushed_ - done_ == kAhead)
+            step();
+        Pending& p = ring_[pushed_ & (kAhead - 1)];
+        p.key = key;
+        p.bucket = std::size_t(buckets_(hashPosition<K>(key)));
+        __builtin_prefetch(&head_[p.bucket]);
+        ids_.push_back(-1);
+        ++pushed_;
     }
+    /// Joins the keys still queued; afterwards ids() is complete.
+    void finish() {
+        while (done_ < pushed_)
+            step();
+    }
+    template <class Keys> void pushAll(const Keys& keys, const TaskContext& task) {
+        for (std::size_t i = 0; i < keys.size(); ++i) {
+            pollCancel(task, i);
+            push(keys[i]);
+        }
+        finish();
+    }
+    const BigVector<int>& ids() const { return ids_; }
 
     std::size_t size() const { return nodes_.size(); }
     const Node& node(std::size_t i) const { return nodes_[i]; }
 
 private:
-    std::size_t bucketOf(const JoinKey<K>& v) const { return hashPosition<K>(v) % buckets_; }
+    static constexpr std::size_t kAhead = 16; // a power of two
+    struct Pending {
+        JoinKey<K> key;
+        std::size_t bucket;
+    };
+
+    void step() {
+        if (done_ + kAhead / 2 < pushed_) {
+            const int h = head_[ring_[(done_ + kAhead / 2) & (kAhead - 1)].bucket];
+            if (h >= 0)
+                __builtin_prefetch(&nodes_[std::size_t(h)]);
+        }
+        const Pending& p = ring_[done_ & (kAhead - 1)];
+        ids_[done_] = add(p.key, p.bucket);
+        ++done_;
+    }
 
     int add(const JoinKey<K>& v, std::size_t b) {
         for (int i = head_[b]; i >= 0; i = nodes_[std::size_t(i)].next)
@@ -329,9 +362,12 @@ private:
         return id;
     }
 
-    std::size_t buckets_;
+    FastMod buckets_;
     BigVector<int> head_;
     BigVector<Node> nodes_;
+    BigVector<int> ids_;
+    std::array<Pending, kAhead> ring_{};
+    std::size_t pushed_ = 0, done_ = 0;
 };
 /// assimp's quad split: fan from the concave corner, if any (computed on assimp's own vector type
 /// so that every float operation is the same).
@@ -444,8 +480,8 @@ TriMesh joinIndexed(const Points& pos, const Points& nrm, const std::vector<char
         keys.push_back(key);
     }
     Joiner<K> join(pos.size());
-    BigVector<int> ids(keys.size());
-    join.addAll(keys, ids.data(), task);
+    join.pushAll(keys, task);
+    const BigVector<int>& ids = join.ids();
     BigVector<int> remap(pos.size(), -1);
     std::size_t k = 0;
     for (std::size_t i = 0; i < pos.size(); ++i)
@@ -608,8 +644,8 @@ TriMesh objMesh(const ObjMesh& m, const Points& v, const Points& vt, const Point
         keys.push_back(key);
     }
     Joiner<K> join(m.corners.size());
-    BigVector<int> ids(keys.size());
-    join.addAll(keys, ids.data(), task);
+    join.pushAll(keys, task);
+    const BigVector<int>& ids = join.ids();
     for (int& k : keyOf)
         k = ids[std::size_t(k)];
     return emit(join, std::move(faces), keyOf.data());
@@ -807,16 +843,14 @@ float readF32(const unsigned char* p, bool bigEndian) {
 
 /// Corners of STL facets (verbose: each corner's key is its position and the facet normal)
 /// through join and emit.
-TriMesh stlMesh(const BigVector<JoinKey<6>>& keys, const TaskContext& task) {
-    const std::size_t n = keys.size();
-    Joiner<6> join(n);
-    BigVector<int> remap(n);
-    join.addAll(keys, remap.data(), task);
+TriMesh stlMesh(Joiner<6>& join) {
+    join.finish();
+    const std::size_t n = join.ids().size();
     std::vector<Face> faces;
     reserveBig(faces, n / 3);
     for (std::size_t f = 0; f < n / 3; ++f)
         faces.push_back(Face{int(3 * f), int(3 * f + 1), int(3 * f + 2)});
-    return emit(join, std::move(faces), remap.data());
+    return emit(join, std::move(faces), join.ids().data());
 }
 
 TriMesh parseStl(const std::filesystem::path& file, const FileBytes& data,
@@ -831,21 +865,24 @@ TriMesh parseStl(const std::filesystem::path& file, const FileBytes& data,
                 decline("an empty binary STL");
             if (std::string_view(b.data(), 80).find("COLOR=") != std::string_view::npos)
                 decline("a binary STL with colours");
-            BigVector<JoinKey<6>> keys(std::size_t(n) * 3);
+            // The corner count is known from the header, so the corners go to the joiner as
+            // they are read (the table's size is what assimp's would be).
+            Joiner<6> join(std::size_t(n) * 3);
             for (std::uint32_t f = 0; f < n; ++f) {
                 pollCancel(task, f);
                 const unsigned char* r = u + 84 + std::size_t(f) * 50;
                 if ((r[48] | r[49] << 8) & 0x8000)
                     decline("a binary STL with colours");
                 for (int c = 0; c < 3; ++c) {
-                    JoinKey<6>& key = keys[std::size_t(f) * 3 + std::size_t(c)];
+                    JoinKey<6> key;
                     for (int k = 0; k < 3; ++k) {
                         key[std::size_t(k)] = readF32(r + 12 + 12 * c + 4 * k, false);
                         key[std::size_t(k) + 3] = readF32(r + 4 * k, false);
                     }
+                    join.push(key);
                 }
             }
-            return stlMesh(keys, task);
+            return stlMesh(join);
         }
     }
     Text s{b.c_str(), b.c_str() + b.size()};
@@ -901,7 +938,9 @@ TriMesh parseStl(const std::filesystem::path& file, const FileBytes& data,
         decline("several solids in one ASCII STL");
     if (keys.empty())
         decline("an ASCII STL without facets");
-    return stlMesh(keys, task);
+    Joiner<6> join(keys.size());
+    join.pushAll(keys, task);
+    return stlMesh(join);
 }
 
 // ---- OFF -------------------------------------------------------------------------------------

@@ -5,6 +5,7 @@
 #include "core/common/Error.h"
 #include "core/mesh/Mesh.h"
 #include "core/mesh/Primitives.h"
+#include "core/mesh/internal/JoinHash.h"
 #include "core/mesh/internal/MeshLoad.h"
 
 #include <QtTest>
@@ -15,9 +16,12 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <thread>
+#include <unordered_map>
+#include <vector>
 
 #include <dirent.h>
 #include <sys/wait.h>
@@ -108,6 +112,21 @@ std::string objText(const TriMesh& m, bool withNormalsAndUv, bool quads = false)
 
 /// An OBJ whose faces are spread over objects, groups and material switches (each becomes a
 /// mesh of its own in assimp, joined separately), with an object name that comes back.
+/// Chains of vertices 3e-6 apart (each within the joiner's 1e-5 of its neighbours, not of the
+/// chain's far end) and exact repeats, few enough that many share a bucket of the join table:
+/// which unique vertex a corner joins then depends on the bucket order.
+TriMesh nearDuplicates() {
+    TriMesh m;
+    for (int c = 0; c < 12; ++c)
+        for (int k = 0; k < 10; ++k)
+            m.vertices.push_back(Vec3(0.01 * c, 0.02 + 0.001 * (c % 3), -0.005 * c) +
+                                 Vec3(3e-6 * (k % 8), 0, 1e-6 * (k % 3)));
+    for (int f = 0; f < 90; ++f)
+        m.faces.push_back(Face{10 * (f % 12) + (3 * f) % 10, 10 * ((f + 1) % 12) + (7 * f + 1) % 10,
+                               10 * ((f + 5) % 12) + (f / 3) % 10});
+    return m;
+}
+
 std::string objGroups(const TriMesh& m) {
     std::ostringstream s;
     s.precision(9);
@@ -367,7 +386,15 @@ class TestMeshLoaders : public QObject {
             files.push_back(e.path());
         const TriMesh sphere = primitives::sphere(0.05, 3);
         const TriMesh box = primitives::box(0.04, 0.05, 0.06, 3);
+        const TriMesh near = nearDuplicates();
         const std::map<std::string, std::string> gen = {
+            {"near.obj", objText(near, false)},
+            {"near_vt_vn.obj", objText(near, true)},
+            {"near_ascii.stl", stlAscii(near)},
+            {"near_binary.stl", stlBinary(near)},
+            {"near_ascii.ply", plyText(near, 0, false)},
+            {"near_le_normals.ply", plyText(near, 1, true)},
+            {"near.off", offText(near)},
             {"sphere.obj", objText(sphere, false)},
             {"sphere_vt_vn.obj", objText(sphere, true)},
             {"box_quads.obj", objText(box, false, true)},
@@ -439,6 +466,57 @@ private slots:
               declined, qPrintable(declinedNames.join(", ")));
         // The common files must take the fast path (not a vacuous comparison).
         QVERIFY2(parsed >= 30, qPrintable(declinedNames.join(", ")));
+    }
+
+    void joinHashIsTheStandardLibrarys() {
+        // The joiner's inline std::hash<float> against the library's, on special values and
+        // bit patterns of every kind (normal, subnormal, NaN payloads, infinities).
+        const float special[] = {0.0f,
+                                 -0.0f,
+                                 1.0f,
+                                 -1.0f,
+                                 std::numeric_limits<float>::infinity(),
+                                 -std::numeric_limits<float>::infinity(),
+                                 std::numeric_limits<float>::quiet_NaN(),
+                                 std::numeric_limits<float>::denorm_min(),
+                                 std::numeric_limits<float>::min(),
+                                 std::numeric_limits<float>::max(),
+                                 0.05f,
+                                 -3e-6f};
+        for (float x : special)
+            QCOMPARE(detail::libstdcxxFloatHash(x), std::hash<float>()(x));
+        std::uint32_t bits = 0x12345678u;
+        for (int i = 0; i < 200000; ++i) {
+            bits = bits * 1664525u + 1013904223u;
+            float x;
+            std::memcpy(&x, &bits, 4);
+            QCOMPARE(detail::libstdcxxFloatHash(x), std::hash<float>()(x));
+            QCOMPARE(detail::floatHash(x), std::hash<float>()(x));
+        }
+    }
+
+    void fastModIsTheRemainder() {
+        // Bucket counts of std::unordered_map (primes), powers of two, 1, and the extremes.
+        std::vector<std::uint64_t> divisors = {
+            1, 2, 3, 7, 1031, 1056323, 6291469, (1ull << 32) + 15, 1ull << 40, ~0ull - 58, ~0ull};
+        for (std::size_t n : {10, 1000, 1000000, 6000000}) {
+            std::unordered_map<int, int> probe(n);
+            probe.reserve(n);
+            divisors.push_back(probe.bucket_count());
+        }
+        std::uint64_t a = 88172645463325252ull;
+        for (std::uint64_t d : divisors) {
+            const detail::FastMod mod(d);
+            const std::uint64_t edges[] = {0, 1, d - 1, d, d + 1, 2 * d - 1, ~0ull, ~0ull - d};
+            for (std::uint64_t x : edges)
+                QCOMPARE(mod(x), x % d);
+            for (int i = 0; i < 20000; ++i) {
+                a ^= a << 13; // xorshift64
+                a ^= a >> 7;
+                a ^= a << 17;
+                QCOMPARE(mod(a), a % d);
+            }
+        }
     }
 
     void loaderProcessFailuresAreMeshErrors() {
