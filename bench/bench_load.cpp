@@ -3,10 +3,11 @@
 // (binary and ascii), STL (binary and ascii) and OFF; the fixed cost of the isolated loader
 // process; and, for the record, what a fork() of a large multi-threaded parent would cost.
 //
-//     bench_load [--reps N] [--big] [--no-assimp] [mesh files...]
+//     bench_load [--reps N] [--big] [--no-assimp] [--no-child] [mesh files...]
 //
 // --no-assimp leaves out the in-process assimp column (minutes for the 2M-triangle files on a
-// loaded machine).
+// loaded machine), --no-child the loader-process column. "native cpu" is the process's CPU time
+// (user + system, getrusage) of the same loads: on a loaded machine the figure that counts.
 #include "BenchUtil.h"
 
 #include "core/common/Error.h"
@@ -25,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -39,6 +41,25 @@ double medianOf(int reps, const std::function<void()>& f) {
     for (int i = 0; i < reps; ++i)
         t.push_back(seconds(f));
     return bench::median(t);
+}
+
+/// User + system CPU seconds of this process so far.
+double cpuSeconds() {
+    rusage r{};
+    ::getrusage(RUSAGE_SELF, &r);
+    return double(r.ru_utime.tv_sec + r.ru_stime.tv_sec) +
+           1e-6 * double(r.ru_utime.tv_usec + r.ru_stime.tv_usec);
+}
+
+/// Medians of the wall and the CPU seconds of `reps` runs of `f`.
+std::pair<double, double> medianWallCpu(int reps, const std::function<void()>& f) {
+    std::vector<double> wall, cpu;
+    for (int i = 0; i < reps; ++i) {
+        const double c0 = cpuSeconds();
+        wall.push_back(seconds(f));
+        cpu.push_back(cpuSeconds() - c0);
+    }
+    return {bench::median(wall), bench::median(cpu)};
 }
 
 /// A latitude-longitude sphere with 2 * nu * (nv - 1) triangles (poles fanned), radius 5 cm.
@@ -189,29 +210,31 @@ std::string offText(const TriMesh& m) {
     return s;
 }
 
-void row(const std::string& name, std::size_t tris, double native, double child, double assimp) {
-    std::printf("%-28s %8zu | %9.4f %9.4f %9.4f | %7.1fx\n", name.c_str(), tris, native, child,
-                assimp, native > 0 ? assimp / native : 0.0);
+void row(const std::string& name, std::size_t tris, double native, double cpu, double child,
+         double assimp) {
+    std::printf("%-28s %8zu | %9.4f %9.4f %9.4f %9.4f | %7.1fx\n", name.c_str(), tris, native, cpu,
+                child, assimp, native > 0 ? assimp / native : 0.0);
 }
 
-void benchFile(const fs::path& f, int reps, int assimpReps) {
+void benchFile(const fs::path& f, int reps, int assimpReps, bool withChild) {
     std::size_t tris = 0;
-    const double native = medianOf(reps, [&] { tris = loadMesh(f).faces.size(); });
+    const auto [native, cpu] = medianWallCpu(reps, [&] { tris = loadMesh(f).faces.size(); });
     LoadOptions lo;
     lo.timeoutSeconds = 600;
     // The same file parsed in the isolated loader process (the helper's --native mode): what a
     // load costs when it goes through the child.
-    const double child = medianOf(reps, [&] { detail::loadInChild(f, lo, noTask(), true); });
+    const double child =
+        withChild ? medianOf(reps, [&] { detail::loadInChild(f, lo, noTask(), true); }) : 0.0;
     const double assimp =
         assimpReps > 0 ? medianOf(assimpReps, [&] { detail::readWithAssimp(f); }) : 0.0;
-    row(f.filename().string(), tris, native, child, assimp);
+    row(f.filename().string(), tris, native, cpu, child, assimp);
 }
 
 } // namespace
 
 int main(int argc, char** argv) {
     int reps = 5;
-    bool big = false, withAssimp = true;
+    bool big = false, withAssimp = true, withChild = true;
     std::vector<fs::path> extra;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -221,6 +244,8 @@ int main(int argc, char** argv) {
             big = true;
         else if (a == "--no-assimp")
             withAssimp = false;
+        else if (a == "--no-child")
+            withChild = false;
         else
             extra.push_back(a);
     }
@@ -229,8 +254,8 @@ int main(int argc, char** argv) {
     std::printf("GraspForge bench_load: loadMesh (native parser, in process) vs the same parse in "
                 "the loader process vs assimp in process; seconds, median of %d runs\n\n",
                 reps);
-    std::printf("%-28s %8s | %9s %9s %9s | %8s\n", "file", "tris", "native", "in child", "assimp",
-                "speed-up");
+    std::printf("%-28s %8s | %9s %9s %9s %9s | %8s\n", "file", "tris", "native", "nat. cpu",
+                "in child", "assimp", "speed-up");
     std::vector<std::pair<std::string, TriMesh>> meshes = {{"15k", uvSphere(100, 76)}};
     if (big)
         meshes.push_back({"2M", uvSphere(1000, 1001)});
@@ -249,12 +274,15 @@ int main(int argc, char** argv) {
             benchFile(dir / name, tag == "2M" ? std::max(3, reps / 2) : reps,
                       !withAssimp   ? 0
                       : tag == "2M" ? 1
-                                    : 3);
+                                    : 3,
+                      withChild);
         }
     }
     for (const fs::path& f : extra)
-        benchFile(f, reps, withAssimp ? 3 : 0);
+        benchFile(f, reps, withAssimp ? 3 : 0, withChild);
 
+    if (!withChild)
+        return 0;
     // Fixed cost of the loader process: spawn, exec, assimp's start-up, one tiny file back.
     write(dir / "tiny.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
     LoadOptions lo;
