@@ -1423,7 +1423,8 @@ int main(int argc, char** argv) {
                 "closed", "model", "pieces", "vol/hull", "pcs/mesh", "model_s", "mass_kg", "cands",
                 "select_s", "eval_s", "sim", "overlap");
     std::printf("(pcs/mesh = summed volume of the collision pieces / mesh volume; overlap = "
-                "candidates whose fingertips start > 1 mm inside the collision model)\n");
+                "candidates whose fingertips start > 1 mm inside the collision model; then the "
+                "outcomes in %% of trials held/slipped/rotated/escaped/missed)\n");
     std::vector<StudyObject> ok;
     for (StudyObject& o : objs) {
         if (!setUp(o, candidates))
@@ -1432,12 +1433,13 @@ int main(int argc, char** argv) {
         int overlapping = 0;
         for (double v : o.startOverlap)
             overlapping += v > 0.001;
-        std::printf("%-12s %6zu %6s %5s %6zu %9.3f %8.2f %8.3f %8.4f %6zu %8.2f %8.2f %8.3f %8d\n",
-                    o.name.c_str(), o.prepared->mesh.mesh.faces.size(),
-                    o.prepared->mesh.report.closed ? "yes" : "no", o.model->kind().c_str(),
-                    o.model->pieces().size(), o.model->volumeRatio(), o.pieceVolumeRatio,
-                    o.modelSeconds, o.model->mass(), o.cands.size(), o.selectSeconds,
-                    o.evaluateSeconds, meanSim(o.cands), overlapping);
+        std::printf(
+            "%-12s %6zu %6s %5s %6zu %9.3f %8.2f %8.3f %8.4f %6zu %8.2f %8.2f %8.3f %8d  %s\n",
+            o.name.c_str(), o.prepared->mesh.mesh.faces.size(),
+            o.prepared->mesh.report.closed ? "yes" : "no", o.model->kind().c_str(),
+            o.model->pieces().size(), o.model->volumeRatio(), o.pieceVolumeRatio, o.modelSeconds,
+            o.model->mass(), o.cands.size(), o.selectSeconds, o.evaluateSeconds, meanSim(o.cands),
+            overlapping, breakdown(outcomes(o.cands)).c_str());
         std::fflush(stdout);
         ok.push_back(std::move(o));
     }

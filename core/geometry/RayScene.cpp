@@ -220,6 +220,39 @@ bool RayScene::occluded(const Vec3& origin, const Vec3& dir, double tnear, doubl
     return r.tfar < 0; // Embree sets tfar to -inf when occluded
 }
 
+bool RayScene::anyOccluded(const Vec3* origins, const Vec3* dirs, const double* tfar, int n) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    // The callers' rays come in parallel bundles (a grid over a face), so packets are coherent.
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    for (int base = 0; base < n; base += 16) {
+        alignas(64) RTCRay16 r;
+        alignas(64) int valid[16];
+        const int m = std::min(16, n - base);
+        for (int k = 0; k < 16; ++k) {
+            const int i = base + std::min(k, m - 1);
+            valid[k] = k < m ? -1 : 0;
+            r.org_x[k] = float(origins[i].x());
+            r.org_y[k] = float(origins[i].y());
+            r.org_z[k] = float(origins[i].z());
+            r.dir_x[k] = float(dirs[i].x());
+            r.dir_y[k] = float(dirs[i].y());
+            r.dir_z[k] = float(dirs[i].z());
+            r.tnear[k] = 0.f;
+            r.tfar[k] = tfar[i] >= 3e38 ? std::numeric_limits<float>::infinity() : float(tfar[i]);
+            r.time[k] = 0;
+            r.mask[k] = 0xFFFFFFFFu;
+            r.id[k] = unsigned(k);
+            r.flags[k] = 0;
+        }
+        rtcOccluded16(valid, impl_->scene.get(), &ctx, &r);
+        for (int k = 0; k < m; ++k)
+            if (r.tfar[k] < 0)
+                return true;
+    }
+    return false;
+}
+
 void RayScene::intersect16(const float* ox, const float* oy, const float* oz, const float* dx,
                            const float* dy, const float* dz, int n, float tnear, float tfar,
                            float* t, int* face, float* nx, float* ny, float* nz) const {

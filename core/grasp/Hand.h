@@ -7,7 +7,9 @@
 #include "core/common/Types.h"
 #include "core/grasp/Candidate.h"
 
+#include <array>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace gf {
@@ -30,12 +32,57 @@ struct SuctionCup {
     double torqueLimit() const { return force * radius; }
 };
 
-/// One fingertip of the simulated hand: a cube of edge `size` that starts at `start` (its x axis
+/// The shape of one rigid part of a gripper's body.
+enum class BodyShape {
+    Box,     ///< edges size.x, size.y, size.z along the part frame's axes, centred at its origin
+    Cylinder ///< radius size.x, height size.z along the part frame's z axis, centred at its origin
+};
+
+/// One rigid part of a gripper's body, in the gripper frame (Gripper::pose(): origin at the TCP,
+/// z along the approach) and at the end of the closing stroke (the grasp pose). A finger moves
+/// over the stroke from `pose` translated by `open` (the open hand) to `pose`; a part with
+/// open = 0 (palm, wrist, cup) does not move. A finger's x axis is its closing direction (the
+/// physics slides it along x).
+struct BodyPart {
+    std::string role; ///< "finger0", "palm", "wrist", "cup_lip", "shaft", ...
+    BodyShape shape = BodyShape::Box;
+    Isometry pose = Isometry::Identity();
+    Vec3 size = Vec3::Zero();
+    Vec3 open = Vec3::Zero(); ///< from the closed to the open position, gripper frame
+    int contact = -1;         ///< the contact a finger closes onto; -1 for other parts
+    bool finger() const { return contact >= 0; }
+    /// The part frame at fraction s of the closing stroke (0 = open, 1 = closed).
+    Isometry at(double s) const;
+};
+
+/// A gripper's body at a candidate, as every stage uses it: the selection sweeps it against the
+/// mesh, the physics simulates its finger parts, the inspector draws it and the export writes it
+/// as a mesh. Empty for a gripper without a body model.
+struct GripperBody {
+    std::vector<BodyPart> parts;
+    bool empty() const { return parts.empty(); }
+};
+
+/// Plain triangles (the export's gripper mesh, the drawing).
+struct BodyMesh {
+    std::vector<Vec3> vertices;
+    std::vector<std::array<int, 3>> faces; ///< outward (counter-clockwise seen from outside)
+};
+
+/// The body's parts at fraction s of the stroke (1 = closed) as one triangle mesh in the gripper
+/// frame; cylinders get `segments` sides.
+BodyMesh bodyMesh(const GripperBody& body, double s = 1.0, int segments = 32);
+
+/// True when the gripper-frame point `p` lies inside part `part` at stroke s, shrunk by `margin`
+/// on every side (the independent check of the selection's sweep).
+bool insidePart(const BodyPart& part, const Vec3& p, double s = 1.0, double margin = 0.0);
+
+/// One fingertip of the simulated hand: a box of edges `extent` that starts at `start` (its x axis
 /// is the closing direction, its z axis lies along the approach where it can) and slides along x,
 /// at most `travel` beyond its start.
 struct PhysicsFingertip {
     Isometry start = Isometry::Identity();
-    double size = 0.01;
+    Vec3 extent = Vec3::Constant(0.01);
     double travel = 0;
     Vec3 closing() const { return start.linear().col(0); }
 };
@@ -72,6 +119,13 @@ Isometry frameWithX(const Vec3& x, const Vec3& zHint, const Vec3& origin);
 /// candidate's contacts, normals and closing directions do not match in number.
 PhysicsHand fingertipHand(const GraspCandidate& c, const std::vector<Vec3>& closing, double size,
                           double friction);
+
+/// The fingertip hand of a finger candidate from its body: every finger part of `body` (gripper
+/// frame; `T_object_gripper` places it) becomes a fingertip of the part's box, starting a 1 mm gap
+/// back along its closing direction from its closed pose, with the travel of fingertipHand.
+/// Empty when the body has no finger parts or the candidate's contacts and normals do not match.
+PhysicsHand bodyHand(const GraspCandidate& c, const GripperBody& body,
+                     const Isometry& T_object_gripper, double friction);
 
 /// The suction hand of a one-contact candidate: the cup attached at contacts[0] with x along
 /// -normals[0] and z along the approach where it can. Empty without a contact.

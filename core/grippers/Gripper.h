@@ -78,8 +78,17 @@ public:
                                                 const Config&) const {
         return std::nullopt;
     }
-    /// The hand the physics trial simulates for `c` (empty when `c` has no usable contacts).
+    /// The hand the physics trial simulates for `c` (empty when `c` has no usable contacts). A
+    /// gripper with a body simulates its finger parts (bodyHand(c, body(c, cfg), pose(c), mu)).
     virtual PhysicsHand physicsHand(const GraspCandidate& c, const Config& cfg) const = 0;
+    /// The gripper's body at `c` in the gripper frame (pose(c) places it): its parts at the grasp
+    /// pose and how the fingers move over the closing stroke. The selection sweeps it against the
+    /// mesh, the physics simulates its fingers, the inspector draws it and the export writes it as
+    /// a mesh. Empty (the default) for a gripper without a body model.
+    virtual GripperBody body(const GraspCandidate&, const Config&) const { return {}; }
+    /// The body of the open hand independent of a candidate (the export's gripper mesh: fingers
+    /// at the widest opening); empty by default.
+    virtual GripperBody openBody(const Config&) const { return {}; }
     /// T_object_gripper: the gripper's frame at candidate `c` in the object frame (origin at the
     /// TCP, z along the approach; x as frame() says), exported with every candidate.
     virtual Isometry pose(const GraspCandidate& c) const = 0;

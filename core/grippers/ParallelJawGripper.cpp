@@ -11,6 +11,7 @@
 #include "core/geometry/RayScene.h"
 #include "core/geometry/SpatialGrid.h"
 #include "core/grasp/Wrench.h"
+#include "internal/BodySweep.h"
 #include "internal/GripperText.h"
 #include "internal/SelectionDriver.h"
 
@@ -36,11 +37,11 @@ const char* modeName(int m) {
 
 struct Params {
     double maxWidth = 0, minWidth = 0, jawDepth = 0, clearance = 0, mu = 0;
+    double fingerWidth = 0, thickness = 0, reach = 0, spacing = 0;
     double cosNormal = 1, cosAxis = 1, searchRadius = 0;
     int approachCount = 1, fingerRays = 1;
     bool mode[2] = {false, false};
     std::vector<double> cosK, sinK; ///< approach angle table, theta_k = 2 pi k / K
-    std::vector<double> depths;     ///< finger ray depths, deepest first
 };
 
 Params makeParams(const Config& cfg) {
@@ -51,6 +52,16 @@ Params makeParams(const Config& cfg) {
     p.jawDepth = g.jaw_depth;
     p.clearance = g.clearance;
     p.mu = g.friction;
+    p.fingerWidth = g.finger_width;
+    p.thickness = g.finger_thickness;
+    p.reach = g.finger_reach;
+    p.spacing = g.sweep_spacing;
+    if (!(p.fingerWidth > 0) || !(p.thickness > 0) || !(p.spacing > 0))
+        throw ConfigError("gripper.parallel_jaw.finger_width, finger_thickness and sweep_spacing "
+                          "must be > 0");
+    if (p.reach >= p.jawDepth)
+        throw ConfigError("gripper.parallel_jaw.finger_reach (" + std::to_string(p.reach) +
+                          ") must be less than jaw_depth (" + std::to_string(p.jawDepth) + ")");
     if (!(p.maxWidth > 0))
         throw ConfigError("gripper.parallel_jaw.max_width must be > 0 (got " +
                           std::to_string(p.maxWidth) + ")");
@@ -82,11 +93,6 @@ Params makeParams(const Config& cfg) {
         p.cosK.push_back(std::cos(t));
         p.sinK.push_back(std::sin(t));
     }
-    // Deepest first: points near the palm are the ones that usually collide, so blocked
-    // directions fail fast. With one ray only the fingertip is swept.
-    for (int r = p.fingerRays - 1; r >= 0; --r)
-        p.depths.push_back(p.fingerRays == 1 ? 0.0
-                                             : p.jawDepth * double(r) / double(p.fingerRays - 1));
     return p;
 }
 
@@ -119,53 +125,54 @@ bool passForceClosure(const PairGeom& g, const Params& P) {
     return twoContactForceClosure(g.p1, -g.n1, g.p2, -g.n2, P.mu);
 }
 
-// One approach direction a (unit, perpendicular to the axis): the gripper moves along +a onto
-// the object. The finger at contact c is the segment {c - a t : t in [0, jaw_depth]}; the palm
-// joins the finger bases at t = jaw_depth and spans the whole max-width opening. Squeeze: the
-// fingers start at the max-width opening and close along the axis onto the contacts. Expand:
-// they start closed at the centre and open onto the contacts. Rays, most often blocked first:
-//   palm  - one ray along the palm (the reason contacts in the middle of a large plate fail);
-//   tips  - from each open fingertip back along -a: the path the finger came in on (a finger
-//           whose open position lies inside material is caught here, which the closing rays,
-//           starting inside, could miss);
-//   sweep - finger_rays points along each finger, cast along the closing (opening) motion.
-// Each sweep ray stops `clearance` short of the finger's end position, so a finger resting on a
-// flat face at its contact is not blocked by that face.
-bool directionFree(const PairGeom& g, const Vec3& a, const Params& P, const RayScene& scene) {
-    const Vec3 m = 0.5 * (g.p1 + g.p2);
-    const Vec3 palmStart = m - g.u * (0.5 * P.maxWidth) - a * P.jawDepth;
-    if (scene.occluded(palmStart, g.u, 0.0, P.maxWidth))
-        return false;
-    if (g.mode == kSqueeze) {
-        const double o = 0.5 * (P.maxWidth - g.w); // travel of each finger
-        const double tipOff = std::max(o, P.clearance);
-        if (scene.occluded(g.p1 - g.u * tipOff, -a) || scene.occluded(g.p2 + g.u * tipOff, -a))
-            return false;
-        const double len = o - P.clearance;
-        if (len <= 0)
-            return true;
-        for (double t : P.depths) {
-            const Vec3 back = a * t;
-            if (scene.occluded(g.p1 - g.u * o - back, g.u, 0.0, len))
-                return false;
-            if (scene.occluded(g.p2 + g.u * o - back, -g.u, 0.0, len))
-                return false;
+/// The hand's body in the gripper frame (x = grasp axis p1 -> p2, z = approach, origin between
+/// the contacts) for contacts `w` apart in mode `mode`. Each finger is a box of thickness (x),
+/// finger_width (y) and jaw_depth (z), its tip finger_reach past the contacts; its pad face lies
+/// on its contact at the end of the stroke. Squeeze: the fingers start at the max-width opening
+/// and close along the axis onto the contacts; expand: they start together at the centre and open
+/// onto the contacts from inside. The palm joins the finger bases across the whole opening (a box
+/// max_width + 2 thickness long, finger_width wide, thickness deep); the wrist is a 1.5 thickness
+/// square bar 0.04 m long behind it.
+GripperBody jawBody(double w, int mode, const Params& P) {
+    const double t = P.thickness, L = P.jawDepth;
+    const double zc = P.reach - 0.5 * L;
+    Isometry flip = Isometry::Identity(); // x -> -x, y -> -y: a finger closing along -x
+    flip.linear() = Eigen::AngleAxisd(kPi, Vec3::UnitZ()).toRotationMatrix();
+    GripperBody b;
+    for (int k = 0; k < 2; ++k) {
+        const double side = k == 0 ? -1.0 : 1.0; // contact k lies at x = side w / 2
+        BodyPart f;
+        f.role = "finger" + std::to_string(k);
+        f.contact = k;
+        f.size = Vec3(t, P.fingerWidth, L);
+        double x = 0, travel = 0;
+        bool closesAlongX = false;
+        if (mode == kSqueeze) {
+            x = side * (0.5 * w + 0.5 * t);
+            travel = std::max(0.0, 0.5 * (P.maxWidth - w));
+            closesAlongX = k == 0;
+        } else {
+            x = side * (0.5 * w - 0.5 * t);
+            travel = std::max(0.0, 0.5 * w - t);
+            closesAlongX = k == 1;
         }
-    } else {
-        if (scene.occluded(m, -a))
-            return false;
-        const double len = 0.5 * g.w - P.clearance;
-        if (len <= 0)
-            return true;
-        for (double t : P.depths) {
-            const Vec3 start = m - a * t;
-            if (scene.occluded(start, -g.u, 0.0, len))
-                return false;
-            if (scene.occluded(start, g.u, 0.0, len))
-                return false;
-        }
+        f.pose = closesAlongX ? Isometry::Identity() : flip;
+        f.pose.translation() = Vec3(x, 0, zc);
+        // Open = the closed position moved back against the closing direction.
+        f.open = -f.pose.linear().col(0) * travel;
+        b.parts.push_back(f);
     }
-    return true;
+    BodyPart palm;
+    palm.role = "palm";
+    palm.size = Vec3(P.maxWidth + 2 * t, P.fingerWidth, t);
+    palm.pose.translation() = Vec3(0, 0, P.reach - L - 0.5 * t);
+    b.parts.push_back(palm);
+    BodyPart wrist;
+    wrist.role = "wrist";
+    wrist.size = Vec3(1.5 * t, 1.5 * t, 0.04);
+    wrist.pose.translation() = Vec3(0, 0, P.reach - L - t - 0.02);
+    b.parts.push_back(wrist);
+    return b;
 }
 
 /// Approach-collision filter. Fills the free direction indices and the representative one (the
@@ -177,10 +184,14 @@ bool passApproach(const PairGeom& g, const Params& P, const RayScene& scene,
     const int K = P.approachCount;
     const Vec3 e1 = anyPerpendicular(g.u);
     const Vec3 e2 = g.u.cross(e1);
+    const Vec3 m = 0.5 * (g.p1 + g.p2);
+    // The body's rays in the gripper frame, placed once per approach direction.
+    const std::vector<selection::SweepRay> rays =
+        selection::sweepRays(jawBody(g.w, g.mode, P), P.spacing, P.clearance, P.fingerRays);
     std::vector<char> isFree(std::size_t(K), 0);
     for (int k = 0; k < K; ++k) {
         const Vec3 a = P.cosK[std::size_t(k)] * e1 + P.sinK[std::size_t(k)] * e2;
-        if (directionFree(g, a, P, scene)) {
+        if (selection::sweepFree(rays, frameFromZ(m, a, g.u), scene)) {
             isFree[std::size_t(k)] = 1;
             freeIdx.push_back(k);
         }
@@ -339,9 +350,10 @@ std::vector<FilterStats> filterList() {
          "(Nguyen 1988)",
          0, 0, 0},
         {"approach_collision",
-         "At least one of approach_count directions around the axis lets the open gripper come "
-         "in, both fingers (jaw_depth long) sweep from the opening to the contacts and the palm "
-         "clear the mesh (Embree rays)",
+         "At least one of approach_count directions around the axis lets the open hand's body "
+         "(finger boxes, palm, wrist) come in along the approach and the finger boxes close "
+         "onto the contacts without entering the mesh deeper than clearance (sampled: Embree "
+         "rays at most sweep_spacing apart)",
          0, 0, 0},
     };
 }
@@ -406,15 +418,23 @@ double ParallelJawGripper::friction(const Config& cfg) const {
 }
 
 PhysicsHand ParallelJawGripper::physicsHand(const GraspCandidate& c, const Config& cfg) const {
-    // Each fingertip closes along the grasp axis: towards the other contact in squeeze mode,
-    // away from it in expand mode (the side its contact's outward normal faces).
-    std::vector<Vec3> closing;
-    if (c.normals.size() == c.contacts.size()) {
-        const Vec3 a = c.axis.normalized();
-        for (std::size_t i = 0; i < c.contacts.size(); ++i)
-            closing.push_back(c.normals[i].dot(a) > 0 ? Vec3(-a) : a);
-    }
-    return fingertipHand(c, closing, cfg.physics.finger_size, friction(cfg));
+    // The body's finger boxes, closing along the grasp axis: towards the other contact in
+    // squeeze mode, away from it in expand mode.
+    if (c.contacts.size() != 2 || c.normals.size() != 2)
+        return PhysicsHand{{}, std::nullopt, friction(cfg)};
+    return bodyHand(c, body(c, cfg), pose(c), friction(cfg));
+}
+
+GripperBody ParallelJawGripper::body(const GraspCandidate& c, const Config& cfg) const {
+    if (c.contacts.size() != 2)
+        return {};
+    const Params P = makeParams(cfg);
+    return jawBody(c.width, c.mode == "expand" ? kExpand : kSqueeze, P);
+}
+
+GripperBody ParallelJawGripper::openBody(const Config& cfg) const {
+    const Params P = makeParams(cfg);
+    return jawBody(P.maxWidth, kSqueeze, P);
 }
 
 Isometry ParallelJawGripper::pose(const GraspCandidate& c) const {

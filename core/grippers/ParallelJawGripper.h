@@ -4,8 +4,10 @@
 //   normal_opposition  angle(n1, -n2) <= max_normal_angle, both axis angles <= max_axis_angle,
 //                      and the mode (squeeze / expand) matches the normals' directions
 //   force_closure      both axis angles <= atan(mu) (Nguyen 1988, two frictional point contacts)
-//   approach_collision at least one of approach_count directions lets both fingers and the palm
-//                      sweep from the max-width opening to the contacts without hitting the mesh
+//   approach_collision at least one of approach_count directions lets the body (finger boxes,
+//                      palm, wrist: body()) come in along the approach and the fingers sweep from
+//                      the max-width opening to the contacts without entering the mesh deeper
+//                      than clearance (sampled rays, internal/BodySweep.h)
 #pragma once
 
 #include "core/grippers/Gripper.h"
@@ -24,6 +26,11 @@ public:
     /// Two fingertips closing along the axis (towards each other in squeeze mode, apart in
     /// expand mode).
     PhysicsHand physicsHand(const GraspCandidate& c, const Config& cfg) const override;
+    /// Two finger boxes (finger_thickness x finger_width x jaw_depth), the palm and the wrist;
+    /// the fingers' stroke from the max-width opening (squeeze) or the centre (expand).
+    GripperBody body(const GraspCandidate& c, const Config& cfg) const override;
+    /// The open hand (fingers at max_width).
+    GripperBody openBody(const Config& cfg) const override;
     /// Origin at the centre, x along the axis p1 -> p2, z along the approach.
     Isometry pose(const GraspCandidate& c) const override;
     GripperFrameInfo frame() const override;

@@ -7,6 +7,7 @@
 #include "core/common/Error.h"
 #include "core/geometry/RayScene.h"
 #include "core/grasp/Wrench.h"
+#include "internal/BodySweep.h"
 #include "internal/GripperText.h"
 #include "internal/SelectionDriver.h"
 
@@ -29,8 +30,8 @@ constexpr double kSpreads[2] = {2.0 * kPi / 3.0, kPi / 2.0};
 struct Params {
     double aperture = 0, cosFriction = 1, sinPlane = 1, minAngle = 0, fingerLength = 0;
     double clearance = 0, mu = 0;
-    int planes = 1;
-    std::vector<double> depths; ///< finger ray depths, deepest first
+    double fingerWidth = 0, thickness = 0, reach = 0, spacing = 0;
+    int planes = 1, fingerRays = 1;
 };
 
 Params makeParams(const Config& cfg) {
@@ -55,9 +56,18 @@ Params makeParams(const Config& cfg) {
     p.fingerLength = g.finger_length;
     p.clearance = g.clearance;
     p.planes = g.plane_count;
-    for (int r = g.finger_rays - 1; r >= 0; --r)
-        p.depths.push_back(
-            g.finger_rays == 1 ? 0.0 : p.fingerLength * double(r) / double(g.finger_rays - 1));
+    p.fingerRays = g.finger_rays;
+    p.fingerWidth = g.finger_width;
+    p.thickness = g.finger_thickness;
+    p.reach = g.finger_reach;
+    p.spacing = g.sweep_spacing;
+    if (!(p.fingerWidth > 0) || !(p.thickness > 0) || !(p.spacing > 0))
+        throw ConfigError("gripper.three_finger.finger_width, finger_thickness and sweep_spacing "
+                          "must be > 0");
+    if (p.reach >= p.fingerLength)
+        throw ConfigError("gripper.three_finger.finger_reach (" + std::to_string(p.reach) +
+                          ") must be less than finger_length (" + std::to_string(p.fingerLength) +
+                          ")");
     return p;
 }
 
@@ -112,37 +122,64 @@ bool passInward(const Triple& t, const Params& P) {
     return true;
 }
 
-// Approach along s (the hand moves along +s onto the object; the palm is on the -s side).
-// Finger k is the segment {p_k - s u : u in [0, finger_length]}. It starts opened at radius
-// max_aperture from the centroid along r_k (the in-plane outward direction of its contact) and
-// closes radially onto the contact. Rays (cheap and most often blocked first):
-//   palm  - from the palm centre (centroid - s finger_length) to each open finger base;
-//   tips  - from each open fingertip back along -s (the path the finger came in on);
-//   sweep - finger_rays points along each finger, cast along its closing motion, stopping
-//           `clearance` short of the contact so the surface it closes on does not block it.
-bool sideFree(const Triple& t, const Vec3& s, const Params& P, const RayScene& scene) {
-    const Vec3 palm = t.centroid - s * P.fingerLength;
-    std::array<Vec3, 3> r;
-    std::array<double, 3> travel;
+/// The gripper frame of a triple approached along s: origin at the centroid, z = s, x towards
+/// the first contact (ThreeFingerGripper::pose()).
+Isometry tripleFrame(const std::array<Vec3, 3>& p, const Vec3& centroid, const Vec3& axis,
+                     const Vec3& s) {
+    return frameFromZ(centroid, s, fingerOutward(p[0], centroid, axis));
+}
+
+// The body approached along s (the hand moves along +s onto the object; the palm is on the -s
+// side), built in the object frame and returned in the gripper frame T. Finger k is a box of
+// thickness (along its closing direction -r_k, r_k the in-plane outward direction of its contact),
+// finger_width and finger_length (along s), its tip finger_reach past the contact and its pad on
+// the contact at the end of the stroke; it starts opened at radius max_aperture from the centroid
+// and closes radially. The palm is a disk (thickness deep) behind the finger bases, wide enough
+// to carry the closed fingers; the wrist a cylinder 0.04 m long behind it.
+GripperBody tripleBody(const std::array<Vec3, 3>& p, const Vec3& centroid, const Vec3& axis,
+                       const Vec3& s, const Isometry& T, const Params& P) {
+    const Isometry inv = T.inverse();
+    const double t = P.thickness, L = P.fingerLength;
+    auto place = [&](BodyPart& part, const Isometry& world, const Vec3& openWorld) {
+        part.pose = inv * world;
+        part.open = inv.linear() * openWorld;
+    };
+    GripperBody b;
+    double reachOut = 0;
     for (std::size_t k = 0; k < 3; ++k) {
         double len = 0;
-        r[k] = fingerOutward(t.p[k], t.centroid, t.axis, &len);
-        travel[k] = std::max(0.0, P.aperture - len);
-        if (scene.occluded(palm, r[k], 0.0, P.aperture))
-            return false;
+        const Vec3 r = fingerOutward(p[k], centroid, axis, &len);
+        reachOut = std::max(reachOut, len);
+        BodyPart f;
+        f.role = "finger" + std::to_string(k);
+        f.contact = int(k);
+        f.size = Vec3(t, P.fingerWidth, L);
+        Isometry w = frameFromZ(p[k] + r * (0.5 * t) + s * (P.reach - 0.5 * L), s, -r);
+        place(f, w, r * std::max(0.0, P.aperture - len));
+        b.parts.push_back(f);
     }
-    for (std::size_t k = 0; k < 3; ++k)
-        if (scene.occluded(t.p[k] + r[k] * std::max(travel[k], P.clearance), -s))
-            return false;
-    for (double u : P.depths)
-        for (std::size_t k = 0; k < 3; ++k) {
-            const double len = travel[k] - P.clearance;
-            if (len <= 0)
-                continue;
-            if (scene.occluded(t.p[k] + r[k] * travel[k] - s * u, -r[k], 0.0, len))
-                return false;
-        }
-    return true;
+    BodyPart palm;
+    palm.role = "palm";
+    palm.shape = BodyShape::Cylinder;
+    palm.size = Vec3(reachOut + t, reachOut + t, t);
+    place(palm, frameFromZ(centroid + s * (P.reach - L - 0.5 * t), s, T.linear().col(0)),
+          Vec3::Zero());
+    b.parts.push_back(palm);
+    BodyPart wrist;
+    wrist.role = "wrist";
+    wrist.shape = BodyShape::Cylinder;
+    wrist.size = Vec3(t, t, 0.04);
+    place(wrist, frameFromZ(centroid + s * (P.reach - L - t - 0.02), s, T.linear().col(0)),
+          Vec3::Zero());
+    b.parts.push_back(wrist);
+    return b;
+}
+
+bool sideFree(const Triple& t, const Vec3& s, const Params& P, const RayScene& scene) {
+    const Isometry T = tripleFrame(t.p, t.centroid, t.axis, s);
+    const GripperBody body = tripleBody(t.p, t.centroid, t.axis, s, T, P);
+    return selection::sweepFree(selection::sweepRays(body, P.spacing, P.clearance, P.fingerRays), T,
+                                scene);
 }
 
 /// Free approach indices: 0 = along +axis, 1 = along -axis.
@@ -192,9 +229,10 @@ std::vector<FilterStats> filterList() {
          "plane",
          0, 0, 0},
         {"approach_collision",
-         "From at least one side of the contact plane, the three fingers (finger_length, opened "
-         "to max_aperture) come in along the plane normal and close onto the contacts, and the "
-         "palm clears the mesh (Embree rays)",
+         "From at least one side of the contact plane, the body (three finger boxes opened to "
+         "max_aperture, palm, wrist) comes in along the plane normal and the fingers close onto "
+         "the contacts without entering the mesh deeper than clearance (sampled: Embree rays at "
+         "most sweep_spacing apart)",
          0, 0, 0},
         {"force_closure",
          "Three frictional point contacts (8-edge cones at mu) in force closure: the origin "
@@ -343,14 +381,32 @@ double ThreeFingerGripper::friction(const Config& cfg) const {
 }
 
 PhysicsHand ThreeFingerGripper::physicsHand(const GraspCandidate& c, const Config& cfg) const {
-    // Each fingertip closes towards the contacts' centre within the contact plane.
-    std::vector<Vec3> closing;
-    if (c.normals.size() == c.contacts.size()) {
-        const Vec3 axis = c.axis.norm() > 0 ? Vec3(c.axis.normalized()) : Vec3::UnitZ();
-        for (const Vec3& p : c.contacts)
-            closing.push_back(-fingerOutward(p, c.center, axis));
-    }
-    return fingertipHand(c, closing, cfg.physics.finger_size, friction(cfg));
+    // The body's finger boxes, each closing towards the contacts' centre within the contact
+    // plane.
+    if (c.contacts.size() != 3 || c.normals.size() != 3)
+        return PhysicsHand{{}, std::nullopt, friction(cfg)};
+    return bodyHand(c, body(c, cfg), pose(c), friction(cfg));
+}
+
+GripperBody ThreeFingerGripper::body(const GraspCandidate& c, const Config& cfg) const {
+    if (c.contacts.size() != 3)
+        return {};
+    const Params P = makeParams(cfg);
+    const std::array<Vec3, 3> p = {c.contacts[0], c.contacts[1], c.contacts[2]};
+    const Vec3 centroid = (p[0] + p[1] + p[2]) / 3.0;
+    const Vec3 axis = c.axis.norm() > 0 ? Vec3(c.axis.normalized()) : Vec3::UnitZ();
+    const Vec3 s = c.approach.norm() > 0 ? Vec3(c.approach.normalized()) : axis;
+    return tripleBody(p, centroid, axis, s, tripleFrame(p, centroid, axis, s), P);
+}
+
+GripperBody ThreeFingerGripper::openBody(const Config& cfg) const {
+    // An equilateral triple on a circle of half the aperture, seen in its own frame.
+    const Params P = makeParams(cfg);
+    const double r = 0.5 * P.aperture;
+    std::array<Vec3, 3> p;
+    for (int k = 0; k < 3; ++k)
+        p[std::size_t(k)] = r * Vec3(std::cos(2 * kPi * k / 3.0), std::sin(2 * kPi * k / 3.0), 0.0);
+    return tripleBody(p, Vec3::Zero(), Vec3::UnitZ(), Vec3::UnitZ(), Isometry::Identity(), P);
 }
 
 Isometry ThreeFingerGripper::pose(const GraspCandidate& c) const {

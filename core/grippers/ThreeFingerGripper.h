@@ -16,9 +16,10 @@
 //                      direction from p_i to the centroid, and within max_normal_plane_angle of
 //                      the contact plane
 //   approach_collision at least one of the two approach directions (+a, -a; a = the contact plane
-//                      normal) lets the three fingers (finger_length long, opened to max_aperture
-//                      around the centroid) come in along the axis and close radially onto the
-//                      contacts, and the palm (finger_length behind the contacts) clear the mesh
+//                      normal) lets the body (body(): three finger boxes opened to max_aperture
+//                      around the centroid, the palm and the wrist) come in along the axis and
+//                      the fingers close radially onto the contacts without entering the mesh
+//                      deeper than clearance (sampled rays, internal/BodySweep.h)
 //   force_closure      three frictional point contacts (hard fingers, mu, cones linearized with 8
 //                      edges): the origin strictly inside the convex hull of the contact wrenches
 //                      (torques / characteristic length), decided by wrenchForceClosure (small
@@ -47,11 +48,11 @@ inline Vec3 fingerOutward(const Vec3& p, const Vec3& centroid, const Vec3& axis,
     return l > 0 ? Vec3(d / l) : anyPerpendicular(axis);
 }
 
-/// The closed hand of a three-finger candidate as approach_collision models it (what the GUI
-/// draws): finger k is the segment from its fingertip on contact k back along -approach for
-/// finger_length to its base; it closed onto the contact along -outward[k], the unit direction
-/// from the centroid to the contact within the contact plane; the palm centre lies
-/// finger_length behind the centroid. valid = false unless the candidate has three contacts.
+/// The skeleton of a closed three-finger hand (the finger boxes, palm and wrist are body()):
+/// finger k's centre line runs from contact k back along -approach for finger_length to its
+/// base; it closed onto the contact along -outward[k], the unit direction from the centroid to
+/// the contact within the contact plane; the palm centre lies finger_length behind the centroid.
+/// valid = false unless the candidate has three contacts.
 struct ThreeFingerHand {
     bool valid = false;
     std::array<Vec3, 3> tip{}, base{}, outward{};
@@ -90,6 +91,10 @@ public:
     double friction(const Config& cfg) const override; ///< gripper.three_finger.friction
     /// Three fingertips closing along -fingerOutward towards the centroid.
     PhysicsHand physicsHand(const GraspCandidate& c, const Config& cfg) const override;
+    /// Three finger boxes on the contacts (stroke from max_aperture), a palm disk and the wrist.
+    GripperBody body(const GraspCandidate& c, const Config& cfg) const override;
+    /// An equilateral grasp of half the aperture.
+    GripperBody openBody(const Config& cfg) const override;
     /// Origin at the centroid, z along the approach, x along the first finger's fingerOutward.
     Isometry pose(const GraspCandidate& c) const override;
     GripperFrameInfo frame() const override;

@@ -351,6 +351,34 @@ PhysicsHand VacuumGripper::physicsHand(const GraspCandidate& c, const Config& cf
     return suctionHand(c, *suctionCup(cfg), friction(cfg));
 }
 
+GripperBody VacuumGripper::body(const GraspCandidate&, const Config& cfg) const {
+    return openBody(cfg);
+}
+
+GripperBody VacuumGripper::openBody(const Config& cfg) const {
+    // The cup's bellows, lip radius, 0.8 x radius tall from the lip back, then the shaft (0.3 x
+    // radius) up to approach_length: both lie inside the cylinder of cup_radius and
+    // approach_length whose ring and centre rays the approach filter casts.
+    const auto& g = cfg.gripper.vacuum;
+    const double r = g.cup_radius, neck = 0.8 * r;
+    GripperBody b;
+    BodyPart lip;
+    lip.role = "cup_lip";
+    lip.shape = BodyShape::Cylinder;
+    lip.size = Vec3(r, r, neck);
+    lip.pose.translation() = Vec3(0, 0, -0.5 * neck);
+    b.parts.push_back(lip);
+    if (g.approach_length > neck) {
+        BodyPart shaft;
+        shaft.role = "shaft";
+        shaft.shape = BodyShape::Cylinder;
+        shaft.size = Vec3(0.3 * r, 0.3 * r, g.approach_length - neck);
+        shaft.pose.translation() = Vec3(0, 0, -0.5 * (g.approach_length + neck));
+        b.parts.push_back(shaft);
+    }
+    return b;
+}
+
 Isometry VacuumGripper::pose(const GraspCandidate& c) const {
     // Origin at the contact, z along the approach (into the surface), x any perpendicular.
     const Vec3 z = c.approach.norm() > 0 ? Vec3(c.approach.normalized()) : Vec3::UnitZ();

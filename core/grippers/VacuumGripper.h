@@ -70,6 +70,10 @@ public:
     /// The cup attached at contacts[0], breaking at suction_force (pull), lip friction x
     /// suction_force (shear) and suction_force x cup_radius (torque).
     PhysicsHand physicsHand(const GraspCandidate& c, const Config& cfg) const override;
+    /// The cup (cup_lip: a cylinder of cup_radius, 0.8 x cup_radius tall) and its shaft (0.3 x
+    /// cup_radius, up to approach_length); the same at every candidate.
+    GripperBody body(const GraspCandidate& c, const Config& cfg) const override;
+    GripperBody openBody(const Config& cfg) const override;
     /// Origin at the contact, z along the approach (-n).
     Isometry pose(const GraspCandidate& c) const override;
     GripperFrameInfo frame() const override;

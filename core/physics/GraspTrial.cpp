@@ -338,12 +338,15 @@ void Trial::addCup(const PhysicsCup& cup) {
 }
 
 void Trial::addFingertip(const PhysicsFingertip& tip, double mu) {
-    const double h = 0.5 * tip.size;
+    // The fingertip's box: the finger box of the gripper's body (Gripper::body()), or a cube of
+    // physics.finger_size for a gripper without a body.
+    const Vec3 half = 0.5 * tip.extent;
+    const double h = half.minCoeff();
     Finger f;
     f.dir = tip.closing();
     f.start = tip.start.translation();
     Isometry pose = tip.start;
-    auto box = std::make_unique<btBoxShape>(btVector3(h, h, h));
+    auto box = std::make_unique<btBoxShape>(btVector3(half.x(), half.y(), half.z()));
     // Walk outward along the closing line while the fingertip would overlap the collision model:
     // a decomposition's pieces bulge past the mesh (up to hacd_concavity), and a fingertip
     // started inside one is shot out.

@@ -180,6 +180,11 @@ void TestPhysics::longBarFailsWhereTorqueExceedsFriction() {
     // fail. Along the bar the lever is zero and friction holds m g = 3.1 N < 2 mu F = 20 N.
     Config cfg = paperTrial();
     cfg.physics.density = 2000;
+    // The jaws' finger boxes as cubes of finger_size centred on the contacts (the limits below
+    // are those of a cube pad).
+    auto& pj = cfg.gripper.parallel_jaw;
+    pj.finger_width = pj.finger_thickness = pj.jaw_depth = cfg.physics.finger_size;
+    pj.finger_reach = 0.5 * cfg.physics.finger_size;
     const double L = 0.4, s = 0.02, x = 0.18;
     const Object o = makeObject(primitives::box(L, s, s), cfg);
     const GraspCandidate c = jawGrasp(Vec3(x, -s / 2, 0), -Vec3::UnitY(), Vec3(x, s / 2, 0),
