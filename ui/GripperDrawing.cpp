@@ -2,7 +2,6 @@
 
 #include "core/common/Error.h"
 #include "core/grippers/Gripper.h"
-#include "core/grippers/ThreeFingerGripper.h"
 #include "ui/VtkGeometry.h"
 
 #include <vtkActor.h>
@@ -33,31 +32,33 @@ void setGripperColor(vtkActor* a, double opacity) {
     a->GetProperty()->SetOpacity(opacity);
 }
 
+/// A gripper's body (Gripper::body(), the shapes the selection sweeps and the physics simulates)
+/// at the grasp pose: each part one actor named by its role, placed by pose(c).
+void drawBody(GripperDrawing& d, const Gripper& g, const GripperBody& body,
+              const GraspCandidate& c) {
+    const Isometry T = g.pose(c);
+    for (const BodyPart& p : body.parts) {
+        const Isometry f = T * p.pose;
+        const Mat3 r = f.linear();
+        if (p.shape == BodyShape::Box) {
+            d.addBox(p.role, r.col(0), r.col(1), r.col(2), f.translation(), p.size);
+        } else {
+            const Vec3 half = r.col(2) * (0.5 * p.size.z());
+            d.addCylinder(p.role, f.translation() - half, f.translation() + half, p.size.x());
+        }
+    }
+}
+
 void drawParallelJaw(GripperDrawing& d, const GraspCandidate& c, const PreparedObject&,
                      const Config& cfg) {
     if (c.contacts.size() != 2)
         return;
-    // Two fingers of length jaw_depth on the contacts (outside for squeeze, inside the hole for
-    // expand) and the palm behind them. Frame: x = grasp axis (p1 -> p2), z = approach,
-    // y = z x x.
-    const auto& pj = cfg.gripper.parallel_jaw;
-    const Vec3 x = c.axis.normalized();
-    Vec3 z = (c.approach - c.approach.dot(x) * x);
-    z = z.norm() > 1e-9 ? z.normalized() : x.unitOrthogonal();
-    const Vec3 y = z.cross(x);
-    const double depth = pj.jaw_depth;
-    const double t = std::clamp(0.12 * depth, 0.002, 0.01); // finger thickness (drawing only)
-    const double breadth = std::clamp(0.3 * depth, 0.006, 0.025);
-    const double tip = 0.1 * depth; // fingertips slightly past the contacts
-    const double side = c.mode == "expand" ? -1.0 : 1.0;
-    const Vec3 alongDepth = z * ((2 * tip - depth) / 2);
-    const double palmWidth = c.width + 2 * t;
-    d.addBox("finger0", x, y, z, c.contacts[0] - side * x * (t / 2) + alongDepth,
-             {t, breadth, depth});
-    d.addBox("finger1", x, y, z, c.contacts[1] + side * x * (t / 2) + alongDepth,
-             {t, breadth, depth});
-    d.addBox("palm", x, y, z, c.center + z * (tip - depth - t / 2), {palmWidth, breadth, t});
-    d.addBox("wrist", x, y, z, c.center + z * (tip - depth - t - 0.02), {t * 1.5, t * 1.5, 0.04});
+    const Gripper* g = findGripper("parallel_jaw");
+    try {
+        drawBody(d, *g, g->body(c, cfg), c);
+    } catch (const Error&) {
+        return; // bad parameters: the selection failed with the same message
+    }
 }
 
 void drawCup(GripperDrawing& d, const GraspCandidate& c, const PreparedObject& object,
@@ -135,40 +136,30 @@ void drawCup(GripperDrawing& d, const GraspCandidate& c, const PreparedObject& o
 
 void drawThreeFinger(GripperDrawing& d, const GraspCandidate& c, const PreparedObject&,
                      const Config& cfg) {
-    const ThreeFingerHand h = threeFingerHand(c, cfg);
-    if (!h.valid)
+    if (c.contacts.size() != 3)
         return;
-    // Finger k: a box from its contact back along -approach for finger_length (its tip a little
-    // past the contact), on the outer side of the contact; frame x = outward (the finger closed
-    // along -x), z = approach, y = z x x.
-    const double L = h.fingerLength;
-    const double t = std::clamp(0.12 * L, 0.002, 0.01); // finger thickness (drawing only)
-    const double breadth = std::clamp(0.3 * L, 0.006, 0.025);
-    const double tip = 0.1 * L;
-    const Vec3& z = h.approach;
-    for (std::size_t k = 0; k < 3; ++k) {
-        Vec3 x = h.outward[k] - h.outward[k].dot(z) * z;
-        x = x.norm() > 1e-9 ? x.normalized() : z.unitOrthogonal();
-        const Vec3 y = z.cross(x);
-        d.addBox("finger" + std::to_string(k), x, y, z,
-                 h.tip[k] + x * (t / 2) + z * ((tip - L) / 2), {t, breadth, L + tip});
+    const Gripper* g = findGripper("three_finger");
+    try {
+        drawBody(d, *g, g->body(c, cfg), c);
+    } catch (const Error&) {
+        return;
     }
-    // The palm: a triangular plate behind the finger bases (its corners just outside them), and
-    // the wrist behind its centre.
-    std::array<Vec3, 3> corners;
-    for (std::size_t k = 0; k < 3; ++k)
-        corners[k] = h.base[k] + h.outward[k] * t;
-    setGripperColor(d.add("palm", prism(corners, -z * t)), 0.6);
-    const double wristR = std::clamp(0.1 * L, 0.003, 0.015);
-    setGripperColor(
-        d.add("wrist", tube({h.palm - z * t, h.palm - z * (t + 0.04)}, {wristR, wristR}, 32, true)),
-        0.6);
 }
 
-/// A gripper without a drawing of its own, from what it tells the physics (its hand): each
-/// fingertip a cube at its start pose (x = closing direction), or the cup as a flat box of its
-/// lip's diameter on the contact; never as a built-in gripper with the same number of contacts.
+/// A gripper without a drawing of its own: its body when it has one, else what it tells the
+/// physics (its hand): each fingertip a box at its start pose (x = closing direction), or the cup
+/// as a flat box of its lip's diameter on the contact; never as a built-in gripper with the same
+/// number of contacts.
 void drawHand(GripperDrawing& d, const Gripper& g, const GraspCandidate& c, const Config& cfg) {
+    try {
+        const GripperBody body = g.body(c, cfg);
+        if (!body.empty()) {
+            drawBody(d, g, body, c);
+            return;
+        }
+    } catch (const Error&) {
+        return;
+    }
     PhysicsHand hand;
     try {
         hand = g.physicsHand(c, cfg);
@@ -179,7 +170,7 @@ void drawHand(GripperDrawing& d, const Gripper& g, const GraspCandidate& c, cons
         const PhysicsFingertip& f = hand.fingers[i];
         const Mat3 r = f.start.linear();
         d.addBox("finger" + std::to_string(i), r.col(0), r.col(1), r.col(2), f.start.translation(),
-                 {f.size, f.size, f.size});
+                 f.extent);
     }
     if (hand.cup) {
         const Mat3 r = hand.cup->attach.linear();
@@ -294,6 +285,13 @@ vtkActor* GripperDrawing::add(const std::string& role, vtkPolyData* pd) {
     a->SetVisibility(visible_);
     renderer_->AddActor(a);
     parts_.emplace_back(role, a);
+    return a;
+}
+
+vtkActor* GripperDrawing::addCylinder(const std::string& role, const Vec3& from, const Vec3& to,
+                                      double radius) {
+    vtkActor* a = add(role, tube({from, to}, {radius, radius}, 32, true));
+    setGripperColor(a, 0.6);
     return a;
 }
 

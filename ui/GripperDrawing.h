@@ -1,7 +1,8 @@
-// The selected candidate drawn as its gripper in the 3D view: the parallel-jaw fingers, palm and
-// wrist at its approach; the vacuum cup with its lip, ring rays and hits and fitted seal plane
-// (VacuumGripper::cupPose, the filters' own code); three fingers and a palm (threeFingerHand).
-// Any other gripper is drawn from its Gripper::physicsHand() (fingertip cubes or the cup).
+// The selected candidate drawn as its gripper in the 3D view: the parallel jaw and the three-finger
+// hand as their body (Gripper::body(): the finger boxes, palm and wrist the selection sweeps and
+// the physics simulates) at the grasp pose; the vacuum cup with its lip, ring rays and hits and
+// fitted seal plane (VacuumGripper::cupPose, the filters' own code). Any other gripper is drawn
+// from its body, or without one from its Gripper::physicsHand() (fingertip boxes or the cup).
 // The drawing is chosen by the selection's gripper name, never by the number of contacts. Each
 // gripper's drawing is one function of the .cpp that adds named parts ("roles") through this
 // class; Scene3D owns one GripperDrawing and knows nothing gripper-specific.
@@ -63,6 +64,8 @@ public:
     // The pieces a gripper's drawing function uses.
     /// A part from polydata in world coordinates.
     vtkActor* add(const std::string& role, vtkPolyData* pd);
+    /// A translucent closed cylinder of `radius` from `from` to `to`.
+    vtkActor* addCylinder(const std::string& role, const Vec3& from, const Vec3& to, double radius);
     /// A translucent box of `size` (along x, y, z) centred at `center` in the frame (x, y, z).
     vtkActor* addBox(const std::string& role, const Vec3& x, const Vec3& y, const Vec3& z,
                      const Vec3& center, const Vec3& size);

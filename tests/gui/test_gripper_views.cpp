@@ -74,10 +74,17 @@ int changedPixels(const QImage& a, const QImage& b, const QRect& r, int tol = 24
 }
 
 /// A two-contact gripper the inspector has no view for: the parallel jaw's search under another
-/// name, with no table columns and a hand of two fingertips closing along the axis.
+/// name, with no table columns, no body and a hand of two fingertip cubes closing along the axis.
 class Tweezers : public ParallelJawGripper {
 public:
     std::string name() const override { return "tweezers"; }
+    GripperBody body(const GraspCandidate&, const Config&) const override { return {}; }
+    PhysicsHand physicsHand(const GraspCandidate& c, const Config& cfg) const override {
+        std::vector<Vec3> closing;
+        for (const Vec3& n : c.normals)
+            closing.push_back(-n.normalized());
+        return fingertipHand(c, closing, cfg.physics.finger_size, friction(cfg));
+    }
     std::string description() const override { return "Tweezers: two fingertips"; }
     std::vector<CandidateColumn> columns() const override { return {}; }
     std::string summary(const GraspCandidate& c, const Config&, const RayScene*) const override {
@@ -456,10 +463,12 @@ private slots:
         for (const char* role : {"finger0", "finger1", "finger2", "palm", "wrist"})
             checkVisible(role);
         QVERIFY(!w_->scene()->gripperActor("finger3"));
-        // Each finger is a box whose inner face touches its contact, running from the contact
-        // back along -approach for finger_length (+ the tip drawn past the contact).
+        // Each finger is the body's finger box (Gripper::body(): the shape the selection sweeps
+        // and the physics simulates): its pad on the contact, finger_length long along the
+        // approach, its tip finger_reach past the contact.
         const Config& cfg = w_->controller()->config();
-        const double L = cfg.gripper.three_finger.finger_length;
+        const auto& tf = cfg.gripper.three_finger;
+        const double L = tf.finger_length;
         const ThreeFingerHand hand = threeFingerHand(*c, cfg);
         QVERIFY(hand.valid);
         for (int k = 0; k < 3; ++k) {
@@ -474,23 +483,27 @@ private slots:
             QVERIFY((z - c->approach.normalized()).norm() < 1e-9);
             double b[6];
             inputOf(f)->GetBounds(b);
-            const double len = b[5] - b[4], thick = b[1] - b[0];
-            QVERIFY(std::abs(len - 1.1 * L) < 1e-9);
-            // The contact in the finger's frame: on the inner face (x = -thickness / 2), at
-            // the tip end (0.1 L from the top).
+            const double len = b[5] - b[4], thick = b[1] - b[0], breadth = b[3] - b[2];
+            QVERIFY(std::abs(len - L) < 1e-9);
+            QVERIFY(std::abs(thick - tf.finger_thickness) < 1e-9);
+            QVERIFY(std::abs(breadth - tf.finger_width) < 1e-9);
+            // The contact in the finger's frame (x = closing direction): on the pad face
+            // (x = +thickness / 2), finger_reach below the tip.
             const Vec3 local = T.block<3, 3>(0, 0).transpose() *
                                (c->contacts[std::size_t(k)] - Vec3(T.block<3, 1>(0, 3)));
-            QVERIFY(std::abs(local.x() + thick / 2) < 1e-9);
+            QVERIFY(std::abs(local.x() - thick / 2) < 1e-9);
             QVERIFY(std::abs(local.y()) < 1e-9);
-            QVERIFY(std::abs(local.z() - (b[5] - 0.1 * L)) < 1e-9);
-            // The outward side is away from the centroid: the finger closed towards it.
-            QVERIFY(Vec3(T.block<3, 1>(0, 0)).dot(c->contacts[std::size_t(k)] - c->center) > 0);
+            QVERIFY(std::abs(local.z() - (b[5] - tf.finger_reach)) < 1e-9);
+            // The finger closes towards the centroid.
+            QVERIFY(Vec3(T.block<3, 1>(0, 0)).dot(c->contacts[std::size_t(k)] - c->center) < 0);
         }
-        // The palm plate lies finger_length behind the contacts.
-        vtkPolyData* palm = inputOf(w_->scene()->gripperActor("palm"));
-        for (vtkIdType i = 0; i < 3; ++i)
-            QVERIFY(std::abs((pointOf(palm, i) - c->center).dot(c->approach.normalized()) + L) <
-                    1e-9);
+        // The palm disk's face lies finger_length - finger_reach behind the contacts.
+        vtkActor* palmActor = w_->scene()->gripperActor("palm");
+        double pb[6];
+        palmActor->GetBounds(pb);
+        const Vec3 palmMid(0.5 * (pb[0] + pb[1]), 0.5 * (pb[2] + pb[3]), 0.5 * (pb[4] + pb[5]));
+        QVERIFY(std::abs((palmMid - c->center).dot(c->approach.normalized()) +
+                         (L - tf.finger_reach + 0.5 * tf.finger_thickness)) < 1e-9);
         // The framebuffer changes at the palm.
         const QImage after = w_->view3d()->grabFramebuffer();
         const QPoint at = pixel(hand.palm, after);
