@@ -133,6 +133,11 @@ PhysicsHand bodyHand(const GraspCandidate& c, const GripperBody& body,
             continue;
         PhysicsFingertip f;
         f.start = T_object_gripper * part.pose;
+        // On the candidate's own contact (the body places it there; a hand-made candidate
+        // whose contacts moved keeps its fingers on them, as fingertipHand does).
+        if (part.contact < int(c.contacts.size()))
+            f.start.translation() +=
+                c.contacts[std::size_t(part.contact)] - T_object_gripper * part.pad;
         f.start.translation() -= f.closing() * gap;
         f.extent = boxExtent(part);
         f.travel = gap + 2.0 * span + f.extent.x();

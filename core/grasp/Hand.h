@@ -50,6 +50,7 @@ struct BodyPart {
     Vec3 size = Vec3::Zero();
     Vec3 open = Vec3::Zero(); ///< from the closed to the open position, gripper frame
     int contact = -1;         ///< the contact a finger closes onto; -1 for other parts
+    Vec3 pad = Vec3::Zero();  ///< a finger's point on its contact at the closed position
     bool finger() const { return contact >= 0; }
     /// The part frame at fraction s of the closing stroke (0 = open, 1 = closed).
     Isometry at(double s) const;

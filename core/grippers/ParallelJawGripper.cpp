@@ -144,6 +144,7 @@ GripperBody jawBody(double w, int mode, const Params& P) {
         BodyPart f;
         f.role = "finger" + std::to_string(k);
         f.contact = k;
+        f.pad = Vec3(side * 0.5 * w, 0, 0);
         f.size = Vec3(t, P.fingerWidth, L);
         double x = 0, travel = 0;
         bool closesAlongX = false;

@@ -153,6 +153,7 @@ GripperBody tripleBody(const std::array<Vec3, 3>& p, const Vec3& centroid, const
         BodyPart f;
         f.role = "finger" + std::to_string(k);
         f.contact = int(k);
+        f.pad = inv * p[k];
         f.size = Vec3(t, P.fingerWidth, L);
         Isometry w = frameFromZ(p[k] + r * (0.5 * t) + s * (P.reach - 0.5 * L), s, -r);
         place(f, w, r * std::max(0.0, P.aperture - len));
