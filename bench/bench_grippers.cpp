@@ -3,8 +3,15 @@
 // 0.1 m largest extent), 1000 Poisson samples, default parameters and each gripper's own metrics,
 // median of N repetitions (default 5). Never a pass/fail test: results go to docs/PERFORMANCE.md.
 //   build/bench/bench_grippers [--reps N] [--scan FILE] [--gripper NAME] [--per-metric]
+//                              [--set KEY=VALUE]...
 // --per-metric adds, per row, the time of each metric evaluated alone on the kept candidates.
+// --set changes one option (JSON value, e.g. --set gripper.parallel_jaw.finger_width=0.01).
+// The "inside" column counts kept candidates whose body (Gripper::body()) has a point deeper
+// than clearance inside the mesh at the open, half-closed or closed stroke (5 x 5 x 5 points per
+// part, inside by ray parity): what a sampled sweep lets through.
 #include "BenchUtil.h"
+#include "core/geometry/RayScene.h"
+#include "core/grippers/Gripper.h"
 #include "core/options/Options.h"
 #include "core/pipeline/ObjectSession.h"
 
@@ -26,10 +33,59 @@ using gf::bench::median;
 
 namespace {
 
-struct Gripper {
+struct BenchGripper {
     std::string type;
     std::vector<std::string> metrics;
 };
+
+/// Inside test by ray parity: crossings of a fixed oblique ray (no face of the demo shapes is
+/// parallel to it), stepping past each hit.
+bool inside(const RayScene& scene, const Vec3& p) {
+    const Vec3 d = Vec3(0.5773, 0.5779, 0.5768).normalized();
+    int crossings = 0;
+    double t = 0;
+    for (int k = 0; k < 1000; ++k) {
+        const RayHit h = scene.intersect(p, d, t);
+        if (!h.hit)
+            break;
+        ++crossings;
+        t = h.t + 1e-9;
+    }
+    return crossings % 2 == 1;
+}
+
+/// Kept candidates with a body point more than `clearance` inside the mesh.
+int bodiesInside(const gf::Gripper& g, const std::vector<GraspCandidate>& cands, const Config& cfg,
+                 const RayScene& scene, double clearance) {
+    int bad = 0;
+    for (const GraspCandidate& c : cands) {
+        const GripperBody body = g.body(c, cfg);
+        const Isometry T = g.pose(c);
+        bool in = false;
+        for (const BodyPart& part : body.parts) {
+            for (double st : {0.0, 0.5, 1.0}) {
+                const Isometry f = part.at(st);
+                for (int i = 0; i < 5 && !in; ++i)
+                    for (int j = 0; j < 5 && !in; ++j)
+                        for (int k = 0; k < 5 && !in; ++k) {
+                            const Vec3 u = Vec3(i, j, k) / 4.0 - Vec3::Constant(0.5);
+                            Vec3 q;
+                            if (part.shape == BodyShape::Box)
+                                q = u.cwiseProduct(part.size -
+                                                   Vec3::Constant(2 * clearance + 2e-6));
+                            else
+                                q = Vec3(
+                                    2 * u.x() * (part.size.x() - clearance - 1e-6) * std::sqrt(0.5),
+                                    2 * u.y() * (part.size.x() - clearance - 1e-6) * std::sqrt(0.5),
+                                    u.z() * (part.size.z() - 2 * clearance - 2e-6));
+                            in = inside(scene, T * (f * q));
+                        }
+            }
+        }
+        bad += in ? 1 : 0;
+    }
+    return bad;
+}
 
 } // namespace
 
@@ -45,7 +101,9 @@ int main(int argc, char** argv) {
         "  --reps N        repetitions per row, the median is reported (default 5)\n"
         "  --scan FILE     the real scan (default: ChineseDragon-10kv.off from libcgal-demo)\n"
         "  --gripper NAME  only parallel_jaw, vacuum or three_finger\n"
-        "  --per-metric    also time each metric alone on the kept candidates\n";
+        "  --per-metric    also time each metric alone on the kept candidates\n"
+        "  --set KEY=VALUE change one option (JSON value); repeatable\n";
+    std::vector<std::pair<const OptionSpec*, nlohmann::json>> sets;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--reps" && i + 1 < argc)
@@ -54,7 +112,25 @@ int main(int argc, char** argv) {
             scan = argv[++i];
         else if (a == "--gripper" && i + 1 < argc)
             only = argv[++i];
-        else if (a == "--per-metric")
+        else if (a == "--set" && i + 1 < argc) {
+            const std::string kv = argv[++i];
+            const auto eq = kv.find('=');
+            const OptionSpec* spec =
+                eq == std::string::npos ? nullptr : findOption(kv.substr(0, eq));
+            if (!spec) {
+                std::cerr << "bench_grippers: --set needs KEY=VALUE with an option key, got '" << kv
+                          << "'\n";
+                return 2;
+            }
+            try {
+                const nlohmann::json v = nlohmann::json::parse(kv.substr(eq + 1));
+                validateOption(*spec, v);
+                sets.push_back({spec, v});
+            } catch (const std::exception& e) {
+                std::cerr << "bench_grippers: --set " << kv << ": " << e.what() << "\n";
+                return 2;
+            }
+        } else if (a == "--per-metric")
             perMetric = true;
         else {
             std::cerr << usage;
@@ -72,7 +148,7 @@ int main(int argc, char** argv) {
     else
         objects.push_back({{scan.stem().string(), scan, ""}, 0.1});
 
-    const std::vector<Gripper> grippers = {
+    const std::vector<BenchGripper> grippers = {
         {"parallel_jaw",
          {"force_closure", "min_friction", "epsilon", "robust_force_closure", "com_distance"}},
         {"vacuum", {"seal_quality", "wrench_resistance", "com_distance"}},
@@ -81,9 +157,11 @@ int main(int argc, char** argv) {
     std::printf("GraspForge bench_grippers: 1000 Poisson samples, default gripper parameters, "
                 "max_candidates 1000, %u hardware threads, median of %d runs\n\n",
                 std::thread::hardware_concurrency(), reps);
-    std::printf("%-14s %-24s %6s | %8s %8s %8s | %7s %7s %6s\n", "gripper", "object", "tris",
-                "select", "metrics", "total", "passed", "kept", "early");
-    for (const Gripper& g : grippers) {
+    for (const auto& [spec, v] : sets)
+        std::printf("--set %s=%s\n", spec->key.c_str(), v.dump().c_str());
+    std::printf("%-14s %-24s %6s | %8s %8s %8s | %7s %7s %6s %6s\n", "gripper", "object", "tris",
+                "select", "metrics", "total", "passed", "kept", "early", "inside");
+    for (const BenchGripper& g : grippers) {
         if (!only.empty() && g.type != only)
             continue;
         for (const auto& [src, fit] : objects) {
@@ -91,12 +169,15 @@ int main(int argc, char** argv) {
             cfg.gripper.type = g.type;
             cfg.metrics.enabled = g.metrics;
             cfg.mesh.fit_size = fit;
+            for (const auto& [spec, v] : sets)
+                spec->set(cfg, v);
             ObjectSession s(src);
             const auto obj = s.prepared(cfg);
             s.samples(cfg);
             std::vector<double> tsel, tev, ttot;
             long long passed = 0, kept = 0;
             bool early = false;
+            int in = -1;
             for (int r = 0; r < reps; ++r) {
                 // A negligible change of selection.* invalidates the cached selection: each run
                 // recomputes on the same samples.
@@ -108,11 +189,19 @@ int main(int argc, char** argv) {
                 passed = sel->survivedBeforeCap;
                 kept = (long long)sel->candidates.size();
                 early = sel->earlyStopped;
+                if (r == 0) {
+                    const gf::Gripper* gr = findGripper(g.type);
+                    const double cl = g.type == "three_finger" ? cfg.gripper.three_finger.clearance
+                                                               : cfg.gripper.parallel_jaw.clearance;
+                    in = gr && g.type != "vacuum"
+                             ? bodiesInside(*gr, sel->candidates, cfg, *obj->scene, cl)
+                             : -1;
+                }
             }
             const std::string name = src.name + (fit > 0 ? " (0.1 m)" : "");
-            std::printf("%-14s %-24s %6d | %8.4f %8.4f %8.4f | %7lld %7lld %6s\n", g.type.c_str(),
-                        name.c_str(), obj->mesh.report.triangles, median(tsel), median(tev),
-                        median(ttot), passed, kept, early ? "yes" : "no");
+            std::printf("%-14s %-24s %6d | %8.4f %8.4f %8.4f | %7lld %7lld %6s %6d\n",
+                        g.type.c_str(), name.c_str(), obj->mesh.report.triangles, median(tsel),
+                        median(tev), median(ttot), passed, kept, early ? "yes" : "no", in);
             if (perMetric) {
                 // Each metric alone on the same candidates: only metrics.* changes, so the
                 // session re-evaluates without re-selecting (a negligible change of a

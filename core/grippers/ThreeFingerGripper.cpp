@@ -7,7 +7,6 @@
 #include "core/common/Error.h"
 #include "core/geometry/RayScene.h"
 #include "core/grasp/Wrench.h"
-#include "internal/BodySweep.h"
 #include "internal/GripperText.h"
 #include "internal/SelectionDriver.h"
 
@@ -30,8 +29,9 @@ constexpr double kSpreads[2] = {2.0 * kPi / 3.0, kPi / 2.0};
 struct Params {
     double aperture = 0, cosFriction = 1, sinPlane = 1, minAngle = 0, fingerLength = 0;
     double clearance = 0, mu = 0;
-    double fingerWidth = 0, thickness = 0, reach = 0, spacing = 0;
-    int planes = 1, fingerRays = 1;
+    double fingerWidth = 0, thickness = 0, reach = 0;
+    int planes = 1;
+    std::vector<double> depths; ///< finger ray depths, deepest first
 };
 
 Params makeParams(const Config& cfg) {
@@ -56,14 +56,14 @@ Params makeParams(const Config& cfg) {
     p.fingerLength = g.finger_length;
     p.clearance = g.clearance;
     p.planes = g.plane_count;
-    p.fingerRays = g.finger_rays;
+    for (int r = g.finger_rays - 1; r >= 0; --r)
+        p.depths.push_back(
+            g.finger_rays == 1 ? 0.0 : p.fingerLength * double(r) / double(g.finger_rays - 1));
     p.fingerWidth = g.finger_width;
     p.thickness = g.finger_thickness;
     p.reach = g.finger_reach;
-    p.spacing = g.sweep_spacing;
-    if (!(p.fingerWidth > 0) || !(p.thickness > 0) || !(p.spacing > 0))
-        throw ConfigError("gripper.three_finger.finger_width, finger_thickness and sweep_spacing "
-                          "must be > 0");
+    if (!(p.fingerWidth > 0) || !(p.thickness > 0))
+        throw ConfigError("gripper.three_finger.finger_width and finger_thickness must be > 0");
     if (p.reach >= p.fingerLength)
         throw ConfigError("gripper.three_finger.finger_reach (" + std::to_string(p.reach) +
                           ") must be less than finger_length (" + std::to_string(p.fingerLength) +
@@ -176,11 +176,42 @@ GripperBody tripleBody(const std::array<Vec3, 3>& p, const Vec3& centroid, const
     return b;
 }
 
+// The selection's collision check keeps the finger lines (not the body()): rigid flat pads
+// closing radially meet the demo cube's faces at up to 26 deg, so a swept pad's edge enters the
+// face it closes on by more than clearance and the cube would have no candidates;
+// a body check needs pads that turn to the surface (docs/PHYSICS.md, "The gripper's body in the
+// selection and the trials").
+// Approach along s (the hand moves along +s onto the object; the palm is on the -s side).
+// Finger k is the segment {p_k - s u : u in [0, finger_length]}. It starts opened at radius
+// max_aperture from the centroid along r_k (the in-plane outward direction of its contact) and
+// closes radially onto the contact. Rays (cheap and most often blocked first):
+//   palm  - from the palm centre (centroid - s finger_length) to each open finger base;
+//   tips  - from each open fingertip back along -s (the path the finger came in on);
+//   sweep - finger_rays points along each finger, cast along its closing motion, stopping
+//           `clearance` short of the contact so the surface it closes on does not block it.
 bool sideFree(const Triple& t, const Vec3& s, const Params& P, const RayScene& scene) {
-    const Isometry T = tripleFrame(t.p, t.centroid, t.axis, s);
-    const GripperBody body = tripleBody(t.p, t.centroid, t.axis, s, T, P);
-    return selection::sweepFree(selection::sweepRays(body, P.spacing, P.clearance, P.fingerRays), T,
-                                scene);
+    const Vec3 palm = t.centroid - s * P.fingerLength;
+    std::array<Vec3, 3> r;
+    std::array<double, 3> travel;
+    for (std::size_t k = 0; k < 3; ++k) {
+        double len = 0;
+        r[k] = fingerOutward(t.p[k], t.centroid, t.axis, &len);
+        travel[k] = std::max(0.0, P.aperture - len);
+        if (scene.occluded(palm, r[k], 0.0, P.aperture))
+            return false;
+    }
+    for (std::size_t k = 0; k < 3; ++k)
+        if (scene.occluded(t.p[k] + r[k] * std::max(travel[k], P.clearance), -s))
+            return false;
+    for (double u : P.depths)
+        for (std::size_t k = 0; k < 3; ++k) {
+            const double len = travel[k] - P.clearance;
+            if (len <= 0)
+                continue;
+            if (scene.occluded(t.p[k] + r[k] * travel[k] - s * u, -r[k], 0.0, len))
+                return false;
+        }
+    return true;
 }
 
 /// Free approach indices: 0 = along +axis, 1 = along -axis.
@@ -230,10 +261,10 @@ std::vector<FilterStats> filterList() {
          "plane",
          0, 0, 0},
         {"approach_collision",
-         "From at least one side of the contact plane, the body (three finger boxes opened to "
-         "max_aperture, palm, wrist) comes in along the plane normal and the fingers close onto "
-         "the contacts without entering the mesh deeper than clearance (sampled: Embree rays at "
-         "most sweep_spacing apart)",
+         "From at least one side of the contact plane, the three fingers (finger_length, opened "
+         "to max_aperture) come in along the plane normal and close onto the contacts, and the "
+         "palm clears the mesh (Embree rays along the finger lines, not the body's boxes: rigid "
+         "flat pads would need to turn to the surface)",
          0, 0, 0},
         {"force_closure",
          "Three frictional point contacts (8-edge cones at mu) in force closure: the origin "

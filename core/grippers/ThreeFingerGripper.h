@@ -16,10 +16,12 @@
 //                      direction from p_i to the centroid, and within max_normal_plane_angle of
 //                      the contact plane
 //   approach_collision at least one of the two approach directions (+a, -a; a = the contact plane
-//                      normal) lets the body (body(): three finger boxes opened to max_aperture
-//                      around the centroid, the palm and the wrist) come in along the axis and
-//                      the fingers close radially onto the contacts without entering the mesh
-//                      deeper than clearance (sampled rays, internal/BodySweep.h)
+//                      normal) lets the three fingers (finger_length long, opened to max_aperture
+//                      around the centroid) come in along the axis and close radially onto the
+//                      contacts, and the palm (finger_length behind the contacts) clear the mesh;
+//                      the finger lines, not body()'s boxes: rigid flat pads closing radially
+//                      meet a box's faces obliquely and would need pads that turn to the surface
+//                      (docs/PHYSICS.md); body() is what the physics simulates and the GUI draws
 //   force_closure      three frictional point contacts (hard fingers, mu, cones linearized with 8
 //                      edges): the origin strictly inside the convex hull of the contact wrenches
 //                      (torques / characteristic length), decided by wrenchForceClosure (small

@@ -162,29 +162,26 @@ private slots:
         const TriMesh blocks = boxes({{Vec3(-0.03, -0.02, -0.02), Vec3(-0.006, 0.02, 0.02)},
                                       {Vec3(0.002, -0.012, -0.03), Vec3(0.03, 0.012, 0.03)},
                                       {Vec3(-0.02, 0.028, -0.02), Vec3(0.02, 0.04, 0.02)}});
-        // For the three-finger hand: a cylinder, whose grasps near its ends put fingertips or
-        // palm into it.
-        const TriMesh cyl = primitives::cylinder(0.02, 0.05, 48);
-        for (const std::string type : {"parallel_jaw", "three_finger"}) {
-            const TriMesh& m = type == "parallel_jaw" ? blocks : cyl;
+        // (The three-finger selection checks its finger lines, not its boxes:
+        // ThreeFingerGripper.h.)
+        for (const std::string type : {"parallel_jaw"}) {
+            const TriMesh& m = blocks;
             const auto o = makeObject(m, 600, 3);
             const Gripper* g = findGripper(type);
             QVERIFY(g);
             Config cfg;
             cfg.gripper.type = type;
             cfg.gripper.parallel_jaw.sweep_spacing = 0.002;
-            cfg.gripper.three_finger.sweep_spacing = 0.002;
             const SelectionInput in{*o.mesh, *o.scene, o.samples, cfg, 7, false};
             const SelectionResult r = g->select(in, noTask());
             QVERIFY2(r.candidates.size() >= 10, type.c_str());
             // The sampled check's bound (internal/BodySweep.h): at a ray no surface is deeper
             // than clearance; between rays at most spacing apart a face tilted by at most the
             // axis angle (15 deg) to the pad enters up to sqrt(2) spacing tan(15 deg) deeper.
-            const double clearance = (type == "parallel_jaw" ? cfg.gripper.parallel_jaw.clearance
-                                                             : cfg.gripper.three_finger.clearance) +
+            const double clearance = cfg.gripper.parallel_jaw.clearance +
                                      std::sqrt(2.0) * 0.002 * std::tan(degToRad(15.0));
             // Collision is real here: the collision filter rejects some that passed the others.
-            const FilterStats& coll = r.funnel[std::size_t(type == "parallel_jaw" ? 4 : 3)];
+            const FilterStats& coll = r.funnel[4];
             QCOMPARE(coll.name, std::string("approach_collision"));
             QVERIFY2(coll.out < coll.in, type.c_str());
             int checked = 0;

@@ -359,32 +359,66 @@ private slots:
     }
 
     void thinPlatePalmCollision() {
+        // A 20 x 20 cm plate 1 cm thick (|z| <= 5 mm), gripped across its thickness (axis z), so
+        // the 16 approaches lie in the plate's plane. The finger boxes sit outside the plate (pads
+        // on its faces, open beyond them), so only the palm and the wrist can hit it. The palm
+        // (body(): max_width + 2 finger_thickness = 9 cm along the axis, finger_width = 2 cm
+        // across, finger_thickness deep) has its leading face jaw_depth - finger_reach = 4.5 cm
+        // behind the contacts; the approach sweep casts rays from that face (inset by clearance:
+        // s0 = 4.55 cm back, |y| <= 9.5 mm across) backwards without end, and its 9 cm span cuts
+        // the plate's 1 cm. The wrist (1.5 cm square, 5.5 cm back) is narrower and farther back,
+        // so the palm decides.
         const Object o = makeObject(primitives::plate(0.2, 0.2, 0.01), 0);
         const ParallelJawGripper g;
         Config cfg;
+        const auto& pj = cfg.gripper.parallel_jaw;
         const Vec3 up = Vec3::UnitZ();
-        // Centre of the big faces: the palm (5 cm behind the contacts) cuts the plate in every
-        // direction.
+        // Centre of the big faces: the palm's sweep runs through the plate in every direction.
         QCOMPARE(
             g.classifyPair(Vec3(0, 0, -0.005), -up, Vec3(0, 0, 0.005), up, *o.scene, cfg, nullptr),
             4);
-        // 1 cm from the +x edge: the palm clears the plate only beyond the edge, i.e. for
-        // approaches a with 0.09 - 0.05 a_x > 0.1 (a_x < -0.2).
+        // 1 cm from the +x edge (contacts at x = 0.09): the palm's swept strip clears the plate
+        // only when it starts beyond the edge and leaves it, i.e. for approaches a at angle theta
+        // to -x with the strip's nearer corner outside: 0.09 - s0 a_x - 9.5 mm |a_y| > 0.1, i.e.
+        // 0.0455 cos(theta) - 0.0095 sin(theta) > 0.01, theta < 65.8 deg. Of the 16 approaches
+        // (22.5 deg apart) that leaves theta = 0, +-22.5, +-45 deg: 5 (margins 28 mm to 2.5 mm at
+        // 45 deg; at 67.5 deg the corner stays 1.4 mm inside). The 2 mm-wide line palm of the
+        // former check (0.09 - 0.05 a_x > 0.1) also let theta = +-67.5 deg through.
+        const double s0 = pj.jaw_depth - pj.finger_reach + pj.clearance;
+        const double half = 0.5 * pj.finger_width - pj.clearance;
+        auto palmClears = [&](const Vec3& a) {
+            return 0.09 - s0 * a.x() - half * std::abs(a.y()) > 0.1;
+        };
         GraspCandidate c;
         QCOMPARE(
             g.classifyPair(Vec3(0.09, 0, -0.005), -up, Vec3(0.09, 0, 0.005), up, *o.scene, cfg, &c),
             -1);
-        QVERIFY(!c.freeApproaches.empty());
-        for (int k : c.freeApproaches)
-            QVERIFY(approachVec(c.axis, k, 16).x() < -0.2);
-        for (int k = 0; k < 16; ++k)
-            if (approachVec(c.axis, k, 16).x() < -0.25)
-                QVERIFY(std::count(c.freeApproaches.begin(), c.freeApproaches.end(), k));
+        QCOMPARE(int(c.freeApproaches.size()), 5);
+        for (int k = 0; k < 16; ++k) {
+            const Vec3 a = approachVec(c.axis, k, 16);
+            const bool isFree =
+                std::count(c.freeApproaches.begin(), c.freeApproaches.end(), k) != 0;
+            QVERIFY2(isFree == palmClears(a), qPrintable(QString("approach %1").arg(k)));
+            if (isFree)
+                QVERIFY(a.x() < -0.7); // within 45 deg of -x
+        }
         // The representative approach is the middle of the free arc: straight in from the edge.
         QVERIFY(c.approach.dot(-Vec3::UnitX()) > 0.99);
-        // A short jaw cannot reach past the edge at all.
+        // The palm's breadth is what closes the 67.5 deg approaches: with 1 mm fingers (and so a
+        // 1 mm palm, its rays on the centre line) the condition is 0.0455 cos(theta) > 0.01
+        // (theta < 77.3 deg): 7 free approaches, as for the line palm.
+        Config thin = cfg;
+        thin.gripper.parallel_jaw.finger_width = 0.001;
+        GraspCandidate t;
+        QCOMPARE(g.classifyPair(Vec3(0.09, 0, -0.005), -up, Vec3(0.09, 0, 0.005), up, *o.scene,
+                                thin, &t),
+                 -1);
+        QCOMPARE(int(t.freeApproaches.size()), 7);
+        // A short jaw cannot reach past the edge at all: its palm's leading face is 4 mm behind
+        // the contacts, and 0.0045 cos(theta) < 0.01 for every theta.
         Config shortJaw;
         shortJaw.gripper.parallel_jaw.jaw_depth = 0.005;
+        shortJaw.gripper.parallel_jaw.finger_reach = 0.001;
         QCOMPARE(g.classifyPair(Vec3(0.09, 0, -0.005), -up, Vec3(0.09, 0, 0.005), up, *o.scene,
                                 shortJaw, nullptr),
                  4);

@@ -1,6 +1,7 @@
 // Stage tags of Options.def drive ObjectSession's caches. Every option has a stage; changing any
 // option recomputes exactly the stages downstream of its tag (nothing upstream), and what the
 // session then serves equals a fresh computation with the changed config, so no tag is too late.
+#include "core/grippers/ParallelJawGripper.h"
 #include "core/mesh/Primitives.h"
 #include "core/options/Options.h"
 #include "core/physics/Physics.h"
@@ -17,6 +18,21 @@ using namespace gf;
 using nlohmann::json;
 
 namespace {
+
+/// A parallel jaw without a body model, as a plug-in gripper may be: its trials use cubic
+/// fingertips of physics.finger_size (fingertipHand), the only grippers that option shapes.
+class BodylessJaw : public ParallelJawGripper {
+public:
+    std::string name() const override { return "bodyless_jaw"; }
+    GripperBody body(const GraspCandidate&, const Config&) const override { return {}; }
+    GripperBody openBody(const Config&) const override { return {}; }
+    PhysicsHand physicsHand(const GraspCandidate& c, const Config& cfg) const override {
+        if (c.contacts.size() != 2)
+            return PhysicsHand{{}, std::nullopt, friction(cfg)};
+        const Vec3 d = (c.contacts[1] - c.contacts[0]).normalized();
+        return fingertipHand(c, {d, -d}, cfg.physics.finger_size, friction(cfg));
+    }
+};
 
 /// Exact text of the numbers (hex floats), so two digests are equal only for equal results.
 struct Digest {
@@ -172,6 +188,23 @@ Config baseFor(const std::string& key) {
         c.physics.grip_force = 20.0;
         c.physics.shake_time = 0.0;
     }
+    // The built-in grippers simulate their bodies' finger boxes; the cubic fingertips of
+    // physics.finger_size are those of a gripper without a body.
+    if (key == "physics.finger_size")
+        c.gripper.type = "bodyless_jaw";
+    // The three-finger hand's boxes shape only its trials (its selection checks finger lines).
+    if (key == "gripper.three_finger.finger_width" ||
+        key == "gripper.three_finger.finger_thickness" ||
+        key == "gripper.three_finger.finger_reach") {
+        c.metrics.enabled.push_back("simulated_success");
+        c.selection.max_candidates = 1;
+        c.physics.hold_time = 0.1;
+        c.physics.time_step = 0.002;
+    }
+    // The finger thickness moves the open fingers' outer faces and the palm by millimetres: 80
+    // samples on the L-shape give no pair at that boundary, 300 do.
+    if (key == "gripper.parallel_jaw.finger_thickness")
+        c.sampling.count = 300;
     if (key == "physics.direction_count")
         c.physics.gravity_directions = "fibonacci";
     // The shake's shape matters only when there is a shake.
@@ -196,6 +229,12 @@ ObjectSource objectFor(const std::string& key, const QString& dir) {
         return {"plate", (dir + "/plate.obj").toStdString(), ""};
     if (starts("physics.collision") || key == "physics.convexity_tolerance" ||
         starts("physics.hacd_"))
+        return {"ell", (dir + "/ell.obj").toStdString(), ""};
+    // The jaw's finger boxes and its sweep's ray spacing matter where the body meets the mesh
+    // beside the contacts: the L-shape's inner corner (no finger box ever touches a sphere).
+    if (key == "gripper.parallel_jaw.finger_width" || key == "gripper.parallel_jaw.finger_reach" ||
+        key == "gripper.parallel_jaw.finger_thickness" ||
+        key == "gripper.parallel_jaw.sweep_spacing")
         return {"ell", (dir + "/ell.obj").toStdString(), ""};
     if (starts("gripper.parallel_jaw.") || starts("gripper.three_finger."))
         return {"sphere", {}, "sphere"};
@@ -222,6 +261,12 @@ json changedValue(const OptionSpec& spec, const Config& c) {
         {"camera.cy", 17.0},
         {"physics.friction", 0.8},
         {"selection.max_candidates", 5},
+        // Stop after 3 survivors (max_candidates 3): fewer pairs reach the funnel's end than
+        // the 30 that an early_stop of 10 would wait for on the cube.
+        {"selection.early_stop", 1.0},
+        // Rays 5 cm apart (the corners alone on a finger) let pairs through whose boxes cut the
+        // L-shape's 2 cm legs between rays.
+        {"gripper.parallel_jaw.sweep_spacing", 0.05},
         {"gripper.parallel_jaw.max_width", 0.05},
         {"gripper.parallel_jaw.friction", 0.1},
         {"gripper.parallel_jaw.max_normal_angle", 5.0},
@@ -339,6 +384,7 @@ class TestStageTags : public QObject {
 private slots:
     void initTestCase() {
         QVERIFY(tmp_.isValid());
+        registerGripper([] { return std::make_unique<BodylessJaw>(); });
         writeObj(tmp_.path() + "/ell.obj", primitives::lShape(0.06, 0.02, 0.03));
         writeObj(tmp_.path() + "/plate.obj", primitives::plateWithHole(0.08, 0.02, 0.03));
     }
