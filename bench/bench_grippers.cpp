@@ -6,9 +6,11 @@
 //                              [--set KEY=VALUE]...
 // --per-metric adds, per row, the time of each metric evaluated alone on the kept candidates.
 // --set changes one option (JSON value, e.g. --set gripper.parallel_jaw.finger_width=0.01).
-// The "inside" column counts kept candidates whose body (Gripper::body()) has a point deeper
-// than clearance inside the mesh at the open, half-closed or closed stroke (5 x 5 x 5 points per
-// part, inside by ray parity): what a sampled sweep lets through.
+// The "inside" columns count kept candidates whose body (Gripper::body()) has a point deeper
+// than clearance (in/cl), or deeper than clearance plus the sampled sweep's bound sqrt(2) x
+// sweep_spacing x tan(max_axis_angle) (in/bd, what tests/core/grippers/test_bodies.cpp allows),
+// inside the mesh at the open, half-closed or closed stroke (5 x 5 x 5 points per part, inside by
+// ray parity).
 #include "BenchUtil.h"
 #include "core/geometry/RayScene.h"
 #include "core/grippers/Gripper.h"
@@ -17,6 +19,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -159,8 +162,8 @@ int main(int argc, char** argv) {
                 std::thread::hardware_concurrency(), reps);
     for (const auto& [spec, v] : sets)
         std::printf("--set %s=%s\n", spec->key.c_str(), v.dump().c_str());
-    std::printf("%-14s %-24s %6s | %8s %8s %8s | %7s %7s %6s %6s\n", "gripper", "object", "tris",
-                "select", "metrics", "total", "passed", "kept", "early", "inside");
+    std::printf("%-14s %-24s %6s | %8s %8s %8s | %7s %7s %6s %6s %6s\n", "gripper", "object",
+                "tris", "select", "metrics", "total", "passed", "kept", "early", "in/cl", "in/bd");
     for (const BenchGripper& g : grippers) {
         if (!only.empty() && g.type != only)
             continue;
@@ -177,7 +180,7 @@ int main(int argc, char** argv) {
             std::vector<double> tsel, tev, ttot;
             long long passed = 0, kept = 0;
             bool early = false;
-            int in = -1;
+            int in = -1, inBound = -1;
             for (int r = 0; r < reps; ++r) {
                 // A negligible change of selection.* invalidates the cached selection: each run
                 // recomputes on the same samples.
@@ -193,15 +196,20 @@ int main(int argc, char** argv) {
                     const gf::Gripper* gr = findGripper(g.type);
                     const double cl = g.type == "three_finger" ? cfg.gripper.three_finger.clearance
                                                                : cfg.gripper.parallel_jaw.clearance;
-                    in = gr && g.type != "vacuum"
-                             ? bodiesInside(*gr, sel->candidates, cfg, *obj->scene, cl)
-                             : -1;
+                    if (gr && g.type != "vacuum") {
+                        in = bodiesInside(*gr, sel->candidates, cfg, *obj->scene, cl);
+                        const double bound = std::sqrt(2.0) *
+                                             cfg.gripper.parallel_jaw.sweep_spacing *
+                                             std::tan(cfg.gripper.parallel_jaw.max_axis_angle *
+                                                      3.14159265358979 / 180.0);
+                        inBound = bodiesInside(*gr, sel->candidates, cfg, *obj->scene, cl + bound);
+                    }
                 }
             }
             const std::string name = src.name + (fit > 0 ? " (0.1 m)" : "");
-            std::printf("%-14s %-24s %6d | %8.4f %8.4f %8.4f | %7lld %7lld %6s %6d\n",
+            std::printf("%-14s %-24s %6d | %8.4f %8.4f %8.4f | %7lld %7lld %6s %6d %6d\n",
                         g.type.c_str(), name.c_str(), obj->mesh.report.triangles, median(tsel),
-                        median(tev), median(ttot), passed, kept, early ? "yes" : "no", in);
+                        median(tev), median(ttot), passed, kept, early ? "yes" : "no", in, inBound);
             if (perMetric) {
                 // Each metric alone on the same candidates: only metrics.* changes, so the
                 // session re-evaluates without re-selecting (a negligible change of a
