@@ -484,16 +484,18 @@ private slots:
             double b[6];
             inputOf(f)->GetBounds(b);
             const double len = b[5] - b[4], thick = b[1] - b[0], breadth = b[3] - b[2];
-            QVERIFY(std::abs(len - L) < 1e-9);
-            QVERIFY(std::abs(thick - tf.finger_thickness) < 1e-9);
-            QVERIFY(std::abs(breadth - tf.finger_width) < 1e-9);
+            // The drawing's points are single precision (vtkPoints): 1 um is far below a
+            // millimetre.
+            QVERIFY2(std::abs(len - L) < 1e-6, qPrintable(QString::number(len - L)));
+            QVERIFY(std::abs(thick - tf.finger_thickness) < 1e-6);
+            QVERIFY(std::abs(breadth - tf.finger_width) < 1e-6);
             // The contact in the finger's frame (x = closing direction): on the pad face
             // (x = +thickness / 2), finger_reach below the tip.
             const Vec3 local = T.block<3, 3>(0, 0).transpose() *
                                (c->contacts[std::size_t(k)] - Vec3(T.block<3, 1>(0, 3)));
-            QVERIFY(std::abs(local.x() - thick / 2) < 1e-9);
-            QVERIFY(std::abs(local.y()) < 1e-9);
-            QVERIFY(std::abs(local.z() - (b[5] - tf.finger_reach)) < 1e-9);
+            QVERIFY(std::abs(local.x() - thick / 2) < 1e-6);
+            QVERIFY(std::abs(local.y()) < 1e-6);
+            QVERIFY(std::abs(local.z() - (b[5] - tf.finger_reach)) < 1e-6);
             // The finger closes towards the centroid.
             QVERIFY(Vec3(T.block<3, 1>(0, 0)).dot(c->contacts[std::size_t(k)] - c->center) < 0);
         }
