@@ -66,8 +66,10 @@ private slots:
         base.selection.max_candidates = 60;
         base.sampling.count = 1500;
         Config changed = base; // a tighter threshold: fewer survivors, a different cap
+        // The jaw's flat 2 cm pads already reject most pairs whose axis is tilted to the faces by
+        // more than a few degrees (a tilted pad enters the face; 8 deg kept every grasp): 5 deg.
         if (gripper == "parallel_jaw")
-            changed.gripper.parallel_jaw.max_axis_angle = 8;
+            changed.gripper.parallel_jaw.max_axis_angle = 5;
         else if (gripper == "vacuum")
             changed.gripper.vacuum.cup_radius = 0.014;
         else // the cube's triples pass any aperture that admits them at all: a smaller cap
