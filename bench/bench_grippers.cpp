@@ -6,11 +6,10 @@
 //                              [--set KEY=VALUE]...
 // --per-metric adds, per row, the time of each metric evaluated alone on the kept candidates.
 // --set changes one option (JSON value, e.g. --set gripper.parallel_jaw.finger_width=0.01).
-// The "inside" columns count kept candidates whose body (Gripper::body()) has a point deeper
-// than clearance (in/cl), or deeper than clearance plus the sampled sweep's bound sqrt(2) x
-// sweep_spacing x tan(max_axis_angle) (in/bd, what tests/core/grippers/test_bodies.cpp allows),
-// inside the mesh at the open, half-closed or closed stroke (5 x 5 x 5 points per part, inside by
-// ray parity).
+// The "inside" column counts kept candidates whose body (Gripper::body()) has a point deeper
+// than clearance (in/cl) inside the mesh at the open, half-closed or closed stroke (5 x 5 x 5
+// points per part, inside by ray parity): 0 for the parallel jaw, whose sweep is exact; the
+// three-finger selection checks its finger lines only (ThreeFingerGripper.h).
 #include "BenchUtil.h"
 #include "core/geometry/RayScene.h"
 #include "core/grippers/Gripper.h"
@@ -162,8 +161,8 @@ int main(int argc, char** argv) {
                 std::thread::hardware_concurrency(), reps);
     for (const auto& [spec, v] : sets)
         std::printf("--set %s=%s\n", spec->key.c_str(), v.dump().c_str());
-    std::printf("%-14s %-24s %6s | %8s %8s %8s | %7s %7s %6s %6s %6s\n", "gripper", "object",
-                "tris", "select", "metrics", "total", "passed", "kept", "early", "in/cl", "in/bd");
+    std::printf("%-14s %-24s %6s | %8s %8s %8s | %7s %7s %6s %6s\n", "gripper", "object", "tris",
+                "select", "metrics", "total", "passed", "kept", "early", "in/cl");
     for (const BenchGripper& g : grippers) {
         if (!only.empty() && g.type != only)
             continue;
@@ -180,7 +179,7 @@ int main(int argc, char** argv) {
             std::vector<double> tsel, tev, ttot;
             long long passed = 0, kept = 0;
             bool early = false;
-            int in = -1, inBound = -1;
+            int in = -1;
             for (int r = 0; r < reps; ++r) {
                 // A negligible change of selection.* invalidates the cached selection: each run
                 // recomputes on the same samples.
@@ -198,18 +197,13 @@ int main(int argc, char** argv) {
                                                                : cfg.gripper.parallel_jaw.clearance;
                     if (gr && g.type != "vacuum") {
                         in = bodiesInside(*gr, sel->candidates, cfg, *obj->scene, cl);
-                        const double bound = std::sqrt(2.0) *
-                                             cfg.gripper.parallel_jaw.sweep_spacing *
-                                             std::tan(cfg.gripper.parallel_jaw.max_axis_angle *
-                                                      3.14159265358979 / 180.0);
-                        inBound = bodiesInside(*gr, sel->candidates, cfg, *obj->scene, cl + bound);
                     }
                 }
             }
             const std::string name = src.name + (fit > 0 ? " (0.1 m)" : "");
-            std::printf("%-14s %-24s %6d | %8.4f %8.4f %8.4f | %7lld %7lld %6s %6d %6d\n",
+            std::printf("%-14s %-24s %6d | %8.4f %8.4f %8.4f | %7lld %7lld %6s %6d\n",
                         g.type.c_str(), name.c_str(), obj->mesh.report.triangles, median(tsel),
-                        median(tev), median(ttot), passed, kept, early ? "yes" : "no", in, inBound);
+                        median(tev), median(ttot), passed, kept, early ? "yes" : "no", in);
             if (perMetric) {
                 // Each metric alone on the same candidates: only metrics.* changes, so the
                 // session re-evaluates without re-selecting (a negligible change of a

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <string>
 
 namespace gf {
@@ -94,6 +95,9 @@ void initRay(RTCRay& r, const Vec3& o, const Vec3& d, double tnear, double tfar)
 struct RayScene::Impl {
     explicit Impl(RTCScene s) : scene(s) {}
     SceneRef scene;
+    std::size_t vertexCount = 0, faceCount = 0;
+    std::once_flag boxOnce;
+    std::unique_ptr<TriangleBoxIndex> boxes; ///< overlapsBox's, built on its first call
 };
 
 RayScene::RayScene(const TriMesh& mesh) {
@@ -144,6 +148,8 @@ RayScene::RayScene(const TriMesh& mesh) {
     for (std::size_t i = 0; i < nf; ++i)
         for (int k = 0; k < 3; ++k)
             f[3 * i + std::size_t(k)] = unsigned(mesh.faces[i][std::size_t(k)]);
+    impl_->vertexCount = mesh.vertices.size();
+    impl_->faceCount = nf;
     rtcCommitGeometry(geom.get());
     rtcAttachGeometry(impl_->scene.get(), geom.get());
     rtcCommitScene(impl_->scene.get());
@@ -220,37 +226,26 @@ bool RayScene::occluded(const Vec3& origin, const Vec3& dir, double tnear, doubl
     return r.tfar < 0; // Embree sets tfar to -inf when occluded
 }
 
-bool RayScene::anyOccluded(const Vec3* origins, const Vec3* dirs, const double* tfar, int n) const {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    // The callers' rays come in parallel bundles (a grid over a face), so packets are coherent.
-    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    for (int base = 0; base < n; base += 16) {
-        alignas(64) RTCRay16 r;
-        alignas(64) int valid[16];
-        const int m = std::min(16, n - base);
-        for (int k = 0; k < 16; ++k) {
-            const int i = base + std::min(k, m - 1);
-            valid[k] = k < m ? -1 : 0;
-            r.org_x[k] = float(origins[i].x());
-            r.org_y[k] = float(origins[i].y());
-            r.org_z[k] = float(origins[i].z());
-            r.dir_x[k] = float(dirs[i].x());
-            r.dir_y[k] = float(dirs[i].y());
-            r.dir_z[k] = float(dirs[i].z());
-            r.tnear[k] = 0.f;
-            r.tfar[k] = tfar[i] >= 3e38 ? std::numeric_limits<float>::infinity() : float(tfar[i]);
-            r.time[k] = 0;
-            r.mask[k] = 0xFFFFFFFFu;
-            r.id[k] = unsigned(k);
-            r.flags[k] = 0;
+bool RayScene::overlapsBox(const OrientedBox& b) const {
+    std::call_once(impl_->boxOnce, [this] {
+        RTCGeometry geom = rtcGetGeometry(impl_->scene.get(), 0);
+        std::vector<Vec3> vertices;
+        std::vector<Face> faces;
+        if (geom) {
+            const auto* v = static_cast<const float*>(
+                rtcGetGeometryBufferData(geom, RTC_BUFFER_TYPE_VERTEX, 0));
+            const auto* f = static_cast<const unsigned*>(
+                rtcGetGeometryBufferData(geom, RTC_BUFFER_TYPE_INDEX, 0));
+            vertices.resize(impl_->vertexCount);
+            faces.resize(impl_->faceCount);
+            for (std::size_t i = 0; i < vertices.size(); ++i)
+                vertices[i] = Vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+            for (std::size_t i = 0; i < faces.size(); ++i)
+                faces[i] = {int(f[3 * i]), int(f[3 * i + 1]), int(f[3 * i + 2])};
         }
-        rtcOccluded16(valid, impl_->scene.get(), &ctx, &r);
-        for (int k = 0; k < m; ++k)
-            if (r.tfar[k] < 0)
-                return true;
-    }
-    return false;
+        impl_->boxes = std::make_unique<TriangleBoxIndex>(vertices, faces);
+    });
+    return impl_->boxes->overlaps(b);
 }
 
 void RayScene::intersect16(const float* ox, const float* oy, const float* oz, const float* dx,

@@ -5,6 +5,7 @@
 // from staying alive.
 #pragma once
 
+#include "core/geometry/BoxQuery.h"
 #include "core/mesh/Mesh.h"
 
 #include <memory>
@@ -42,10 +43,11 @@ public:
     /// True when anything is hit in [tnear, tfar] (faster than intersect).
     bool occluded(const Vec3& origin, const Vec3& dir, double tnear = 0, double tfar = 1e30) const;
 
-    /// True when any of the `n` rays origins[i] + t dirs[i], t in [0, tfar[i]] hits (tfar >= 3e38
-    /// = no end). Packets of 16, stopping at the first packet with a hit: for bundles of parallel
-    /// rays (the grippers' body sweeps) much faster than n occluded() calls.
-    bool anyOccluded(const Vec3* origins, const Vec3* dirs, const double* tfar, int n) const;
+    /// True when a triangle of the mesh meets the closed box `b` (exact separating-axis test,
+    /// core/geometry/BoxQuery.h): the grippers' body sweeps. A box wholly inside a closed mesh
+    /// meets no triangle. The triangle index is built on the first call (thread-safe) from the
+    /// scene's own single-precision triangles, so scenes never asked pay nothing.
+    bool overlapsBox(const OrientedBox& b) const;
     /// Batch of rays in single precision (origins and directions, n each), results into `t`
     /// (infinity for a miss), `face` (-1 for a miss) and, when non-null, `normal` (unit).
     /// Runs on the calling thread; callers parallelise over batches.

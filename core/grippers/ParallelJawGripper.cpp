@@ -37,9 +37,9 @@ const char* modeName(int m) {
 
 struct Params {
     double maxWidth = 0, minWidth = 0, jawDepth = 0, clearance = 0, mu = 0;
-    double fingerWidth = 0, thickness = 0, reach = 0, spacing = 0;
+    double fingerWidth = 0, thickness = 0, reach = 0;
     double cosNormal = 1, cosAxis = 1, searchRadius = 0;
-    int approachCount = 1, fingerRays = 1;
+    int approachCount = 1;
     bool mode[2] = {false, false};
     std::vector<double> cosK, sinK; ///< approach angle table, theta_k = 2 pi k / K
 };
@@ -55,10 +55,8 @@ Params makeParams(const Config& cfg) {
     p.fingerWidth = g.finger_width;
     p.thickness = g.finger_thickness;
     p.reach = g.finger_reach;
-    p.spacing = g.sweep_spacing;
-    if (!(p.fingerWidth > 0) || !(p.thickness > 0) || !(p.spacing > 0))
-        throw ConfigError("gripper.parallel_jaw.finger_width, finger_thickness and sweep_spacing "
-                          "must be > 0");
+    if (!(p.fingerWidth > 0) || !(p.thickness > 0))
+        throw ConfigError("gripper.parallel_jaw.finger_width and finger_thickness must be > 0");
     if (p.reach >= p.jawDepth)
         throw ConfigError("gripper.parallel_jaw.finger_reach (" + std::to_string(p.reach) +
                           ") must be less than jaw_depth (" + std::to_string(p.jawDepth) + ")");
@@ -70,13 +68,10 @@ Params makeParams(const Config& cfg) {
                           ") must not exceed max_width (" + std::to_string(p.maxWidth) + ")");
     if (g.approach_count < 1)
         throw ConfigError("gripper.parallel_jaw.approach_count must be >= 1");
-    if (g.finger_rays < 1)
-        throw ConfigError("gripper.parallel_jaw.finger_rays must be >= 1");
     p.cosNormal = std::cos(degToRad(g.max_normal_angle));
     p.cosAxis = std::cos(degToRad(g.max_axis_angle));
     p.searchRadius = p.maxWidth * (1.0 + kSearchSlack);
     p.approachCount = g.approach_count;
-    p.fingerRays = g.finger_rays;
     for (const std::string& m : g.modes) {
         if (m == "squeeze")
             p.mode[kSqueeze] = true;
@@ -186,13 +181,17 @@ bool passApproach(const PairGeom& g, const Params& P, const RayScene& scene,
     const Vec3 e1 = anyPerpendicular(g.u);
     const Vec3 e2 = g.u.cross(e1);
     const Vec3 m = 0.5 * (g.p1 + g.p2);
-    // The body's rays in the gripper frame, placed once per approach direction.
-    const std::vector<selection::SweepRay> rays =
-        selection::sweepRays(jawBody(g.w, g.mode, P), P.spacing, P.clearance, P.fingerRays);
+    // The body's swept boxes in the gripper frame, placed once per approach direction; the
+    // approach boxes reach back past the whole mesh (the contacts lie on it, so the hand is within
+    // its own extent of the mesh's bounding box).
+    const double behind =
+        (scene.boundsMax() - scene.boundsMin()).norm() + P.maxWidth + 2.0 * P.jawDepth + 0.1;
+    const std::vector<OrientedBox> boxes =
+        selection::sweepBoxes(jawBody(g.w, g.mode, P), P.clearance, behind);
     std::vector<char> isFree(std::size_t(K), 0);
     for (int k = 0; k < K; ++k) {
         const Vec3 a = P.cosK[std::size_t(k)] * e1 + P.sinK[std::size_t(k)] * e2;
-        if (selection::sweepFree(rays, frameFromZ(m, a, g.u), scene)) {
+        if (selection::sweepFree(boxes, frameFromZ(m, a, g.u), scene)) {
             isFree[std::size_t(k)] = 1;
             freeIdx.push_back(k);
         }
@@ -353,8 +352,8 @@ std::vector<FilterStats> filterList() {
         {"approach_collision",
          "At least one of approach_count directions around the axis lets the open hand's body "
          "(finger boxes, palm, wrist) come in along the approach and the finger boxes close "
-         "onto the contacts without entering the mesh deeper than clearance (sampled: Embree "
-         "rays at most sweep_spacing apart)",
+         "onto the contacts without entering the mesh deeper than clearance (exact: every swept "
+         "box, shrunk by clearance, against the triangles)",
          0, 0, 0},
     };
 }
@@ -467,6 +466,11 @@ GripperFrameInfo ParallelJawGripper::frame() const {
                 "hand's wrist frame behind the fingers: T_acronym = T_object_gripper * "
                 "Translation(0, 0, -d), d = 0.1034 m (the Franka hand's fingertip centre) "
                 "for its grasps";
+    f.body = "at a candidate, finger part k moves along its closing direction (gripper frame) "
+             "by s = (T_object_gripper^-1 * contacts[contact] - pad) . closing, which puts its "
+             "pad on its contact (s = (max_width - width) / 2); in expand mode the finger box lies "
+             "on the inner side of its contact: move it by s + size[0]. The palm and the wrist do "
+             "not move";
     return f;
 }
 

@@ -1,20 +1,18 @@
 // The selection's collision check of a gripper body (core/grasp/Hand.h, GripperBody) against the
-// mesh, shared by the finger grippers. The check is sampled, not conservative: each part's swept
-// volume is covered by a grid of Embree rays at most `spacing` apart (docs/DESIGN.md 3.3,
-// docs/PERFORMANCE.md "Body sweeps"):
-//   approach sweep - every part at its open position comes in along +z (the approach) from
-//                    infinitely far: rays from a grid on the part's leading face (+z) run along
-//                    -z without end, so they also catch an open part that starts inside material;
-//   closing sweep  - every finger moves from its open to its closed position: rays from a grid on
-//                    its trailing face at the open position run along the motion through to its
-//                    leading face at the closed position.
-// Every grid is inset by `clearance` from the part's faces and every closing ray stops
-// `clearance` short of the closed face, so a surface touching the body (the face a finger closes
-// on) does not block it, and a surface penetrating the body deeper than `clearance` does unless it
-// slips between rays (an obstacle narrower than `spacing`).
+// mesh, shared by the finger grippers. The check is exact, not sampled: the swept volume of every
+// part is a box, and each box is tested against every triangle near it with the separating-axis
+// test (RayScene::overlapsBox, core/geometry/BoxQuery.h; docs/DESIGN.md 3.3):
+//   approach sweep - every part at its open position comes in along +z (the approach) from far
+//                    away: the part's box extended back along -z past the whole mesh;
+//   closing sweep  - every finger moves from its open to its closed position: the finger's box
+//                    extended along the motion from the open to the closed position.
+// Every box is shrunk by `clearance` on each side, so a surface touching the body (the face a
+// finger closes on) does not block it, and any surface that enters the body deeper than
+// `clearance` does. A cylinder part is swept as its bounding box (conservative).
 #pragma once
 
 #include "core/common/Types.h"
+#include "core/geometry/BoxQuery.h"
 #include "core/grasp/Hand.h"
 
 #include <vector>
@@ -25,22 +23,15 @@ class RayScene;
 
 namespace selection {
 
-/// One ray of a body sweep in the gripper frame; `length` is infinite for approach rays.
-struct SweepRay {
-    Vec3 origin = Vec3::Zero(), dir = Vec3::UnitZ();
-    double length = 0;
-};
+/// The boxes covering the approach and closing sweeps of `body` (gripper frame), each shrunk by
+/// `clearance`; the approach boxes reach `behind` back along -z from each part's far face (pass
+/// at least the mesh's extent plus the body's, so that they leave the mesh). The palm and the
+/// fingers' closing boxes come first: they are the most likely to hit. Throws Error when a part
+/// moves, or is approached, along no axis of its box.
+std::vector<OrientedBox> sweepBoxes(const GripperBody& body, double clearance, double behind);
 
-/// The rays sampling the approach and closing sweeps of `body` (gripper frame), coarse grid points
-/// first (every part's corners and every fourth point, then every second, then the rest) so that
-/// a blocked pose fails after few rays. `minAlong` is the least number of rays along a part's
-/// longest lateral extent (the fingers' finger_rays). Throws Error when a finger moves along no
-/// axis of its box (the sweep grids assume it does).
-std::vector<SweepRay> sweepRays(const GripperBody& body, double spacing, double clearance,
-                                int minAlong);
-
-/// True when no ray of `rays`, placed by T_object_gripper, hits the mesh.
-bool sweepFree(const std::vector<SweepRay>& rays, const Isometry& T_object_gripper,
+/// True when no box of `boxes`, placed by T_object_gripper, meets a triangle of the mesh.
+bool sweepFree(const std::vector<OrientedBox>& boxes, const Isometry& T_object_gripper,
                const RayScene& scene);
 
 } // namespace selection

@@ -157,29 +157,32 @@ private slots:
         // Three blocks with 8 mm gaps (narrower than the 2 cm fingers, wider than a line finger):
         // many pairs are blocked by a neighbour. Every kept candidate's body, at the grasp pose,
         // at the open pose, halfway through the stroke and on its way in along the approach, has
-        // no point deeper than clearance (plus the sampling bound) inside the mesh (independent
-        // parity test).
+        // no point deeper than clearance inside the mesh, also when the faces are oblique to the
+        // pads (independent parity test).
         const TriMesh blocks = boxes({{Vec3(-0.03, -0.02, -0.02), Vec3(-0.006, 0.02, 0.02)},
                                       {Vec3(0.002, -0.012, -0.03), Vec3(0.03, 0.012, 0.03)},
                                       {Vec3(-0.02, 0.028, -0.02), Vec3(0.02, 0.04, 0.02)}});
         // (The three-finger selection checks its finger lines, not its boxes:
         // ThreeFingerGripper.h.)
-        for (const std::string type : {"parallel_jaw"}) {
-            const TriMesh& m = blocks;
+        // The same blocks turned 20 deg about (1, 1, 0.3): faces oblique to every pad, where a
+        // sampled check lets edges slip between its rays.
+        TriMesh turned = blocks;
+        const Mat3 R = Eigen::AngleAxisd(degToRad(20.0), Vec3(1, 1, 0.3).normalized()).matrix();
+        for (Vec3& v : turned.vertices)
+            v = R * v;
+        const std::string type = "parallel_jaw";
+        for (const TriMesh* mesh : std::vector<const TriMesh*>{&blocks, &turned}) {
+            const TriMesh& m = *mesh;
             const auto o = makeObject(m, 600, 3);
             const Gripper* g = findGripper(type);
             QVERIFY(g);
             Config cfg;
             cfg.gripper.type = type;
-            cfg.gripper.parallel_jaw.sweep_spacing = 0.002;
             const SelectionInput in{*o.mesh, *o.scene, o.samples, cfg, 7, false};
             const SelectionResult r = g->select(in, noTask());
             QVERIFY2(r.candidates.size() >= 10, type.c_str());
-            // The sampled check's bound (internal/BodySweep.h): at a ray no surface is deeper
-            // than clearance; between rays at most spacing apart a face tilted by at most the
-            // axis angle (15 deg) to the pad enters up to sqrt(2) spacing tan(15 deg) deeper.
-            const double clearance = cfg.gripper.parallel_jaw.clearance +
-                                     std::sqrt(2.0) * 0.002 * std::tan(degToRad(15.0));
+            // The check is exact (internal/BodySweep.h): nothing deeper than clearance.
+            const double clearance = cfg.gripper.parallel_jaw.clearance;
             // Collision is real here: the collision filter rejects some that passed the others.
             const FilterStats& coll = r.funnel[4];
             QCOMPARE(coll.name, std::string("approach_collision"));
@@ -352,7 +355,10 @@ private slots:
         }
     }
 
-    void sweepRaysRespectSpacingAndRejectOddMotions() {
+    void sweepBoxesCoverTheStrokeAndRejectOddMotions() {
+        // A finger 1 x 2 x 5 cm closing 1 cm along +x onto its pad at the origin's side: its
+        // closing box spans the open and the closed position, its approach box runs from its
+        // leading (+z) face back past `behind`, both shrunk by the clearance.
         GripperBody b;
         BodyPart f;
         f.role = "finger0";
@@ -360,27 +366,24 @@ private slots:
         f.size = Vec3(0.01, 0.02, 0.05);
         f.open = Vec3(-0.01, 0, 0);
         b.parts.push_back(f);
-        const auto coarse = selection::sweepRays(b, 0.01, 0.0, 1);
-        const auto fine = selection::sweepRays(b, 0.002, 0.0, 1);
-        QVERIFY(fine.size() > 4 * coarse.size());
-        // Approach rays never end; closing rays span the stroke and the box minus clearance.
-        const auto withClearance = selection::sweepRays(b, 0.005, 0.0005, 1);
-        int approach = 0, closing = 0;
-        for (const auto& r : withClearance) {
-            if (r.length > 1e20) {
-                ++approach;
-                QVERIFY((r.dir + Vec3::UnitZ()).norm() < 1e-15);
-            } else {
-                ++closing;
-                QVERIFY(std::abs(r.length - (0.01 + 0.01 - 0.001)) < 1e-12);
-                QVERIFY((r.dir - Vec3::UnitX()).norm() < 1e-15);
-            }
-        }
-        QVERIFY(approach > 0 && closing > 0);
-        // A finger moving diagonally to its box has no sweep grid.
+        const double cl = 0.0005, behind = 0.3;
+        const auto boxes = selection::sweepBoxes(b, cl, behind);
+        QCOMPARE(int(boxes.size()), 2);
+        const OrientedBox& closing = boxes[0];
+        QVERIFY((closing.frame.translation() - Vec3(-0.005, 0, 0)).norm() < 1e-15);
+        QVERIFY((closing.half - Vec3(0.01 - cl, 0.01 - cl, 0.025 - cl)).norm() < 1e-15);
+        const OrientedBox& approach = boxes[1];
+        QVERIFY((approach.frame.translation() - Vec3(-0.01, 0, -0.15)).norm() < 1e-15);
+        QVERIFY((approach.half - Vec3(0.005 - cl, 0.01 - cl, 0.175 - cl)).norm() < 1e-15);
+        // Its leading face stays where the finger's is, clearance inside.
+        QVERIFY(std::abs(approach.frame.translation().z() + approach.half.z() - (0.025 - cl)) <
+                1e-15);
+        // A clearance wider than a side leaves a face, never a negative extent.
+        for (const OrientedBox& x : selection::sweepBoxes(b, 0.008, behind))
+            QVERIFY(x.half.minCoeff() >= 0);
+        // A finger moving diagonally to its box has no box sweep.
         b.parts[0].open = Vec3(-0.01, -0.01, 0);
-        QVERIFY_THROWS_EXCEPTION(Error, selection::sweepRays(b, 0.005, 0.0, 1));
-        QVERIFY_THROWS_EXCEPTION(Error, selection::sweepRays(b, 0.0, 0.0, 1));
+        QVERIFY_THROWS_EXCEPTION(Error, selection::sweepBoxes(b, cl, behind));
     }
 
     void badBodyOptionsAreNamed() {

@@ -201,10 +201,11 @@ Config baseFor(const std::string& key) {
         c.physics.hold_time = 0.1;
         c.physics.time_step = 0.002;
     }
-    // The finger thickness moves the open fingers' outer faces and the palm by millimetres: 80
-    // samples on the L-shape give no pair at that boundary, 300 do.
-    if (key == "gripper.parallel_jaw.finger_thickness")
-        c.sampling.count = 300;
+    // The jaw's finger boxes move by millimetres where they meet the L-shape: 80 samples give
+    // no pair at those boundaries (the exact sweep keeps few pairs on its square faces), 1000 do.
+    if (key == "gripper.parallel_jaw.finger_thickness" ||
+        key == "gripper.parallel_jaw.finger_width" || key == "gripper.parallel_jaw.finger_reach")
+        c.sampling.count = 1000;
     if (key == "physics.direction_count")
         c.physics.gravity_directions = "fibonacci";
     // The shake's shape matters only when there is a shake.
@@ -230,12 +231,14 @@ ObjectSource objectFor(const std::string& key, const QString& dir) {
     if (starts("physics.collision") || key == "physics.convexity_tolerance" ||
         starts("physics.hacd_"))
         return {"ell", (dir + "/ell.obj").toStdString(), ""};
-    // The jaw's finger boxes and its sweep's ray spacing matter where the body meets the mesh
-    // beside the contacts: the L-shape's inner corner (no finger box ever touches a sphere).
-    if (key == "gripper.parallel_jaw.finger_width" || key == "gripper.parallel_jaw.finger_reach" ||
-        key == "gripper.parallel_jaw.finger_thickness" ||
-        key == "gripper.parallel_jaw.sweep_spacing")
+    // The jaw's finger boxes matter where the body meets the mesh beside the contacts: the
+    // L-shape's inner corner (no finger box ever touches a sphere).
+    if (key == "gripper.parallel_jaw.finger_width" || key == "gripper.parallel_jaw.finger_reach")
         return {"ell", (dir + "/ell.obj").toStdString(), ""};
+    // The open fingers' thickness matters where a neighbour stands beside the opened hand: two
+    // blocks 1 cm apart, 4 cm apart at their centres.
+    if (key == "gripper.parallel_jaw.finger_thickness")
+        return {"blocks", (dir + "/blocks.obj").toStdString(), ""};
     if (starts("gripper.parallel_jaw.") || starts("gripper.three_finger."))
         return {"sphere", {}, "sphere"};
     if (starts("gripper.vacuum."))
@@ -264,9 +267,9 @@ json changedValue(const OptionSpec& spec, const Config& c) {
         // Stop after 3 survivors (max_candidates 3): fewer pairs reach the funnel's end than
         // the 30 that an early_stop of 10 would wait for on the cube.
         {"selection.early_stop", 1.0},
-        // Rays 5 cm apart (the corners alone on a finger) let pairs through whose boxes cut the
-        // L-shape's 2 cm legs between rays.
-        {"gripper.parallel_jaw.sweep_spacing", 0.05},
+        // Fingers 2.5 cm thick: a pair across one block opens the hand to 7 cm, its pad at the
+        // gap's middle, 2 cm from the other block: only a finger thicker than 2 cm reaches it.
+        {"gripper.parallel_jaw.finger_thickness", 0.025},
         {"gripper.parallel_jaw.max_width", 0.05},
         {"gripper.parallel_jaw.friction", 0.1},
         {"gripper.parallel_jaw.max_normal_angle", 5.0},
@@ -345,7 +348,6 @@ const std::set<std::string>& noVisibleEffect() {
         "mesh.load_memory",
         "gripper.parallel_jaw.min_width",
         "gripper.parallel_jaw.jaw_depth",
-        "gripper.parallel_jaw.finger_rays",
         "gripper.parallel_jaw.clearance",
         "gripper.vacuum.ring_samples",
         "gripper.vacuum.approach_length",
@@ -387,6 +389,17 @@ private slots:
         registerGripper([] { return std::make_unique<BodylessJaw>(); });
         writeObj(tmp_.path() + "/ell.obj", primitives::lShape(0.06, 0.02, 0.03));
         writeObj(tmp_.path() + "/plate.obj", primitives::plateWithHole(0.08, 0.02, 0.03));
+        // Two 3 cm cubes, centres 7 cm apart along x (a 4 cm gap).
+        TriMesh blocks;
+        for (double cx : {-0.035, 0.035}) {
+            const TriMesh b = primitives::box(0.03, 0.03, 0.03);
+            const int base = int(blocks.vertices.size());
+            for (const Vec3& v : b.vertices)
+                blocks.vertices.push_back(v + Vec3(cx, 0, 0));
+            for (const Face& f : b.faces)
+                blocks.faces.push_back({f[0] + base, f[1] + base, f[2] + base});
+        }
+        writeObj(tmp_.path() + "/blocks.obj", blocks);
     }
 
     void everyOptionHasAStage() {
