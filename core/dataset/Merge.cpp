@@ -481,6 +481,28 @@ MergeStats mergeShards(const fs::path& out, const std::vector<fs::path>& shardDi
     removeStaleTemporaries(out);
     const fs::path manifestFile = out / "dataset.json";
     writeManifest(manifestFile, header, {}, {}, false);
+    // The gripper's body mesh (export.gripper_mesh): the same in every shard (one config).
+    for (const auto& item : header.grippers.items()) {
+        const nlohmann::json& record = item.value();
+        if (!record.is_object() || !record.contains("body") || !record["body"].is_object() ||
+            !record["body"].contains("mesh") || !record["body"]["mesh"].is_string())
+            continue;
+        const std::string rel = record["body"]["mesh"].get<std::string>();
+        const fs::path src = manifests.front().dir / rel;
+        // A manifest names its own files; anything else (a path out of the shard) is refused.
+        const bool safe = rel.rfind("gripper/", 0) == 0 && rel.find("..") == std::string::npos &&
+                          rel.find('\\') == std::string::npos;
+        if (!safe)
+            throw IoError("shard " + std::to_string(manifests.front().shard->index) + " (" +
+                          show(manifests.front().dir) + "): the gripper mesh path \"" + rel +
+                          "\" is not inside the dataset's gripper/ folder");
+        if (!fs::is_regular_file(src, ec))
+            throw IoError("shard " + std::to_string(manifests.front().shard->index) + " (" +
+                          show(manifests.front().dir) + "): the gripper mesh " + rel +
+                          " is missing; rerun that shard with --resume");
+        fs::create_directories((out / rel).parent_path(), ec);
+        linkOrCopy(src, out / rel);
+    }
 
     std::vector<ObjectSummary> merged;
     merged.reserve(items.size());

@@ -1,4 +1,5 @@
 #include "core/dataset/Records.h"
+#include "core/dataset/GripperBodyFile.h"
 
 #include "core/common/Error.h"
 #include "core/grippers/Gripper.h"
@@ -163,6 +164,8 @@ json gripperRecord(const Config& cfg) {
         else
             g[name] = value;
     }
+    if (json body = gripperBodyRecord(cfg); !body.is_null())
+        g["body"] = std::move(body);
     return g;
 }
 

@@ -44,6 +44,9 @@ struct GripperFrameInfo {
     std::string freeApproaches; ///< what the indices of free_approaches refer to
     std::string graspnet;       ///< how to convert to GraspNet-1Billion's gripper frame
     std::string acronym;        ///< how to convert to ACRONYM's (Franka hand) gripper frame
+    /// How the parts of openBody() sit at a candidate (the export's gripper mesh, docs/DATASET.md
+    /// "The gripper's body"); empty for a gripper without a body.
+    std::string body;
 };
 
 /// The right-handed frame with its origin at `origin`, z exactly along `z` and x the part of

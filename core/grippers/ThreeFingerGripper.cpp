@@ -463,6 +463,13 @@ GripperFrameInfo ThreeFingerGripper::frame() const {
                  "the parallel jaw (x_g = our z)";
     f.acronym = "ACRONYM has no three-finger frame; its axes follow the same rule (z "
                 "approach)";
+    f.body = "at a candidate with contacts q_k = T_object_gripper^-1 * contacts[k] (gripper "
+             "frame) and r_k = (q_k.x, q_k.y, 0) / |(q_k.x, q_k.y)|, finger part k turns to face "
+             "its contact: its box has x = -r_k (its closing direction), z = +z, y = z x x, centre "
+             "q_k + r_k * size[0] / 2 + (finger_reach - finger_length / 2) * z (closed; open: "
+             "farther out along r_k by max(0, max_aperture - |(q_k.x, q_k.y)|)); the palm disk's "
+             "radius is max_k |(q_k.x, q_k.y)| + finger_thickness. The mesh is the open hand on an "
+             "equilateral triple of contacts at max_aperture / 2";
     return f;
 }
 

@@ -397,6 +397,8 @@ GripperFrameInfo VacuumGripper::frame() const {
     f.graspnet = "GraspNet-1Billion has no suction frame; SuctionNet-1Billion's suction "
                  "direction is our -z (the outward normal) at the same point";
     f.acronym = "ACRONYM has no suction frame";
+    f.body = "the cup's lip and shaft are fixed to the gripper frame: place the mesh by "
+             "T_object_gripper";
     return f;
 }
 

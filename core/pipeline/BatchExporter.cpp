@@ -3,6 +3,7 @@
 #include "core/common/Error.h"
 #include "core/common/FileUtil.h"
 #include "core/common/Sha256.h"
+#include "core/dataset/GripperBodyFile.h"
 #include "core/dataset/ImageIO.h"
 #include "core/dataset/Manifest.h"
 #include "core/dataset/Names.h"
@@ -758,6 +759,7 @@ ExportSummary runExport(const Config& cfg, const std::vector<ObjectSource>& obje
     sum.dataset = opts.output / "dataset.json";
     // Before any object's files change: a manifest that lists nothing and says incomplete.
     writeEmptyManifest(sum.dataset, cfg, format, opts.shard);
+    writeGripperMesh(opts.output, cfg);
 
     sum.jobs = jobs;
     sum.setupSeconds = since(t0);

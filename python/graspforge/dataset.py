@@ -378,9 +378,16 @@ class Grasp:
         from . import geometry
         obj = self.view.object
         cand = obj.candidates
-        v, f = geometry.gripper_mesh(obj.dataset.gripper_type, obj.dataset.gripper_dimensions,
-                                     cand.contacts[self.candidate], self.T_object_gripper,
-                                     self.mode)
+        ds = obj.dataset
+        body = ds.gripper.get("body")
+        if body:  # the exact body the export checked (export.gripper_mesh)
+            T_go = np.linalg.inv(np.asarray(self.T_object_gripper, float))
+            c = np.asarray(cand.contacts[self.candidate], float) @ T_go[:3, :3].T + T_go[:3, 3]
+            v, f = geometry.body_mesh(body, ds.gripper_type, ds.gripper_dimensions, c, self.mode)
+        else:  # an export without it: boxes sized from the gripper's dimensions
+            v, f = geometry.gripper_mesh(ds.gripper_type, ds.gripper_dimensions,
+                                         cand.contacts[self.candidate], self.T_object_gripper,
+                                         self.mode)
         if frame not in ("object", "camera"):
             raise ValueError(f"frame must be 'camera' or 'object', not {frame!r}")
         T = self.T_object_gripper if frame == "object" else self.T_camera_gripper

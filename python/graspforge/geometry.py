@@ -2,8 +2,9 @@
 
 The shapes follow the gripper frames of docs/DATASET.md ("Gripper frames"): the origin at the
 tool centre point, +z the approach (the gripper's body on the -z side), x the closing axis of the
-parallel jaw. They are boxes and prisms sized from the dataset's gripper dimensions, meant for
-looking at grasps, not for collision checking.
+parallel jaw. `gripper_mesh` builds boxes and prisms sized from the dataset's gripper dimensions, for
+exports without a body record; `body_mesh` rebuilds the exact body an export describes (the
+manifest's `grippers.<type>.body`: the boxes its selection swept and its physics simulated).
 """
 
 import numpy as np
@@ -84,3 +85,67 @@ def gripper_mesh(gripper_type, dims, contacts_object, T_object_gripper, mode=Non
         parts.append(prism(t / 2, -2 * length - t, -length - t))
         return merge(parts)
     raise ValueError(f"unknown gripper type {gripper_type!r}")
+
+
+def _part_mesh(shape, size, T, sides=32):
+    """One body part (docs/DATASET.md, "The gripper's body") placed by the 4 x 4 T."""
+    size = np.asarray(size, float)
+    if shape == "box":
+        v, f = box(-0.5 * size, 0.5 * size)
+    else:
+        v, f = prism(size[0], -0.5 * size[2], 0.5 * size[2], sides=sides)
+    T = np.asarray(T, float)
+    return v @ T[:3, :3].T + T[:3, 3], f
+
+
+def _frame_from_z(origin, z, x_hint):
+    """The right-handed frame with z exactly along z and x the part of x_hint orthogonal to it."""
+    z = np.asarray(z, float) / np.linalg.norm(z)
+    x = np.asarray(x_hint, float) - np.dot(x_hint, z) * z
+    x /= np.linalg.norm(x)
+    T = np.eye(4)
+    T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = x, np.cross(z, x), z, origin
+    return T
+
+
+def body_parts(body, gripper_type, dims=None, contacts_gripper=None, mode=None):
+    """The parts of an export's exact gripper body (the manifest's `grippers.<type>.body`, the
+    boxes the selection swept and the physics simulated) as a list of (role, shape, size,
+    T_gripper_part) in the gripper frame: the open hand without contacts, or the hand at a
+    candidate whose contacts are given in the gripper frame (C x 3), placed by the record's
+    `at_candidate` rule (docs/DATASET.md, "The gripper's body")."""
+    dims = dims or {}
+    c = None if contacts_gripper is None else np.asarray(contacts_gripper, float)
+    reach_out = None
+    if c is not None and gripper_type == "three_finger":
+        reach_out = max(float(np.linalg.norm(q[:2])) for q in c)
+    out = []
+    for p in body["parts"]:
+        T = np.asarray(p["T_gripper_part"], float).copy()
+        size = np.asarray(p["size"], float).copy()
+        if c is not None and "contact" in p:
+            q = c[int(p["contact"])]
+            if gripper_type == "three_finger":
+                r = np.array([q[0], q[1], 0.0])
+                r /= np.linalg.norm(r)
+                reach = float(dims.get("finger_reach", 0.005))
+                centre = q + r * (0.5 * size[0]) + np.array([0, 0, reach - 0.5 * size[2]])
+                T = _frame_from_z(centre, [0, 0, 1], -r)
+            else:
+                d = np.asarray(p["closing"], float)
+                s = float(np.dot(q - np.asarray(p["pad"], float), d))
+                if mode == "expand":
+                    s += size[0]
+                T[:3, 3] += s * d
+        elif reach_out is not None and p["role"] == "palm":
+            size[0] = size[1] = reach_out + float(dims.get("finger_thickness", size[2]))
+        out.append((p["role"], p["shape"], size, T))
+    return out
+
+
+def body_mesh(body, gripper_type, dims=None, contacts_gripper=None, mode=None):
+    """body_parts as one mesh: (vertices V x 3, triangles F x 3) in the gripper frame, each part a
+    closed outward solid, in record order."""
+    return merge([_part_mesh(shape, size, T)
+                  for _, shape, size, T in body_parts(body, gripper_type, dims, contacts_gripper,
+                                                      mode)])

@@ -408,3 +408,74 @@ def test_open3d_is_optional_and_says_how_to_get_it(exports, monkeypatch):
     # The built-in demo shapes have no mesh file to read.
     with pytest.raises(graspforge.DatasetError, match="built-in shape"):
         ds.objects[0].mesh_path()
+
+
+def read_obj(path):
+    """{object name: vertices (N x 3)} and the triangles (1-based, global) of an OBJ file."""
+    parts, faces, name = {}, [], None
+    with open(path) as f:
+        for line in f:
+            t = line.split()
+            if not t:
+                continue
+            if t[0] == "o":
+                name = t[1]
+                parts[name] = []
+            elif t[0] == "v":
+                parts[name].append([float(x) for x in t[1:4]])
+            elif t[0] == "f":
+                faces.append([int(x) for x in t[1:4]])
+    return {k: np.array(v) for k, v in parts.items()}, np.array(faces)
+
+
+def test_exported_gripper_body_sits_on_every_grasp(export):
+    # The manifest's body record and gripper/<type>.obj describe the same parts; placed at a
+    # candidate by body_parts (the record's at_candidate rule), every finger's pad face holds its
+    # contact, and every part's box is where the record says.
+    from graspforge import geometry
+    ds = graspforge.open(export)
+    body = ds.gripper["body"]
+    parts, faces = read_obj(os.path.join(export, body["mesh"]))
+    assert list(parts) == [p["role"] for p in body["parts"]]
+    assert faces.min() == 1 and faces.max() == sum(len(v) for v in parts.values())
+    for p in body["parts"]:
+        T = np.array(p["T_gripper_part"])
+        q = (parts[p["role"]] - T[:3, 3]) @ T[:3, :3]  # the OBJ's vertices in the part frame
+        half = 0.5 * np.array(p["size"])
+        if p["shape"] == "box":
+            np.testing.assert_allclose(np.abs(q), np.broadcast_to(half, q.shape), atol=2e-7)
+        else:
+            assert np.abs(q[:, 2]).max() <= half[2] + 2e-7
+            assert np.hypot(q[:, 0], q[:, 1]).max() <= p["size"][0] + 2e-7
+    checked = 0
+    for obj in ds.objects:
+        cand = obj.candidates
+        for i in range(min(len(cand), 15)):
+            T_og = cand.T_object_gripper[i]
+            T_go = np.linalg.inv(T_og)
+            c = cand.contacts[i] @ T_go[:3, :3].T + T_go[:3, 3]
+            mode = None if cand.mode is None else cand.mode[i]
+            placed = geometry.body_parts(body, ds.gripper_type, ds.gripper_dimensions, c, mode)
+            for p, (role, shape, size, T) in zip(body["parts"], placed):
+                assert role == p["role"]
+                if "contact" not in p:
+                    continue
+                # The contact in the finger's frame: on its box, on the face across its x axis
+                # (the closing direction), mid-breadth.
+                k = c[p["contact"]]
+                local = (k - T[:3, 3]) @ T[:3, :3]
+                assert abs(abs(local[0]) - 0.5 * size[0]) < 1e-6, (role, local, size)
+                assert abs(local[1]) < 1e-6 and abs(local[2]) <= 0.5 * size[2] + 1e-9
+                checked += 1
+            v, f = geometry.body_mesh(body, ds.gripper_type, ds.gripper_dimensions, c, mode)
+            assert f.max() < len(v) and len(v) > 8
+    assert checked > 0 or ds.gripper_type == "vacuum"
+    # The grasp's own mesh is that body (the exact one, not the approximate boxes).
+    g = next(g for v in ds.views() for g in v.grasps())
+    v, f = g.gripper_mesh(frame="object")
+    T_go = np.linalg.inv(g.T_object_gripper)
+    c = ds.object(g.view.object.id).candidates.contacts[g.candidate]
+    c = c @ T_go[:3, :3].T + T_go[:3, 3]
+    v2, f2 = geometry.body_mesh(body, ds.gripper_type, ds.gripper_dimensions, c, g.mode)
+    np.testing.assert_allclose(v, v2 @ g.T_object_gripper[:3, :3].T + g.T_object_gripper[:3, 3],
+                               atol=1e-12)

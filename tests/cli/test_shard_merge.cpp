@@ -144,6 +144,8 @@ private slots:
         QVERIFY2(r.code == 0, qPrintable(r.err));
         QVERIFY2(r.err.contains("failed in shard 1: broken: "), qPrintable(r.err));
         QCOMPARE(compareDatasets(dir(tag + "-single"), merged), QString());
+        // The gripper's body mesh came along (export.gripper_mesh is on by default).
+        QVERIFY(QFileInfo(merged + "/gripper/parallel_jaw.obj").size() > 100);
         QVERIFY(!loadJson(merged + "/dataset.json").contains("shard"));
         QCOMPARE(schemaProblems(loadJson(merged + "/dataset.json")), QString());
         QCOMPARE(verifyDataset(merged.toStdString()), std::vector<std::string>());
