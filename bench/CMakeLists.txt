@@ -21,3 +21,6 @@ target_link_libraries(bench_review PRIVATE graspforge_core)
 # Embree's packet and stream APIs against the renderer (the bench builds its own scene).
 add_executable(bench_rays bench_rays.cpp)
 target_link_libraries(bench_rays PRIVATE graspforge_core embree TBB::tbb)
+# Exact box/mesh overlap queries (the gripper bodies' collision check).
+add_executable(bench_box_query bench_box_query.cpp)
+target_link_libraries(bench_box_query PRIVATE graspforge_core)
