@@ -307,8 +307,8 @@ private slots:
             const Vec3 anchor = onSurface + offset * outward;
             // A triangle through the anchor, reaching outward from the box mostly.
             const double size = std::pow(10.0, uniform(rng, -2, 0));
-            Vec3 a = anchor + size * (outward + randomPoint(rng, 0.8));
-            Vec3 b = anchor + size * (outward + randomPoint(rng, 0.8));
+            const Vec3 a = anchor + size * (outward + randomPoint(rng, 0.8));
+            const Vec3 b = anchor + size * (outward + randomPoint(rng, 0.8));
             const double wa = rng.uniform(), wb = rng.uniform() * (1 - wa);
             const int which = int(rng.uniform() * 3);
             // anchor = wa a + wb b + (1 - wa - wb) c for an inner point, or a vertex / edge point.
