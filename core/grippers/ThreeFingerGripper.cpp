@@ -29,6 +29,7 @@ constexpr double kSpreads[2] = {2.0 * kPi / 3.0, kPi / 2.0};
 struct Params {
     double aperture = 0, cosFriction = 1, sinPlane = 1, minAngle = 0, fingerLength = 0;
     double clearance = 0, mu = 0;
+    double fingerWidth = 0, thickness = 0, reach = 0;
     int planes = 1;
     std::vector<double> depths; ///< finger ray depths, deepest first
 };
@@ -58,6 +59,15 @@ Params makeParams(const Config& cfg) {
     for (int r = g.finger_rays - 1; r >= 0; --r)
         p.depths.push_back(
             g.finger_rays == 1 ? 0.0 : p.fingerLength * double(r) / double(g.finger_rays - 1));
+    p.fingerWidth = g.finger_width;
+    p.thickness = g.finger_thickness;
+    p.reach = g.finger_reach;
+    if (!(p.fingerWidth > 0) || !(p.thickness > 0))
+        throw ConfigError("gripper.three_finger.finger_width and finger_thickness must be > 0");
+    if (p.reach >= p.fingerLength)
+        throw ConfigError("gripper.three_finger.finger_reach (" + std::to_string(p.reach) +
+                          ") must be less than finger_length (" + std::to_string(p.fingerLength) +
+                          ")");
     return p;
 }
 
@@ -112,6 +122,65 @@ bool passInward(const Triple& t, const Params& P) {
     return true;
 }
 
+/// The gripper frame of a triple approached along s: origin at the centroid, z = s, x towards
+/// the first contact (ThreeFingerGripper::pose()).
+Isometry tripleFrame(const std::array<Vec3, 3>& p, const Vec3& centroid, const Vec3& axis,
+                     const Vec3& s) {
+    return frameFromZ(centroid, s, fingerOutward(p[0], centroid, axis));
+}
+
+// The body approached along s (the hand moves along +s onto the object; the palm is on the -s
+// side), built in the object frame and returned in the gripper frame T. Finger k is a box of
+// thickness (along its closing direction -r_k, r_k the in-plane outward direction of its contact),
+// finger_width and finger_length (along s), its tip finger_reach past the contact and its pad on
+// the contact at the end of the stroke; it starts opened at radius max_aperture from the centroid
+// and closes radially. The palm is a disk (thickness deep) behind the finger bases, wide enough
+// to carry the closed fingers; the wrist a cylinder 0.04 m long behind it.
+GripperBody tripleBody(const std::array<Vec3, 3>& p, const Vec3& centroid, const Vec3& axis,
+                       const Vec3& s, const Isometry& T, const Params& P) {
+    const Isometry inv = T.inverse();
+    const double t = P.thickness, L = P.fingerLength;
+    auto place = [&](BodyPart& part, const Isometry& world, const Vec3& openWorld) {
+        part.pose = inv * world;
+        part.open = inv.linear() * openWorld;
+    };
+    GripperBody b;
+    double reachOut = 0;
+    for (std::size_t k = 0; k < 3; ++k) {
+        double len = 0;
+        const Vec3 r = fingerOutward(p[k], centroid, axis, &len);
+        reachOut = std::max(reachOut, len);
+        BodyPart f;
+        f.role = "finger" + std::to_string(k);
+        f.contact = int(k);
+        f.pad = inv * p[k];
+        f.size = Vec3(t, P.fingerWidth, L);
+        Isometry w = frameFromZ(p[k] + r * (0.5 * t) + s * (P.reach - 0.5 * L), s, -r);
+        place(f, w, r * std::max(0.0, P.aperture - len));
+        b.parts.push_back(f);
+    }
+    BodyPart palm;
+    palm.role = "palm";
+    palm.shape = BodyShape::Cylinder;
+    palm.size = Vec3(reachOut + t, reachOut + t, t);
+    place(palm, frameFromZ(centroid + s * (P.reach - L - 0.5 * t), s, T.linear().col(0)),
+          Vec3::Zero());
+    b.parts.push_back(palm);
+    BodyPart wrist;
+    wrist.role = "wrist";
+    wrist.shape = BodyShape::Cylinder;
+    wrist.size = Vec3(t, t, 0.04);
+    place(wrist, frameFromZ(centroid + s * (P.reach - L - t - 0.02), s, T.linear().col(0)),
+          Vec3::Zero());
+    b.parts.push_back(wrist);
+    return b;
+}
+
+// The selection's collision check keeps the finger lines (not the body()): rigid flat pads
+// closing radially meet the demo cube's faces at up to 26 deg, so a swept pad's edge enters the
+// face it closes on by more than clearance and the cube would have no candidates;
+// a body check needs pads that turn to the surface (docs/PHYSICS.md, "The gripper's body in the
+// selection and the trials").
 // Approach along s (the hand moves along +s onto the object; the palm is on the -s side).
 // Finger k is the segment {p_k - s u : u in [0, finger_length]}. It starts opened at radius
 // max_aperture from the centroid along r_k (the in-plane outward direction of its contact) and
@@ -194,7 +263,8 @@ std::vector<FilterStats> filterList() {
         {"approach_collision",
          "From at least one side of the contact plane, the three fingers (finger_length, opened "
          "to max_aperture) come in along the plane normal and close onto the contacts, and the "
-         "palm clears the mesh (Embree rays)",
+         "palm clears the mesh (Embree rays along the finger lines, not the body's boxes: rigid "
+         "flat pads would need to turn to the surface)",
          0, 0, 0},
         {"force_closure",
          "Three frictional point contacts (8-edge cones at mu) in force closure: the origin "
@@ -343,14 +413,32 @@ double ThreeFingerGripper::friction(const Config& cfg) const {
 }
 
 PhysicsHand ThreeFingerGripper::physicsHand(const GraspCandidate& c, const Config& cfg) const {
-    // Each fingertip closes towards the contacts' centre within the contact plane.
-    std::vector<Vec3> closing;
-    if (c.normals.size() == c.contacts.size()) {
-        const Vec3 axis = c.axis.norm() > 0 ? Vec3(c.axis.normalized()) : Vec3::UnitZ();
-        for (const Vec3& p : c.contacts)
-            closing.push_back(-fingerOutward(p, c.center, axis));
-    }
-    return fingertipHand(c, closing, cfg.physics.finger_size, friction(cfg));
+    // The body's finger boxes, each closing towards the contacts' centre within the contact
+    // plane.
+    if (c.contacts.size() != 3 || c.normals.size() != 3)
+        return PhysicsHand{{}, std::nullopt, friction(cfg)};
+    return bodyHand(c, body(c, cfg), pose(c), friction(cfg));
+}
+
+GripperBody ThreeFingerGripper::body(const GraspCandidate& c, const Config& cfg) const {
+    if (c.contacts.size() != 3)
+        return {};
+    const Params P = makeParams(cfg);
+    const std::array<Vec3, 3> p = {c.contacts[0], c.contacts[1], c.contacts[2]};
+    const Vec3 centroid = (p[0] + p[1] + p[2]) / 3.0;
+    const Vec3 axis = c.axis.norm() > 0 ? Vec3(c.axis.normalized()) : Vec3::UnitZ();
+    const Vec3 s = c.approach.norm() > 0 ? Vec3(c.approach.normalized()) : axis;
+    return tripleBody(p, centroid, axis, s, tripleFrame(p, centroid, axis, s), P);
+}
+
+GripperBody ThreeFingerGripper::openBody(const Config& cfg) const {
+    // An equilateral triple on a circle of half the aperture, seen in its own frame.
+    const Params P = makeParams(cfg);
+    const double r = 0.5 * P.aperture;
+    std::array<Vec3, 3> p;
+    for (int k = 0; k < 3; ++k)
+        p[std::size_t(k)] = r * Vec3(std::cos(2 * kPi * k / 3.0), std::sin(2 * kPi * k / 3.0), 0.0);
+    return tripleBody(p, Vec3::Zero(), Vec3::UnitZ(), Vec3::UnitZ(), Isometry::Identity(), P);
 }
 
 Isometry ThreeFingerGripper::pose(const GraspCandidate& c) const {
@@ -375,6 +463,13 @@ GripperFrameInfo ThreeFingerGripper::frame() const {
                  "the parallel jaw (x_g = our z)";
     f.acronym = "ACRONYM has no three-finger frame; its axes follow the same rule (z "
                 "approach)";
+    f.body = "at a candidate with contacts q_k = T_object_gripper^-1 * contacts[k] (gripper "
+             "frame) and r_k = (q_k.x, q_k.y, 0) / |(q_k.x, q_k.y)|, finger part k turns to face "
+             "its contact: its box has x = -r_k (its closing direction), z = +z, y = z x x, centre "
+             "q_k + r_k * size[0] / 2 + (finger_reach - finger_length / 2) * z (closed; open: "
+             "farther out along r_k by max(0, max_aperture - |(q_k.x, q_k.y)|)); the palm disk's "
+             "radius is max_k |(q_k.x, q_k.y)| + finger_thickness. The mesh is the open hand on an "
+             "equilateral triple of contacts at max_aperture / 2";
     return f;
 }
 

@@ -1,6 +1,7 @@
 // Stage tags of Options.def drive ObjectSession's caches. Every option has a stage; changing any
 // option recomputes exactly the stages downstream of its tag (nothing upstream), and what the
 // session then serves equals a fresh computation with the changed config, so no tag is too late.
+#include "core/grippers/ParallelJawGripper.h"
 #include "core/mesh/Primitives.h"
 #include "core/options/Options.h"
 #include "core/physics/Physics.h"
@@ -17,6 +18,21 @@ using namespace gf;
 using nlohmann::json;
 
 namespace {
+
+/// A parallel jaw without a body model, as a plug-in gripper may be: its trials use cubic
+/// fingertips of physics.finger_size (fingertipHand), the only grippers that option shapes.
+class BodylessJaw : public ParallelJawGripper {
+public:
+    std::string name() const override { return "bodyless_jaw"; }
+    GripperBody body(const GraspCandidate&, const Config&) const override { return {}; }
+    GripperBody openBody(const Config&) const override { return {}; }
+    PhysicsHand physicsHand(const GraspCandidate& c, const Config& cfg) const override {
+        if (c.contacts.size() != 2)
+            return PhysicsHand{{}, std::nullopt, friction(cfg)};
+        const Vec3 d = (c.contacts[1] - c.contacts[0]).normalized();
+        return fingertipHand(c, {d, -d}, cfg.physics.finger_size, friction(cfg));
+    }
+};
 
 /// Exact text of the numbers (hex floats), so two digests are equal only for equal results.
 struct Digest {
@@ -172,6 +188,24 @@ Config baseFor(const std::string& key) {
         c.physics.grip_force = 20.0;
         c.physics.shake_time = 0.0;
     }
+    // The built-in grippers simulate their bodies' finger boxes; the cubic fingertips of
+    // physics.finger_size are those of a gripper without a body.
+    if (key == "physics.finger_size")
+        c.gripper.type = "bodyless_jaw";
+    // The three-finger hand's boxes shape only its trials (its selection checks finger lines).
+    if (key == "gripper.three_finger.finger_width" ||
+        key == "gripper.three_finger.finger_thickness" ||
+        key == "gripper.three_finger.finger_reach") {
+        c.metrics.enabled.push_back("simulated_success");
+        c.selection.max_candidates = 1;
+        c.physics.hold_time = 0.1;
+        c.physics.time_step = 0.002;
+    }
+    // The jaw's finger boxes move by millimetres where they meet the L-shape: 80 samples give
+    // no pair at those boundaries (the exact sweep keeps few pairs on its square faces), 1000 do.
+    if (key == "gripper.parallel_jaw.finger_thickness" ||
+        key == "gripper.parallel_jaw.finger_width" || key == "gripper.parallel_jaw.finger_reach")
+        c.sampling.count = 1000;
     if (key == "physics.direction_count")
         c.physics.gravity_directions = "fibonacci";
     // The shake's shape matters only when there is a shake.
@@ -197,6 +231,14 @@ ObjectSource objectFor(const std::string& key, const QString& dir) {
     if (starts("physics.collision") || key == "physics.convexity_tolerance" ||
         starts("physics.hacd_"))
         return {"ell", (dir + "/ell.obj").toStdString(), ""};
+    // The jaw's finger boxes matter where the body meets the mesh beside the contacts: the
+    // L-shape's inner corner (no finger box ever touches a sphere).
+    if (key == "gripper.parallel_jaw.finger_width" || key == "gripper.parallel_jaw.finger_reach")
+        return {"ell", (dir + "/ell.obj").toStdString(), ""};
+    // The open fingers' thickness matters where a neighbour stands beside the opened hand: two
+    // blocks 1 cm apart, 4 cm apart at their centres.
+    if (key == "gripper.parallel_jaw.finger_thickness")
+        return {"blocks", (dir + "/blocks.obj").toStdString(), ""};
     if (starts("gripper.parallel_jaw.") || starts("gripper.three_finger."))
         return {"sphere", {}, "sphere"};
     if (starts("gripper.vacuum."))
@@ -222,6 +264,12 @@ json changedValue(const OptionSpec& spec, const Config& c) {
         {"camera.cy", 17.0},
         {"physics.friction", 0.8},
         {"selection.max_candidates", 5},
+        // Stop after 3 survivors (max_candidates 3): fewer pairs reach the funnel's end than
+        // the 30 that an early_stop of 10 would wait for on the cube.
+        {"selection.early_stop", 1.0},
+        // Fingers 2.5 cm thick: a pair across one block opens the hand to 7 cm, its pad at the
+        // gap's middle, 2 cm from the other block: only a finger thicker than 2 cm reaches it.
+        {"gripper.parallel_jaw.finger_thickness", 0.025},
         {"gripper.parallel_jaw.max_width", 0.05},
         {"gripper.parallel_jaw.friction", 0.1},
         {"gripper.parallel_jaw.max_normal_angle", 5.0},
@@ -300,7 +348,6 @@ const std::set<std::string>& noVisibleEffect() {
         "mesh.load_memory",
         "gripper.parallel_jaw.min_width",
         "gripper.parallel_jaw.jaw_depth",
-        "gripper.parallel_jaw.finger_rays",
         "gripper.parallel_jaw.clearance",
         "gripper.vacuum.ring_samples",
         "gripper.vacuum.approach_length",
@@ -339,8 +386,20 @@ class TestStageTags : public QObject {
 private slots:
     void initTestCase() {
         QVERIFY(tmp_.isValid());
+        registerGripper([] { return std::make_unique<BodylessJaw>(); });
         writeObj(tmp_.path() + "/ell.obj", primitives::lShape(0.06, 0.02, 0.03));
         writeObj(tmp_.path() + "/plate.obj", primitives::plateWithHole(0.08, 0.02, 0.03));
+        // Two 3 cm cubes, centres 7 cm apart along x (a 4 cm gap).
+        TriMesh blocks;
+        for (double cx : {-0.035, 0.035}) {
+            const TriMesh b = primitives::box(0.03, 0.03, 0.03);
+            const int base = int(blocks.vertices.size());
+            for (const Vec3& v : b.vertices)
+                blocks.vertices.push_back(v + Vec3(cx, 0, 0));
+            for (const Face& f : b.faces)
+                blocks.faces.push_back({f[0] + base, f[1] + base, f[2] + base});
+        }
+        writeObj(tmp_.path() + "/blocks.obj", blocks);
     }
 
     void everyOptionHasAStage() {
