@@ -47,8 +47,10 @@ json gripperBodyRecord(const Config& cfg) {
         parts.push_back(std::move(j));
     }
     return {{"mesh", gripperMeshPath(cfg)},
-            {"hand", "the open hand in the gripper frame (fingers at the widest opening); the "
-                     "mesh holds the same parts, one OBJ object per part, in this order"},
+            {"hand", "the hand at its widest grasp in the gripper frame (the parallel jaw's "
+                     "fingers max_width apart, the three-finger hand's on contacts max_aperture / "
+                     "2 from its centre); the mesh holds the same parts, one OBJ object per part, "
+                     "in this order"},
             {"shapes",
              "box: edges size[0], size[1], size[2] along the part frame's x, y, z, centred "
              "at its origin; cylinder: radius size[0], height size[2] along its z"},

@@ -22,7 +22,7 @@ std::string gripperMeshPath(const Config& cfg);
 /// gripperMeshPath is "".
 nlohmann::json gripperBodyRecord(const Config& cfg);
 
-/// The OBJ text of the open hand in the gripper frame: one object per part (named by its role),
+/// The OBJ text of the hand at its widest grasp (Gripper::openBody) in the gripper frame: one object per part (named by its role),
 /// outward faces, positions rounded to 0.1 um. Deterministic.
 std::string gripperObj(const Config& cfg);
 
