@@ -170,24 +170,27 @@ private slots:
     }
 
     void thresholdChangesFunnelAndTable() {
-        auto* spin = w_->findChild<QDoubleSpinBox*>("opt:gripper.parallel_jaw.max_normal_angle");
+        // The torus (the current object, 3 cm across its tube): a 2.5 cm opening drops the pairs
+        // across the tube. (Its kept pairs are nearly antipodal: the exact body sweep keeps only
+        // pads that lie flat on the surface, so the normal-angle threshold would not show.)
+        auto* spin = w_->findChild<QDoubleSpinBox*>("opt:gripper.parallel_jaw.max_width");
         QVERIFY(spin);
-        QCOMPARE(spin->value(), 15.0);
-        QVERIFY(spin->suffix().contains("deg"));
+        QCOMPARE(spin->value(), 0.07);
+        QVERIFY(spin->suffix().contains("m"));
         QVERIFY(!spin->toolTip().isEmpty());
         const int before = w_->funnel()->keptShown();
         QVERIFY(before > 0);
-        spin->setValue(2.0);
+        spin->setValue(0.025);
         QTRY_VERIFY_WITH_TIMEOUT(
             w_->funnel()->keptShown() >= 0 && w_->funnel()->keptShown() < before, 20000);
-        QCOMPARE(w_->controller()->config().gripper.parallel_jaw.max_normal_angle, 2.0);
+        QCOMPARE(w_->controller()->config().gripper.parallel_jaw.max_width, 0.025);
         const int after = w_->funnel()->keptShown();
         QCOMPARE(w_->table()->model()->rowCount(), after);
         QVERIFY(w_->findChild<QLabel*>("funnelKept")->text().contains(QString::number(after)));
         QTRY_VERIFY(w_->lastChangeToScreenMs() > 0);
         qInfo("change -> screen %.1f ms (after debounce %.1f ms), kept %d -> %d",
               w_->lastChangeToScreenMs(), w_->lastLaunchToScreenMs(), before, after);
-        spin->setValue(15.0);
+        spin->setValue(0.07);
         QTRY_COMPARE_WITH_TIMEOUT(w_->funnel()->keptShown(), before, 20000);
         QTRY_VERIFY_WITH_TIMEOUT(allComputed(), 20000);
     }
@@ -207,10 +210,12 @@ private slots:
 
     void clickIn3DSelectsTableRow() {
         const auto sel = w_->controller()->object(w_->controller()->current()).selection;
-        QVERIFY(sel && sel->candidates.size() > 5);
+        // The torus keeps a few candidates (its 2 cm pads lie flat only across the tube).
+        QVERIFY(sel && !sel->candidates.empty());
         w_->selectCandidate(-1);
         QCOMPARE(w_->scene()->selected(), -1);
-        const GraspCandidate& c = sel->candidates[5];
+        const GraspCandidate& c =
+            sel->candidates[std::min<std::size_t>(5, sel->candidates.size() - 1)];
         const QPoint p = w_->scene()->project(0.5 * (c.contacts[0] + c.contacts[1]));
         QVERIFY(w_->view3d()->rect().contains(p));
         QTest::mouseClick(w_->view3d(), Qt::LeftButton, {}, p);

@@ -225,9 +225,12 @@ private slots:
     }
 
     void longTrialsCanBeCancelled() {
-        // A 60 s hold with recording takes many seconds; cancel stops it.
+        // A 60 s hold with recording takes many seconds; cancel stops it. A firm grip, so that
+        // the trials hold (a dropped object ends its trial at once, and every trial of a weak
+        // grasp would be over before the click).
         Config cfg = w_->controller()->config();
         cfg.physics.hold_time = 60;
+        cfg.physics.grip_force = 200;
         panel()->setCandidate(current().prepared, &selectedCandidate(), cfg);
         QSignalSpy done(panel(), &TrialPanel::trialsFinished);
         panel()->runTrials();
