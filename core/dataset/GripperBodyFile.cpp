@@ -23,10 +23,18 @@ GripperBody openHand(const Config& cfg) {
     return g ? g->openBody(cfg) : GripperBody{};
 }
 
+/// The mesh's path for a hand already built (empty hand: no mesh).
+std::string meshPath(const Config& cfg, const GripperBody& hand) {
+    return hand.empty() ? std::string() : "gripper/" + cfg.gripper.type + ".obj";
+}
+
+/// The OBJ text of `hand`.
+std::string objText(const Config& cfg, const GripperBody& hand);
+
 } // namespace
 
 std::string gripperMeshPath(const Config& cfg) {
-    return openHand(cfg).empty() ? std::string() : "gripper/" + cfg.gripper.type + ".obj";
+    return meshPath(cfg, openHand(cfg));
 }
 
 json gripperBodyRecord(const Config& cfg) {
@@ -46,7 +54,7 @@ json gripperBodyRecord(const Config& cfg) {
         }
         parts.push_back(std::move(j));
     }
-    return {{"mesh", gripperMeshPath(cfg)},
+    return {{"mesh", meshPath(cfg, body)},
             {"hand", "the hand at its widest grasp in the gripper frame (the parallel jaw's "
                      "fingers max_width apart, the three-finger hand's on contacts max_aperture / "
                      "2 from its centre); the mesh holds the same parts, one OBJ object per part, "
@@ -59,7 +67,12 @@ json gripperBodyRecord(const Config& cfg) {
 }
 
 std::string gripperObj(const Config& cfg) {
-    const GripperBody body = openHand(cfg);
+    return objText(cfg, openHand(cfg));
+}
+
+namespace {
+
+std::string objText(const Config& cfg, const GripperBody& body) {
     std::string out = "# GraspForge gripper body: " + cfg.gripper.type +
                       ", open hand, gripper frame (metres; z along the approach)\n";
     int base = 1;
@@ -83,8 +96,11 @@ std::string gripperObj(const Config& cfg) {
     return out;
 }
 
+} // namespace
+
 void writeGripperMesh(const fs::path& outDir, const Config& cfg) {
-    const std::string rel = gripperMeshPath(cfg);
+    const GripperBody hand = openHand(cfg);
+    const std::string rel = meshPath(cfg, hand);
     if (rel.empty())
         return;
     const fs::path file = outDir / rel;
@@ -93,7 +109,7 @@ void writeGripperMesh(const fs::path& outDir, const Config& cfg) {
     if (ec)
         throw WriteError(file.parent_path().string() + ": cannot create the folder (" +
                          ec.message() + ")");
-    writeFileAtomic(file, gripperObj(cfg));
+    writeFileAtomic(file, objText(cfg, hand));
 }
 
 } // namespace gf

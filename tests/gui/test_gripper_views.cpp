@@ -97,10 +97,7 @@ public:
 class TestGripperViews : public QObject {
     Q_OBJECT
 public:
-    static void initMain() {
-        setDefaultSurfaceFormat();
-        gftest::useTemporarySettings();
-    }
+    static void initMain() { gftest::initGuiTestMain(); }
 
 private:
     std::unique_ptr<MainWindow> w_;

@@ -90,10 +90,7 @@ public slots:
 
 public:
     /// Called by QTEST_MAIN before the QApplication exists.
-    static void initMain() {
-        setDefaultSurfaceFormat();
-        gftest::useTemporarySettings(); // recent files and the window layout
-    }
+    static void initMain() { gftest::initGuiTestMain(); }
 
 private:
     Config cfg_;

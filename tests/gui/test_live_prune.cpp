@@ -31,10 +31,7 @@ using namespace gf::ui;
 class TestLivePrune : public QObject {
     Q_OBJECT
 public:
-    static void initMain() {
-        setDefaultSurfaceFormat();
-        gftest::useTemporarySettings();
-    }
+    static void initMain() { gftest::initGuiTestMain(); }
 
 private slots:
     void pruneWhereWorksOnLiveCandidates() {
@@ -47,9 +44,8 @@ private slots:
         QVERIFY(QTest::qWaitForWindowExposed(&w));
         w.activateWindow();
         Controller* c = w.controller();
-        QTRY_VERIFY_WITH_TIMEOUT(c->current() >= 0 && c->object(c->current()).selection &&
-                                     !c->busy(),
-                                 60000);
+        QTRY_VERIFY_WITH_TIMEOUT(
+            c->current() >= 0 && c->object(c->current()).selection && !c->busy(), 60000);
         const ObjectState& o = c->object(c->current());
         const std::string key = o.source.datasetId();
         const auto& cands = o.selection->candidates;

@@ -64,10 +64,7 @@ Config baseConfig() {
 class TestRenderBaselines : public QObject {
     Q_OBJECT
 public:
-    static void initMain() {
-        setDefaultSurfaceFormat();
-        gftest::useTemporarySettings();
-    }
+    static void initMain() { gftest::initGuiTestMain(); }
 
 private:
     std::unique_ptr<QWidget> window_;

@@ -70,10 +70,7 @@ std::map<std::string, std::vector<std::string>> statuses(const QString& root) {
 class TestReview : public QObject {
     Q_OBJECT
 public:
-    static void initMain() {
-        setDefaultSurfaceFormat();
-        gftest::useTemporarySettings();
-    }
+    static void initMain() { gftest::initGuiTestMain(); }
 
 private:
     QTemporaryDir tmp_;

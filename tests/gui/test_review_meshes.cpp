@@ -45,10 +45,7 @@ namespace fs = std::filesystem;
 class TestReviewMeshes : public QObject {
     Q_OBJECT
 public:
-    static void initMain() {
-        setDefaultSurfaceFormat();
-        gftest::useTemporarySettings();
-    }
+    static void initMain() { gftest::initGuiTestMain(); }
 
 private:
     QTemporaryDir tmp_;

@@ -41,10 +41,7 @@ using namespace gf::ui;
 class TestTrialReplay : public QObject {
     Q_OBJECT
 public:
-    static void initMain() {
-        setDefaultSurfaceFormat();
-        gftest::useTemporarySettings();
-    }
+    static void initMain() { gftest::initGuiTestMain(); }
 
 private:
     std::unique_ptr<MainWindow> w_;

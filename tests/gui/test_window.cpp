@@ -102,10 +102,7 @@ QString describeLayout(QMainWindow* w) {
 class TestWindow : public QObject {
     Q_OBJECT
 public:
-    static void initMain() {
-        setDefaultSurfaceFormat();
-        gftest::useTemporarySettings();
-    }
+    static void initMain() { gftest::initGuiTestMain(); }
 
 private:
     Config cfg_;

@@ -5,6 +5,7 @@
 
 #include "ui/CandidateTable.h"
 #include "ui/Controller.h"
+#include "ui/GuiMain.h"
 #include "ui/MainWindow.h"
 #include "ui/Scene3D.h"
 #include "ui/VtkView.h"
@@ -89,6 +90,13 @@ inline QString useTemporarySettings() {
     QSettings::setDefaultFormat(QSettings::IniFormat);
     QSettings::setPath(QSettings::IniFormat, QSettings::UserScope, dir.path());
     return dir.path();
+}
+
+/// What every GUI test's initMain() does before the QApplication exists: the OpenGL surface
+/// format VTK needs (ui/GuiMain.h) and settings of its own (useTemporarySettings).
+inline void initGuiTestMain() {
+    gf::ui::setDefaultSurfaceFormat();
+    useTemporarySettings();
 }
 
 // ---- Baseline images (as F3D's render tests: compare with a tolerance, write the image out
