@@ -2,12 +2,13 @@
 // the exporter renders (paper camera 640x480, 10 views of a scan fitted to 0.1 m).
 //   build/bench/bench_rays [--reps N] [--threads T] [FILE ...]
 // For each view, the pixels the renderer traces (the projection of the mesh's bounding box) are
-// cast with rtcIntersect1, rtcIntersect4/8/16 (packets of neighbouring pixels in a row) and
-// rtcIntersect1M (a row at a time), into the same robust MEDIUM-quality scene the renderer
-// builds, and then rendered by DepthRenderer::render (which adds the ray set-up in double, the
-// back-face re-cast and the image writes). Prints million rays per second (median of N) per API
-// and the renderer's fraction of the best. Never a pass/fail test: results go to
-// docs/PERFORMANCE.md by hand.
+// cast with rtcIntersect1, rtcIntersect4/8/16 (packets of neighbouring pixels of one row),
+// rtcIntersect1M (a row at a time) and rtcIntersect8/16 over 4x2 and 4x4 pixel tiles, into the
+// same robust MEDIUM-quality scene the renderer builds, and then rendered by
+// DepthRenderer::render (4x4 tiles, plus the ray set-up in double, the back-face check and the
+// writes of three whole images). The ways are timed round-robin; prints million rays per second
+// (median of N rounds) per way and the renderer's share of the best row API and of the best of
+// all. Never a pass/fail test: results go to docs/PERFORMANCE.md by hand.
 #include "BenchUtil.h"
 #include "core/mesh/Mesh.h"
 #include "core/options/Options.h"
@@ -22,6 +23,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <iostream>
 #include <limits>
 #include <malloc.h>
@@ -184,6 +186,59 @@ template <int N> long long castPackets(RTCScene scene, const Rays& rays) {
     return hits.load();
 }
 
+/// Packets of N = TW x TH neighbouring pixels (tiles of TH rows of TW) instead of N pixels of
+/// one row: rays closer together in both directions.
+template <int TW, int TH> long long castTiles(RTCScene scene, const Rays& rays) {
+    constexpr int N = TW * TH;
+    using Packet =
+        std::conditional_t<N == 4, RTCRayHit4, std::conditional_t<N == 8, RTCRayHit8, RTCRayHit16>>;
+    const int w = rays.r.i1 - rays.r.i0, h = rays.r.j1 - rays.r.j0;
+    std::atomic<long long> hits{0};
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, (h + TH - 1) / TH), [&](const tbb::blocked_range<int>& bands) {
+            RTCIntersectContext ctx;
+            rtcInitIntersectContext(&ctx);
+            ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+            long long local = 0;
+            for (int band = bands.begin(); band != bands.end(); ++band)
+                for (int base = 0; base < w; base += TW) {
+                    alignas(64) Packet p;
+                    alignas(64) int valid[N];
+                    for (int k = 0; k < N; ++k) {
+                        const int ii = base + k % TW, jj = band * TH + k / TW;
+                        valid[k] = ii < w && jj < h ? -1 : 0;
+                        RTCRay r;
+                        setRay(r, rays,
+                               std::size_t(std::min(jj, h - 1)) * std::size_t(w) +
+                                   std::size_t(std::min(ii, w - 1)));
+                        p.ray.org_x[k] = r.org_x;
+                        p.ray.org_y[k] = r.org_y;
+                        p.ray.org_z[k] = r.org_z;
+                        p.ray.dir_x[k] = r.dir_x;
+                        p.ray.dir_y[k] = r.dir_y;
+                        p.ray.dir_z[k] = r.dir_z;
+                        p.ray.tnear[k] = r.tnear;
+                        p.ray.tfar[k] = r.tfar;
+                        p.ray.time[k] = 0.f;
+                        p.ray.mask[k] = r.mask;
+                        p.ray.id[k] = r.id;
+                        p.ray.flags[k] = 0;
+                        p.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+                    }
+                    if constexpr (N == 4)
+                        rtcIntersect4(valid, scene, &ctx, &p);
+                    else if constexpr (N == 8)
+                        rtcIntersect8(valid, scene, &ctx, &p);
+                    else
+                        rtcIntersect16(valid, scene, &ctx, &p);
+                    for (int k = 0; k < N; ++k)
+                        local += valid[k] && p.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+                }
+            hits += local;
+        });
+    return hits.load();
+}
+
 /// rtcIntersect1M: one stream call per row of the rectangle.
 long long castStream(RTCScene scene, const Rays& rays) {
     const int w = rays.r.i1 - rays.r.i0, h = rays.r.j1 - rays.r.j0;
@@ -245,8 +300,8 @@ int main(int argc, char** argv) {
         rtcGetDeviceProperty(dev, RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED) ? "yes" : "no",
         rtcGetDeviceProperty(dev, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED) ? "yes" : "no",
         int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)), reps);
-    std::printf("%-22s %7s %9s | %7s %7s %7s %7s %7s | %8s %6s\n", "object", "tris", "rays", "1",
-                "4", "8", "16", "1M", "renderer", "/best");
+    std::printf("%-20s %6s %7s | %6s %6s %6s %6s %6s %6s %6s | %8s %6s %6s\n", "object", "tris",
+                "rays", "1", "4", "8", "16", "1M", "8t", "16t", "renderer", "/rows", "/best");
     Config cfg; // the paper settings
     cfg.mesh.fit_size = 0.1;
     const CameraIntrinsics K = CameraIntrinsics::fromConfig(cfg.camera);
@@ -263,38 +318,51 @@ int main(int argc, char** argv) {
                 K, p, tracedRect(K, p, obj->scene->boundsMin(), obj->scene->boundsMax())));
             rays += views.back().r.pixels();
         }
-        // Million rays per second over all views, median of `reps` passes.
-        auto rate = [&](auto&& castAll) {
-            std::vector<double> t;
-            castAll(); // warm up (page faults, BVH in cache)
-            for (int r = 0; r < reps; ++r)
-                t.push_back(seconds(castAll));
-            return double(rays) / median(t) / 1e6;
-        };
         auto all = [&](auto cast) {
-            return [&, cast] {
+            return std::function<void()>([&, cast] {
                 for (const Rays& v : views)
                     cast(scene, v);
-            };
+            });
         };
-        const double r1 = rate(all(castPackets<1>));
-        const double r4 = rate(all(castPackets<4>));
-        const double r8 = rate(all(castPackets<8>));
-        const double r16 = rate(all(castPackets<16>));
-        const double r1m = rate(all(castStream));
-        const double rr = rate([&] {
-            for (const CameraPose& p : poses)
-                renderer.render(K, p);
-        });
-        const double best = std::max({r1, r4, r8, r16, r1m});
-        std::printf("%-22s %7d %9lld | %7.2f %7.2f %7.2f %7.2f %7.2f | %8.2f %5.0f%%\n",
-                    (file.stem().string()).c_str(), obj->mesh.report.triangles, rays, r1, r4, r8,
-                    r16, r1m, rr, 100.0 * rr / best);
+        // The six ways to cast the same rays, timed round-robin (one pass of each per round,
+        // median over `reps` rounds) so that a change in the machine's load during the run
+        // affects every column alike and the ratios stay meaningful.
+        const std::vector<std::function<void()>> ways = {all(castPackets<1>),
+                                                         all(castPackets<4>),
+                                                         all(castPackets<8>),
+                                                         all(castPackets<16>),
+                                                         all(castStream),
+                                                         all(castTiles<4, 2>),
+                                                         all(castTiles<4, 4>),
+                                                         [&] {
+                                                             for (const CameraPose& p : poses)
+                                                                 renderer.render(K, p);
+                                                         }};
+        std::vector<std::vector<double>> times(ways.size());
+        for (const auto& w : ways)
+            w(); // warm up (page faults, BVH in cache)
+        for (int r = 0; r < reps; ++r)
+            for (std::size_t w = 0; w < ways.size(); ++w)
+                times[w].push_back(seconds(ways[w]));
+        std::vector<double> mrays; // million rays per second, median of the rounds
+        for (auto& t : times)
+            mrays.push_back(double(rays) / median(t) / 1e6);
+        const double rr = mrays.back();
+        const double rowBest = *std::max_element(mrays.begin(), mrays.begin() + 5);
+        const double best = *std::max_element(mrays.begin(), mrays.end() - 1);
+        std::printf("%-20s %6d %7lld |", (file.stem().string()).c_str(), obj->mesh.report.triangles,
+                    rays);
+        for (std::size_t w = 0; w + 1 < mrays.size(); ++w)
+            std::printf(" %6.2f", mrays[w]);
+        std::printf(" | %8.2f %5.0f%% %5.0f%%\n", rr, 100.0 * rr / rowBest, 100.0 * rr / best);
         std::fflush(stdout);
         rtcReleaseScene(scene);
     }
     std::printf("\nmillion primary rays per second (the pixels inside each view's projected "
-                "bounding box, 640x480 camera); renderer = DepthRenderer::render, whole images\n");
+                "bounding box, 640x480 camera); 1-16: packets of pixels of one row, 1M: a row per "
+                "stream call, 8t/16t: packets of 4x2/4x4 pixel tiles; renderer = "
+                "DepthRenderer::render, whole images; /rows: its share of the best row API, "
+                "/best: of the best of all\n");
     rtcReleaseDevice(dev);
     return 0;
 }

@@ -110,6 +110,11 @@ gf_add_module(metrics DEPS common options mesh geometry grasp grippers physics
   PRIVATE_LIBS TBB::tbb)
 gf_add_module(render DEPS common options mesh geometry grasp
   PRIVATE_LIBS TBB::tbb)
+# The renderer's per-pixel ray set-up takes square roots of values >= 1: without errno (never
+# read after them) the compiler vectorises that loop; without contraction into fused
+# multiply-adds its AVX-512/AVX2 clones give the same floats as the baseline build.
+set_source_files_properties(render/DepthRenderer.cpp PROPERTIES COMPILE_OPTIONS
+  "-fno-math-errno;-ffp-contract=off")
 gf_add_module(dataset DEPS common options mesh grasp sampling grippers metrics render
   PRIVATE_LIBS OpenEXR::OpenEXR PNG::PNG HDF5::HDF5 TBB::tbb)
 gf_add_module(pipeline DEPS common options mesh geometry grasp sampling grippers physics metrics

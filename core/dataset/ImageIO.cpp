@@ -150,7 +150,7 @@ bool pngReadCore(PngState* s) {
 
 } // namespace
 
-std::string encodePng16(const std::vector<float>& depth, int width, int height, double scale) {
+std::string encodePng16(std::span<const float> depth, int width, int height, double scale) {
     checkSize("encodePng16", depth.size(), width, height);
     if (!(scale > 0))
         throw IoError("encodePng16: depth scale must be positive, got " + std::to_string(scale));
@@ -198,7 +198,7 @@ std::vector<std::uint16_t> decodePng16(const std::string& bytes, int& width, int
     return out;
 }
 
-void writeExr(const std::filesystem::path& file, const std::vector<float>& depth, int width,
+void writeExr(const std::filesystem::path& file, std::span<const float> depth, int width,
               int height) {
     checkSize(("writeExr " + file.string()).c_str(), depth.size(), width, height);
     // Write beside the target, then rename: readers never see a half-written file.
@@ -254,7 +254,7 @@ std::vector<float> readExr(const std::filesystem::path& file, int& width, int& h
     }
 }
 
-std::string encodeNpyFloat32(const std::vector<float>& data, const std::vector<int>& shape) {
+std::string encodeNpyFloat32(std::span<const float> data, const std::vector<int>& shape) {
     static_assert(std::endian::native == std::endian::little,
                   "encodeNpyFloat32 writes the native float layout as '<f4'");
     std::size_t count = 1;

@@ -118,6 +118,14 @@ RayScene::RayScene(const TriMesh& mesh) {
             faceNormals_[i] = len > 0 ? Vec3(n / len) : Vec3::Zero();
         }
     }
+    faceNormalsF_.resize(nf);
+    double largest = 0;
+    for (std::size_t i = 0; i < nf; ++i) {
+        const Vec3& n = faceNormals_[i];
+        faceNormalsF_[i] = {float(n.x()), float(n.y()), float(n.z())};
+        largest = std::max(largest, n.cwiseAbs().maxCoeff());
+    }
+    facingGuard_ = 1e-6 * largest;
     empty_ = mesh.vertices.empty();
     if (!empty_) {
         lo_ = mesh.bboxMin();
@@ -254,11 +262,24 @@ void RayScene::intersect16(const float* ox, const float* oy, const float* oz, co
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    for (int base = 0; base < n; base += 16) {
-        alignas(64) RTCRayHit16 rh;
-        alignas(64) int valid[16];
-        const int m = std::min(16, n - base);
-        for (int k = 0; k < 16; ++k) {
+    // One packet per 16 consecutive rays (the caller orders them: the depth renderer passes 4 x 4
+    // pixel tiles, the most coherent packets for camera rays, docs/PERFORMANCE.md "Depth"); the
+    // hits do not depend on how rays are grouped. Embree reads but never writes a ray's origin,
+    // direction, tnear, time, mask, id and flags, so those that do not change are set once and
+    // only what it writes (tfar and the hit) and what changes (origin, direction) per packet.
+    constexpr int P = 16;
+    alignas(64) RTCRayHit16 rh;
+    alignas(64) int valid[P];
+    for (int k = 0; k < P; ++k) {
+        rh.ray.tnear[k] = tnear;
+        rh.ray.time[k] = 0;
+        rh.ray.mask[k] = 0xFFFFFFFFu;
+        rh.ray.id[k] = unsigned(k);
+        rh.ray.flags[k] = 0;
+    }
+    for (int base = 0; base < n; base += P) {
+        const int m = std::min(P, n - base);
+        for (int k = 0; k < P; ++k) {
             const int i = base + std::min(k, m - 1);
             valid[k] = k < m ? -1 : 0;
             rh.ray.org_x[k] = ox[i];
@@ -267,33 +288,58 @@ void RayScene::intersect16(const float* ox, const float* oy, const float* oz, co
             rh.ray.dir_x[k] = dx[i];
             rh.ray.dir_y[k] = dy[i];
             rh.ray.dir_z[k] = dz[i];
-            rh.ray.tnear[k] = tnear;
             rh.ray.tfar[k] = tfar;
-            rh.ray.time[k] = 0;
-            rh.ray.mask[k] = 0xFFFFFFFFu;
-            rh.ray.id[k] = unsigned(k);
-            rh.ray.flags[k] = 0;
             rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-            rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
         }
         rtcIntersect16(valid, impl_->scene.get(), &ctx, &rh);
+        // The same test as seenFromOutside, written out so that the normal loads of the
+        // lanes overlap (a call per lane would serialise them); only a back-facing first hit,
+        // rare on closed meshes, pays for the out-of-line re-cast.
         for (int k = 0; k < m; ++k) {
             const int i = base + k;
-            RayHit h;
-            if (rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID) {
+            const unsigned prim = rh.hit.primID[k];
+            if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
+                t[i] = std::numeric_limits<float>::infinity();
+                face[i] = -1;
+                if (nx)
+                    nx[i] = ny[i] = nz[i] = 0.f;
+                continue;
+            }
+            // Back-facing is n . d > 0 with the double normal n (as Vec3::dot: ((x + y) + z)).
+            // The float normal decides it whenever its dot is farther from 0 than the rounding
+            // of n to float can move it; only inside that band is the double normal read.
+            const std::array<float, 3>& nf = faceNormalsF_[prim];
+            const double ddx = dx[i], ddy = dy[i], ddz = dz[i];
+            const double approx = double(nf[0]) * ddx + double(nf[1]) * ddy + double(nf[2]) * ddz;
+            const double band = facingGuard_ * (std::abs(ddx) + std::abs(ddy) + std::abs(ddz));
+            bool backFacing = approx > band;
+            if (!(std::abs(approx) > band)) {
+                const Vec3& n = faceNormals_[prim];
+                backFacing = n.x() * ddx + n.y() * ddy + n.z() * ddz > 0;
+            }
+            if (backFacing) {
+                RayHit h;
                 h.hit = true;
                 h.t = rh.ray.tfar[k];
-                h.face = int(rh.hit.primID[k]);
-                h.normal = faceNormals_[std::size_t(h.face)];
-                seenFromOutside(Vec3(ox[i], oy[i], oz[i]), Vec3(dx[i], dy[i], dz[i]), tnear, tfar,
+                h.face = int(prim);
+                h.normal = faceNormals_[prim];
+                resolveBackFace(Vec3(ox[i], oy[i], oz[i]), Vec3(dx[i], dy[i], dz[i]), tnear, tfar,
                                 h);
+                t[i] = float(h.t);
+                face[i] = h.face;
+                if (nx) {
+                    nx[i] = float(h.normal.x());
+                    ny[i] = float(h.normal.y());
+                    nz[i] = float(h.normal.z());
+                }
+                continue;
             }
-            t[i] = h.hit ? float(h.t) : std::numeric_limits<float>::infinity();
-            face[i] = h.hit ? h.face : -1;
+            t[i] = rh.ray.tfar[k];
+            face[i] = int(prim);
             if (nx) {
-                nx[i] = h.hit ? float(h.normal.x()) : 0.f;
-                ny[i] = h.hit ? float(h.normal.y()) : 0.f;
-                nz[i] = h.hit ? float(h.normal.z()) : 0.f;
+                nx[i] = nf[0];
+                ny[i] = nf[1];
+                nz[i] = nf[2];
             }
         }
     }

@@ -8,6 +8,7 @@
 #include "core/geometry/BoxQuery.h"
 #include "core/mesh/Mesh.h"
 
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -50,7 +51,9 @@ public:
     bool overlapsBox(const OrientedBox& b) const;
     /// Batch of rays in single precision (origins and directions, n each), results into `t`
     /// (infinity for a miss), `face` (-1 for a miss) and, when non-null, `normal` (unit).
-    /// Runs on the calling thread; callers parallelise over batches.
+    /// Traced as packets of 16 consecutive rays (so order them coherently: e.g. 4 x 4 pixel
+    /// tiles); the results do not depend on the grouping. Runs on the calling thread; callers
+    /// parallelise over batches.
     void intersect16(const float* ox, const float* oy, const float* oz, const float* dx,
                      const float* dy, const float* dz, int n, float tnear, float tfar, float* t,
                      int* face, float* nx = nullptr, float* ny = nullptr,
@@ -73,6 +76,14 @@ private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
     std::vector<Vec3> faceNormals_; ///< unit, per face (the hit normals)
+    /// faceNormals_ rounded to float, 12 bytes a face instead of 24: what intersect16 reads per
+    /// hit (its returned normals are these floats anyway), so that the random per-pixel lookups
+    /// stay in cache; the exact double normal is read only when the float one cannot decide the
+    /// facing (facingGuard_).
+    std::vector<std::array<float, 3>> faceNormalsF_;
+    /// Bound on |n_float . d - n . d| per unit of |d|_1: 2^-24 relative rounding per component
+    /// of the largest normal, with a wide margin (1e-6 x its largest component).
+    double facingGuard_ = 0;
     Vec3 lo_ = Vec3::Zero(), hi_ = Vec3::Zero();
     bool empty_ = true;
 };

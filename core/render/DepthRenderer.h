@@ -6,17 +6,34 @@
 #include "core/render/Camera.h"
 
 #include <cstdint>
+#include <memory>
+#include <new>
+#include <utility>
 #include <vector>
 
 namespace gf {
 
 class RayScene;
 
+/// std::allocator, except that a value-less construct() leaves a trivial T uninitialized: a
+/// vector resized with it is not zero-filled first. The renderer writes every pixel of its
+/// images anyway, on all threads, instead of paying for a serial fill before it.
+template <class T> struct PixelAllocator : std::allocator<T> {
+    template <class U> struct rebind { using other = PixelAllocator<U>; };
+    PixelAllocator() = default;
+    template <class U> PixelAllocator(const PixelAllocator<U>&) noexcept {}
+    template <class U> void construct(U* p) noexcept { ::new (static_cast<void*>(p)) U; }
+    template <class U, class... A> void construct(U* p, A&&... a) {
+        ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
+    }
+};
+template <class T> using PixelVector = std::vector<T, PixelAllocator<T>>;
+
 struct DepthImage {
     int width = 0, height = 0;
-    std::vector<float> depth;        ///< z-depth in metres, row-major; 0 = no return
-    std::vector<float> cosIncidence; ///< |cos| between pixel ray and surface normal (0 = none)
-    std::vector<int> face;           ///< triangle hit per pixel, -1 = none
+    PixelVector<float> depth;        ///< z-depth in metres, row-major; 0 = no return
+    PixelVector<float> cosIncidence; ///< |cos| between pixel ray and surface normal (0 = none)
+    PixelVector<int> face;           ///< triangle hit per pixel, -1 = none
 
     float at(int u, int v) const {
         return depth[std::size_t(v) * std::size_t(width) + std::size_t(u)];

@@ -113,12 +113,12 @@ void TestImageIO::png16RoundTrip() {
         }
     }
     // A value exactly on the grid survives exactly; a 1x1 image works.
-    const std::string one = encodePng16({0.1234f}, 1, 1, scale);
+    const std::string one = encodePng16(std::vector<float>{0.1234f}, 1, 1, scale);
     QCOMPARE(int(decodePng16(one, W, H)[0]), 1234);
     QCOMPARE(W, 1);
     QCOMPARE(H, 1);
     // A different scale (1 mm).
-    const std::string mm = encodePng16({1.0f, 2.5f}, 2, 1, 0.001);
+    const std::string mm = encodePng16(std::vector<float>{1.0f, 2.5f}, 2, 1, 0.001);
     const auto vm = decodePng16(mm, W, H);
     QCOMPARE(int(vm[0]), 1000);
     QCOMPARE(int(vm[1]), 2500);
@@ -171,9 +171,9 @@ void TestImageIO::png16Errors() {
         rgb[std::size_t(29 + b)] = char((crc2 >> (24 - 8 * b)) & 0xFF);
     QVERIFY_THROWS_EXCEPTION(IoError, decodePng16(rgb, W, H));
     // Encoding with a size that does not match the data, or a bad scale.
-    QVERIFY_THROWS_EXCEPTION(IoError, encodePng16({1.f, 2.f, 3.f}, 2, 2, 1e-4));
+    QVERIFY_THROWS_EXCEPTION(IoError, encodePng16(std::vector<float>{1.f, 2.f, 3.f}, 2, 2, 1e-4));
     QVERIFY_THROWS_EXCEPTION(IoError, encodePng16({}, 0, 0, 1e-4));
-    QVERIFY_THROWS_EXCEPTION(IoError, encodePng16({1.f}, 1, 1, 0.0));
+    QVERIFY_THROWS_EXCEPTION(IoError, encodePng16(std::vector<float>{1.f}, 1, 1, 0.0));
 }
 
 void TestImageIO::exrRoundTrip() {
@@ -266,7 +266,7 @@ void TestImageIO::npyFormat() {
     QCOMPARE(npy.size(), 10 + hlen + pts.size() * 4);
     QVERIFY(std::memcmp(npy.data() + 10 + hlen, pts.data(), pts.size() * 4) == 0);
     // Little-endian float32: 1.0f is 00 00 80 3F.
-    const std::string single = encodeNpyFloat32({1.0f}, {1});
+    const std::string single = encodeNpyFloat32(std::vector<float>{1.0f}, {1});
     const std::size_t h1 =
         std::size_t(std::uint8_t(single[8])) | (std::size_t(std::uint8_t(single[9])) << 8);
     QVERIFY(single.substr(10, h1).find("'shape': (1,)") != std::string::npos);

@@ -82,7 +82,7 @@ private slots:
     void nearFarClipping();
     void sphereDepth();
     void renderDeterministicAcrossThreads();
-    void renderTiming();
+    void renderMatchesSingleRays();
     void organizedPointCloudOnPlane();
     void noiseNone();
     void noiseGaussianStatistics();
@@ -418,26 +418,90 @@ void TestDepth::renderDeterministicAcrossThreads() {
     QVERIFY(a.cosIncidence == b.cosIncidence);
 }
 
-void TestDepth::renderTiming() {
-    const TriMesh mesh = primitives::sphere(0.05, 5); // 20480 triangles
+void TestDepth::renderMatchesSingleRays() {
+    // The renderer (packets of rays, vectorised ray set-up, float normals deciding the facing)
+    // must give, pixel for pixel and bit for bit, what one ray per pixel through intersectSeen
+    // gives with the plain Eigen set-up: the pinhole ray of the pixel centre, normalised,
+    // rotated to the world, z = t times its camera-z component, clipped to [near, far], and
+    // |cos| from the float normal. Images are rendered one after the other so that each one's
+    // buffers are the freed memory of the one before (the renderer does not zero-fill them):
+    // a pixel it forgot to write would show the old image's values.
+    const TriMesh mesh = primitives::torus(0.05, 0.018, 48, 24); // closed, curved, 2304 faces
     const RayScene scene(mesh);
-    const CameraIntrinsics K = defaultIntrinsics();
+    const DepthRenderer renderer(scene);
     Config cfg;
-    const auto poses = sampleCameraPoses(Vec3::Zero(), cfg.render, 1);
-    DepthRenderer renderer(scene);
-    (void)renderer.render(K, poses[0]); // warm up (Embree thread state)
-    const auto t0 = std::chrono::steady_clock::now();
-    long long returns = 0;
-    for (const auto& p : poses) {
-        const DepthImage img = renderer.render(K, p);
-        returns += std::count_if(img.depth.begin(), img.depth.end(), [](float z) { return z > 0; });
+    cfg.render.radius_min = 0.12; // close: the torus fills much of some views
+    cfg.render.radius_max = 0.5;
+    cfg.render.views = 24;
+    const auto poses = sampleCameraPoses(Vec3::Zero(), cfg.render, 5);
+    CameraIntrinsics K = defaultIntrinsics();
+    long long hits = 0, clipped = 0, edgeTies = 0, exactDepth = 0;
+    for (std::size_t v = 0; v < poses.size(); ++v) {
+        const CameraPose& pose = poses[v];
+        K.near = v % 3 == 0 ? 0.2 : 0.05; // some views clip the nearest surface
+        const DepthImage img = renderer.render(K, pose);
+        QCOMPARE(img.depth.size(), std::size_t(K.width * K.height));
+        const Mat3 R = pose.T_world_camera.linear();
+        const Vec3 eye = pose.T_world_camera.translation();
+        for (int j = 0; j < K.height; ++j)
+            for (int i = 0; i < K.width; ++i) {
+                const std::size_t k = std::size_t(j) * std::size_t(K.width) + std::size_t(i);
+                const Vec3 c = K.backproject(i + 0.5, j + 0.5);
+                const double len = c.norm();
+                const Vec3 d = R * (c / len);
+                const Vec3 df = d.cast<float>().cast<double>();
+                const RayHit h = scene.intersectSeen(eye.cast<float>().cast<double>(), df);
+                float depth = 0.f, cosi = 0.f;
+                int face = -1;
+                if (h.hit) {
+                    const double z = double(float(h.t)) * double(float(1.0 / len));
+                    if (z >= K.near && z <= K.far) {
+                        depth = float(z);
+                        face = h.face;
+                        const Eigen::Vector3f n = h.normal.cast<float>();
+                        cosi = std::abs(float(df.x()) * n.x() + float(df.y()) * n.y() +
+                                        float(df.z()) * n.z());
+                    } else {
+                        ++clipped;
+                    }
+                }
+                if (face < 0 || img.face[k] < 0) {
+                    // Nothing seen (or clipped) by one of the two: the other must agree unless
+                    // the ray grazes a triangle's edge, where the single-ray and packet kernels
+                    // may round differently.
+                    if (img.face[k] != face || img.depth[k] != depth || img.cosIncidence[k] != cosi)
+                        ++edgeTies;
+                    QCOMPARE(img.depth[k] == 0.f, img.face[k] < 0);
+                    QCOMPARE(img.cosIncidence[k] == 0.f, img.face[k] < 0);
+                } else if (img.face[k] != face) {
+                    ++edgeTies; // the two kernels picked neighbouring triangles at their edge
+                    QVERIFY(std::abs(img.depth[k] - depth) < 1e-4f);
+                } else {
+                    // The same triangle: the same float normal and ray, so the same |cos|; the
+                    // distance may differ by the kernels' rounding only (a few ulps).
+                    if (img.cosIncidence[k] != cosi ||
+                        std::abs(img.depth[k] - depth) > 1e-6f * depth)
+                        QFAIL(qPrintable(QString("view %1 pixel (%2, %3): rendered z %4 cos %5, "
+                                                 "single ray z %6 cos %7 (face %8)")
+                                             .arg(v)
+                                             .arg(i)
+                                             .arg(j)
+                                             .arg(double(img.depth[k]), 0, 'g', 9)
+                                             .arg(double(img.cosIncidence[k]), 0, 'g', 9)
+                                             .arg(double(depth), 0, 'g', 9)
+                                             .arg(double(cosi), 0, 'g', 9)
+                                             .arg(face)));
+                    exactDepth += img.depth[k] == depth;
+                }
+                hits += face >= 0;
+            }
     }
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
-        double(poses.size());
-    qInfo("render: %.2f ms per 640x480 image of a %zu-triangle sphere (%lld returns in %zu views)",
-          ms, mesh.faces.size(), returns, poses.size());
-    QVERIFY(returns > 0); // the time is printed, not checked: benchmarks live in bench/
+    qInfo("%zu views: %lld pixels see the torus (%lld with the very same float depth as the "
+          "single ray), %lld hits clipped by near/far, %lld edge ties",
+          poses.size(), hits, exactDepth, clipped, edgeTies);
+    QVERIFY(hits > 100000);
+    QVERIFY(clipped > 1000);
+    QVERIFY(edgeTies * 10000 < hits); // ties are rare: at most 1 pixel in 10 000
 }
 
 void TestDepth::organizedPointCloudOnPlane() {
