@@ -12,6 +12,7 @@
 
 #include "core/common/Error.h"
 #include "core/common/FileUtil.h"
+#include "core/common/JsonEscape.h"
 #include "internal/JsonOut.h"
 
 #include <algorithm>
@@ -126,51 +127,19 @@ public:
                 out += c;
                 continue;
             }
-            if (p_ >= s_.size())
+            const JsonEscapeResult r = decodeJsonEscape(s_, p_, out);
+            switch (r.error) {
+            case JsonEscapeError::None:
+                p_ = r.end;
+                break;
+            case JsonEscapeError::Unterminated:
                 fail("unterminated string");
-            const char e = s_[p_++];
-            switch (e) {
-            case '"':
-            case '\\':
-            case '/':
-                out += e;
-                break;
-            case 'b':
-                out += '\b';
-                break;
-            case 'f':
-                out += '\f';
-                break;
-            case 'n':
-                out += '\n';
-                break;
-            case 'r':
-                out += '\r';
-                break;
-            case 't':
-                out += '\t';
-                break;
-            case 'u': {
-                // Rare in label files (names): let the JSON library decode the escape.
-                const std::size_t start = p_ - 2;
-                if (p_ + 4 > s_.size())
-                    fail("bad \\u escape");
-                std::size_t q = p_ + 4;
-                if (q + 1 < s_.size() && s_[q] == '\\' && s_[q + 1] == 'u')
-                    q += 6;
-                try {
-                    std::string quoted(1, '"');
-                    quoted.append(s_.substr(start, q - start));
-                    quoted += '"';
-                    out += json::parse(quoted).get<std::string>();
-                } catch (const std::exception&) {
-                    fail("bad \\u escape");
-                }
-                p_ = q;
-                break;
-            }
-            default:
+            case JsonEscapeError::BadLetter:
+                p_ = r.end;
                 fail("bad escape in a string");
+            default: // the \u escapes' errors, reported at the escape's digits
+                ++p_;
+                fail("bad \\u escape");
             }
         }
     }

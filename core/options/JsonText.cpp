@@ -1,5 +1,7 @@
 #include "internal/JsonText.h"
 
+#include "core/common/JsonEscape.h"
+
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -42,24 +44,6 @@ std::size_t utf8Length(const std::string& s, std::size_t i) {
         if (b(i + k) < 0x80 || b(i + k) > 0xBF)
             return 0;
     return n;
-}
-
-void appendUtf8(std::string& out, unsigned cp) {
-    if (cp < 0x80) {
-        out += char(cp);
-    } else if (cp < 0x800) {
-        out += char(0xC0 | (cp >> 6));
-        out += char(0x80 | (cp & 0x3F));
-    } else if (cp < 0x10000) {
-        out += char(0xE0 | (cp >> 12));
-        out += char(0x80 | ((cp >> 6) & 0x3F));
-        out += char(0x80 | (cp & 0x3F));
-    } else {
-        out += char(0xF0 | (cp >> 18));
-        out += char(0x80 | ((cp >> 12) & 0x3F));
-        out += char(0x80 | ((cp >> 6) & 0x3F));
-        out += char(0x80 | (cp & 0x3F));
-    }
 }
 
 /// Appends s[i] (and the rest of its UTF-8 sequence) to `out` in a form safe for a terminal;
@@ -293,27 +277,6 @@ private:
         }
     }
 
-    bool hex4(unsigned& out) {
-        out = 0;
-        for (int k = 0; k < 4; ++k) {
-            if (atEnd())
-                return fail("unterminated \\u escape");
-            const char c = peek();
-            unsigned d = 0;
-            if (c >= '0' && c <= '9')
-                d = unsigned(c - '0');
-            else if (c >= 'a' && c <= 'f')
-                d = unsigned(c - 'a' + 10);
-            else if (c >= 'A' && c <= 'F')
-                d = unsigned(c - 'A' + 10);
-            else
-                return fail("a \\u escape needs four hexadecimal digits");
-            out = out * 16 + d;
-            step();
-        }
-        return true;
-    }
-
     bool string(std::string& out) {
         const Position start = pos_;
         step(); // opening quote
@@ -347,61 +310,29 @@ private:
                 ++pos_.column;
                 continue;
             }
-            // Backslash escape.
+            // Backslash escape: decoded by the shared decoder, then stepped over byte by byte so
+            // that the line and column stay exact (an invalid escape letter may be a newline).
             step();
-            if (atEnd())
+            const JsonEscapeResult r = decodeJsonEscape(t_, i_, out);
+            while (i_ < r.end)
+                step();
+            switch (r.error) {
+            case JsonEscapeError::None:
+                break;
+            case JsonEscapeError::Unterminated:
                 return fail(start, "unterminated string");
-            const char e = peek();
-            step();
-            switch (e) {
-            case '"':
-                out += '"';
-                break;
-            case '\\':
-                out += '\\';
-                break;
-            case '/':
-                out += '/';
-                break;
-            case 'b':
-                out += '\b';
-                break;
-            case 'f':
-                out += '\f';
-                break;
-            case 'n':
-                out += '\n';
-                break;
-            case 'r':
-                out += '\r';
-                break;
-            case 't':
-                out += '\t';
-                break;
-            case 'u': {
-                unsigned cp = 0;
-                if (!hex4(cp))
-                    return false;
-                if (cp >= 0xD800 && cp <= 0xDBFF) {
-                    unsigned lo = 0;
-                    if (i_ + 1 >= t_.size() || t_[i_] != '\\' || t_[i_ + 1] != 'u')
-                        return fail("a \\u escape of a high surrogate must be followed by a low "
-                                    "surrogate");
-                    step();
-                    step();
-                    if (!hex4(lo))
-                        return false;
-                    if (lo < 0xDC00 || lo > 0xDFFF)
-                        return fail("invalid low surrogate in a \\u escape");
-                    cp = 0x10000 + ((cp - 0xD800) << 10) + (lo - 0xDC00);
-                } else if (cp >= 0xDC00 && cp <= 0xDFFF) {
-                    return fail("a \\u escape of a lone low surrogate");
-                }
-                appendUtf8(out, cp);
-                break;
-            }
-            default:
-                return fail("invalid escape '\\" + std::string(1, e) + "' in a string");
+            case JsonEscapeError::BadLetter:
+                return fail("invalid escape '\\" + std::string(1, t_[i_ - 1]) + "' in a string");
+            case JsonEscapeError::HexUnterminated:
+                return fail("unterminated \\u escape");
+            case JsonEscapeError::HexDigit:
+                return fail("a \\u escape needs four hexadecimal digits");
+            case JsonEscapeError::HighWithoutLow:
+                return fail("a \\u escape of a high surrogate must be followed by a low surrogate");
+            case JsonEscapeError::BadLow:
+                return fail("invalid low surrogate in a \\u escape");
+            case JsonEscapeError::LoneLow:
+                return fail("a \\u escape of a lone low surrogate");
             }
         }
     }

@@ -557,6 +557,19 @@ private slots:
         expectError(s, "\"resume_key\" is missing");
         expectError(good + "{}", "text after the end");
         expectError("[]", "expected '{'");
+        // Keys are decoded: an escaped letter is the key, a surrogate pair in an unknown key is
+        // read over; a lone surrogate or an unknown escape letter is an error at its byte.
+        s = good;
+        s.replace(s.find("\"resume_key\""), 12, "\"\\u0072esume_\\u006bey\"");
+        QVERIFY_THROWS_NO_EXCEPTION(gf::skimJsonLabels(s, "f.json"));
+        QVERIFY_THROWS_NO_EXCEPTION(
+            gf::skimJsonLabels("{\"\\ud83d\\ude00\\n\\/\":1," + good.substr(1), "f.json"));
+        expectError("{\"\\ud800\":1," + good.substr(1), "byte 4: bad \\u escape");
+        expectError("{\"\\udc00\":1," + good.substr(1), "byte 4: bad \\u escape");
+        expectError("{\"\\ud800\\u0041\":1," + good.substr(1), "byte 4: bad \\u escape");
+        expectError("{\"\\u00g0\":1," + good.substr(1), "byte 4: bad \\u escape");
+        expectError("{\"\\q\":1," + good.substr(1), "byte 4: bad escape in a string");
+        expectError("{\"\\", "unterminated string");
         // Deep nesting in an unknown member is rejected without exhausting the stack.
         s = good;
         s.insert(1, "\"x\":" + std::string(100000, '[') + ",");
