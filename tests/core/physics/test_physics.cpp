@@ -418,11 +418,40 @@ void TestPhysics::flatMeshIsRejectedClearly() {
 
 namespace {
 
-/// A 5 cm box (0.0625 kg at 500 kg/m^3) gripped at two opposite face centres, approach +z.
-GraspCandidate boxGrasp(double a) {
-    return jawGrasp(Vec3(0, -a / 2, 0), -Vec3::UnitY(), Vec3(0, a / 2, 0), Vec3::UnitY(),
-                    Vec3::UnitZ());
+/// A shake phase (physics.shake_*); the frequency defaults to the option's default.
+struct Shake {
+    double time = 0.0, frequency = Config().physics.shake_frequency, translation = 0.0,
+           rotation = 0.0;
+};
+
+/// The shake tests' set-up: a box of `size` (at `density`) gripped by the parallel jaw across y at
+/// x = gripX (the two face centres' line moved along x), approach +z, in the paper's trial at
+/// `gripForce` with `shake`.
+struct ShakeSetup {
+    Config cfg;
+    Object object;
+    GraspCandidate grasp;
+};
+
+ShakeSetup shakeSetup(const Vec3& size, double gripX, double gripForce, const Shake& shake,
+                      double density = Config().physics.density) {
+    ShakeSetup s;
+    s.cfg = paperTrial();
+    s.cfg.physics.density = density;
+    s.cfg.physics.grip_force = gripForce;
+    s.cfg.physics.shake_time = shake.time;
+    s.cfg.physics.shake_frequency = shake.frequency;
+    s.cfg.physics.shake_translation = shake.translation;
+    s.cfg.physics.shake_rotation = shake.rotation;
+    s.object = makeObject(primitives::box(size.x(), size.y(), size.z()), s.cfg);
+    const double h = size.y() / 2;
+    s.grasp = jawGrasp(Vec3(gripX, -h, 0), -Vec3::UnitY(), Vec3(gripX, h, 0), Vec3::UnitY(),
+                       Vec3::UnitZ());
+    return s;
 }
+
+/// A 5 cm box (0.0625 kg at 500 kg/m^3) gripped at two opposite face centres.
+constexpr double kBox = 0.05;
 
 } // namespace
 
@@ -432,26 +461,21 @@ void TestPhysics::shakeBeyondFrictionFails() {
     // m (g + 4.9) = 0.92 N (every direction holds); at A = 10 cm it is m x 99 = 6.2 N from the
     // shake alone, three times what the friction can give in any direction: the box slides
     // through most of the 10 cm stroke relative to the hand ("shaken").
-    Config cfg = paperTrial();
-    cfg.physics.grip_force = 2.0;
-    cfg.physics.shake_time = 0.4;
-    cfg.physics.shake_frequency = 5.0;
-    cfg.physics.shake_rotation = 0.0;
-    const double a = 0.05;
-    const Object o = makeObject(primitives::box(a, a, a), cfg);
+    ShakeSetup s = shakeSetup(Vec3::Constant(kBox), 0.0, 2.0, {0.4, 5.0, 0.005, 0.0});
+    Config& cfg = s.cfg;
+    const Object& o = s.object;
     const double m = o.model->mass(), mu = 0.5, F = cfg.physics.grip_force;
     const double w = 2 * kPi * cfg.physics.shake_frequency;
     QVERIFY(m * cfg.physics.gravity < 0.5 * 2 * mu * F);
 
-    cfg.physics.shake_translation = 0.005;
     QVERIFY(m * (cfg.physics.gravity + 0.005 * w * w) < 0.5 * 2 * mu * F);
-    const auto gentle = trials(boxGrasp(a), o, cfg);
+    const auto gentle = trials(s.grasp, o, cfg);
     qInfo().noquote() << "gentle:" << describe(gentle);
     QCOMPARE(held(gentle), 6);
 
     cfg.physics.shake_translation = 0.1;
     QVERIFY(m * 0.1 * w * w > 3 * 2 * mu * F);
-    const auto hard = trials(boxGrasp(a), o, cfg);
+    const auto hard = trials(s.grasp, o, cfg);
     qInfo().noquote() << "hard:" << describe(hard);
     QCOMPARE(held(hard), 0);
     for (const TrialRun& t : hard)
@@ -462,7 +486,7 @@ void TestPhysics::shakeBeyondFrictionFails() {
     cup.gripper.type = "vacuum";
     GraspCandidate c;
     c.id = 0;
-    c.contacts = {Vec3(0, 0, a / 2)};
+    c.contacts = {Vec3(0, 0, kBox / 2)};
     c.normals = {Vec3::UnitZ()};
     c.center = c.contacts[0];
     c.axis = -Vec3::UnitZ();
@@ -476,18 +500,13 @@ void TestPhysics::shakeJudgesRelativeToTheHand() {
     // A firm grip (200 N) on the box, turned +-30 degrees about the grasp axis: the object turns
     // with the hand by about 30 degrees in the world, far beyond max_rotation (10), and holds,
     // since the trial measures it relative to the hand.
-    Config cfg = paperTrial();
-    cfg.physics.grip_force = 200.0;
-    cfg.physics.shake_time = 1.0;
-    cfg.physics.shake_frequency = 2.0;
-    cfg.physics.shake_translation = 0.0;
-    cfg.physics.shake_rotation = 30.0;
-    const double a = 0.05;
-    const Object o = makeObject(primitives::box(a, a, a), cfg);
-    const auto runs = trials(boxGrasp(a), o, cfg);
+    const ShakeSetup s = shakeSetup(Vec3::Constant(kBox), 0.0, 200.0, {1.0, 2.0, 0.0, 30.0});
+    const Config& cfg = s.cfg;
+    const auto runs = trials(s.grasp, s.object, cfg);
     qInfo().noquote() << describe(runs);
     QCOMPARE(held(runs), 6);
-    const TrialRun rec = runTrial(boxGrasp(a), -Vec3::UnitZ(), *o.model, cfg, cfg.gripper.type, 10);
+    const TrialRun rec =
+        runTrial(s.grasp, -Vec3::UnitZ(), *s.object.model, cfg, cfg.gripper.type, 10);
     QVERIFY(rec.outcome.success);
     double worldTurn = 0;
     for (const TrialFrame& f : rec.frames)
@@ -506,25 +525,19 @@ void TestPhysics::shakeJudgesRelativeToTheHand() {
 }
 
 void TestPhysics::shakeOfZeroAmplitudeChangesNoOutcome() {
-    // The bar of longBarFailsWhereTorqueExceedsFriction: the hand hangs from the shake's still
-    // palm instead of the world; every direction's verdict is the same.
-    Config cfg = paperTrial();
-    cfg.physics.density = 2000;
-    const double L = 0.4, s = 0.02, x = 0.18;
-    const Object o = makeObject(primitives::box(L, s, s), cfg);
-    const GraspCandidate c = jawGrasp(Vec3(x, -s / 2, 0), -Vec3::UnitY(), Vec3(x, s / 2, 0),
-                                      Vec3::UnitY(), Vec3::UnitZ());
-    const auto still = trials(c, o, cfg);
-    Config shaken = cfg;
-    shaken.physics.shake_time = 0.5;
-    shaken.physics.shake_translation = 0.0;
-    shaken.physics.shake_rotation = 0.0;
-    const auto zero = trials(c, o, shaken);
-    qInfo().noquote() << describe(still) << "|" << describe(zero);
-    QCOMPARE(zero.size(), still.size());
-    for (std::size_t i = 0; i < still.size(); ++i) {
-        QCOMPARE(zero[i].outcome.success, still[i].outcome.success);
-        QCOMPARE(zero[i].outcome.result, still[i].outcome.result);
+    // The bar of longBarFailsWhereTorqueExceedsFriction (40 x 2 x 2 cm at 2000 kg/m^3, gripped
+    // 18 cm from its centre): the hand hangs from the shake's still palm instead of the world;
+    // every direction's verdict is the same.
+    const ShakeSetup s = shakeSetup(Vec3(0.4, 0.02, 0.02), 0.18, 20.0, {0.5}, 2000.0);
+    Config still = s.cfg;
+    still.physics.shake_time = 0.0;
+    const auto before = trials(s.grasp, s.object, still);
+    const auto zero = trials(s.grasp, s.object, s.cfg);
+    qInfo().noquote() << describe(before) << "|" << describe(zero);
+    QCOMPARE(zero.size(), before.size());
+    for (std::size_t i = 0; i < before.size(); ++i) {
+        QCOMPARE(zero[i].outcome.success, before[i].outcome.success);
+        QCOMPARE(zero[i].outcome.result, before[i].outcome.result);
     }
 }
 
