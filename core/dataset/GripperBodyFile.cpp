@@ -3,6 +3,7 @@
 
 #include "core/common/Error.h"
 #include "core/common/FileUtil.h"
+#include "core/common/Sha256.h"
 #include "core/dataset/Publish.h"
 #include "core/dataset/Records.h"
 #include "core/grasp/Hand.h"
@@ -31,10 +32,21 @@ std::string meshPath(const Config& cfg, const GripperBody& hand) {
 /// The OBJ text of `hand`.
 std::string objText(const Config& cfg, const GripperBody& hand);
 
+/// The record of `text` written at `rel`.
+FileRecord recordOf(const std::string& rel, const std::string& text) {
+    return {rel, (long long)text.size(), sha256Hex(text)};
+}
+
 } // namespace
 
 std::string gripperMeshPath(const Config& cfg) {
     return meshPath(cfg, openHand(cfg));
+}
+
+FileRecord gripperMeshRecord(const Config& cfg) {
+    const GripperBody hand = openHand(cfg);
+    const std::string rel = meshPath(cfg, hand);
+    return rel.empty() ? FileRecord{} : recordOf(rel, objText(cfg, hand));
 }
 
 json gripperBodyRecord(const Config& cfg) {
@@ -54,7 +66,8 @@ json gripperBodyRecord(const Config& cfg) {
         }
         parts.push_back(std::move(j));
     }
-    return {{"mesh", meshPath(cfg, body)},
+    const FileRecord mesh = recordOf(meshPath(cfg, body), objText(cfg, body));
+    return {{"mesh", {{"path", mesh.path}, {"size", mesh.size}, {"sha256", mesh.sha256}}},
             {"hand", "the hand at its widest grasp in the gripper frame (the parallel jaw's "
                      "fingers max_width apart, the three-finger hand's on contacts max_aperture / "
                      "2 from its centre); the mesh holds the same parts, one OBJ object per part, "
@@ -98,18 +111,25 @@ std::string objText(const Config& cfg, const GripperBody& body) {
 
 } // namespace
 
-void writeGripperMesh(const fs::path& outDir, const Config& cfg) {
+void writeGripperMesh(const fs::path& outDir, const Config& cfg, const fs::path& manifest) {
     const GripperBody hand = openHand(cfg);
     const std::string rel = meshPath(cfg, hand);
     if (rel.empty())
         return;
-    const fs::path file = outDir / rel;
+    const std::string text = objText(cfg, hand);
+    if (fileMatches(outDir, recordOf(rel, text)))
+        return;
     std::error_code ec;
+    if (fs::exists(manifest, ec) && !fs::remove(manifest, ec))
+        throw WriteError(manifest.string() + ": cannot be removed before the gripper mesh " + rel +
+                         " changes (" + ec.message() + ")");
+    const fs::path file = outDir / rel;
     fs::create_directories(file.parent_path(), ec);
     if (ec)
         throw WriteError(file.parent_path().string() + ": cannot create the folder (" +
                          ec.message() + ")");
-    writeFileAtomic(file, objText(cfg, hand));
+    // Durable: the manifest written next must not reach the disk before the mesh it records.
+    writeFileAtomic(file, text, true);
 }
 
 } // namespace gf

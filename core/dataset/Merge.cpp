@@ -473,6 +473,41 @@ MergeStats mergeShards(const fs::path& out, const std::vector<fs::path>& shardDi
     });
     const ManifestHeader& header = manifests.front().header;
 
+    // The gripper's body mesh (export.gripper_mesh): the same in every shard (one config), checked
+    // against its record in each shard before anything is written.
+    std::vector<FileRecord> meshes;
+    for (const auto& item : header.grippers.items()) {
+        const nlohmann::json& record = item.value();
+        if (!record.is_object() || !record.contains("body") || !record["body"].is_object() ||
+            !record["body"].contains("mesh"))
+            continue;
+        const DatasetManifest& first = manifests.front();
+        const std::string where =
+            "shard " + std::to_string(first.shard->index) + " (" + show(first.dir) + ")";
+        const nlohmann::json& m = record["body"]["mesh"];
+        if (!m.is_object() || !m.contains("path") || !m["path"].is_string() ||
+            !m.contains("size") || !m["size"].is_number_integer() || !m.contains("sha256") ||
+            !m["sha256"].is_string())
+            throw MergeRefused(where + ": grippers." + item.key() +
+                               ".body.mesh is not a {path, size, sha256} file record");
+        FileRecord rec{m["path"].get<std::string>(), m["size"].get<long long>(),
+                       m["sha256"].get<std::string>()};
+        const std::string& rel = rec.path;
+        // A manifest names its own files; anything else (a path out of the shard) is refused.
+        const bool safe = rel.rfind("gripper/", 0) == 0 && rel.find("..") == std::string::npos &&
+                          rel.find('\\') == std::string::npos;
+        if (!safe)
+            throw MergeRefused(where + ": the gripper mesh path \"" + rel +
+                               "\" is not inside the dataset's gripper/ folder");
+        for (const DatasetManifest& sm : manifests)
+            if (!fileMatches(sm.dir, rec))
+                throw MergeRefused("shard " + std::to_string(sm.shard->index) + " (" +
+                                   show(sm.dir) + "): the gripper mesh " + rel +
+                                   " is missing or does not match the manifest's size and "
+                                   "SHA-256; rerun that shard with --resume");
+        meshes.push_back(std::move(rec));
+    }
+
     fs::create_directories(out, ec);
     if (ec || !fs::is_directory(out))
         throw WriteError("output folder " + show(out) + ": cannot be created (" +
@@ -480,29 +515,22 @@ MergeStats mergeShards(const fs::path& out, const std::vector<fs::path>& shardDi
     OutputLock lock(out);
     removeStaleTemporaries(out);
     const fs::path manifestFile = out / "dataset.json";
-    writeManifest(manifestFile, header, {}, {}, false);
-    // The gripper's body mesh (export.gripper_mesh): the same in every shard (one config).
-    for (const auto& item : header.grippers.items()) {
-        const nlohmann::json& record = item.value();
-        if (!record.is_object() || !record.contains("body") || !record["body"].is_object() ||
-            !record["body"].contains("mesh") || !record["body"]["mesh"].is_string())
+    // The mesh is in place before the first merged manifest names it; one that must change takes
+    // an earlier merge's manifest (which records the old one) away first.
+    for (const FileRecord& rec : meshes) {
+        if (fileMatches(out, rec))
             continue;
-        const std::string rel = record["body"]["mesh"].get<std::string>();
-        const fs::path src = manifests.front().dir / rel;
-        // A manifest names its own files; anything else (a path out of the shard) is refused.
-        const bool safe = rel.rfind("gripper/", 0) == 0 && rel.find("..") == std::string::npos &&
-                          rel.find('\\') == std::string::npos;
-        if (!safe)
-            throw IoError("shard " + std::to_string(manifests.front().shard->index) + " (" +
-                          show(manifests.front().dir) + "): the gripper mesh path \"" + rel +
-                          "\" is not inside the dataset's gripper/ folder");
-        if (!fs::is_regular_file(src, ec))
-            throw IoError("shard " + std::to_string(manifests.front().shard->index) + " (" +
-                          show(manifests.front().dir) + "): the gripper mesh " + rel +
-                          " is missing; rerun that shard with --resume");
-        fs::create_directories((out / rel).parent_path(), ec);
-        linkOrCopy(src, out / rel);
+        if (fs::exists(manifestFile, ec) && !fs::remove(manifestFile, ec))
+            throw WriteError(show(manifestFile) + ": cannot be removed before the gripper mesh " +
+                             rec.path + " changes (" + ec.message() + ")");
+        fs::create_directories((out / rec.path).parent_path(), ec);
+        fs::path tmp = out / rec.path;
+        tmp += temporarySuffix();
+        fs::remove(tmp, ec);
+        linkOrCopy(manifests.front().dir / rec.path, tmp);
+        renameFile(tmp, out / rec.path);
     }
+    writeManifest(manifestFile, header, {}, {}, false);
 
     std::vector<ObjectSummary> merged;
     merged.reserve(items.size());

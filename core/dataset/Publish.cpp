@@ -179,7 +179,7 @@ void ObjectPublisher::discard() noexcept {
 int removeStaleTemporaries(const fs::path& out) {
     int n = 0;
     std::error_code ec;
-    for (const char* sub : {"depth", "points", "labels", ".graspforge"}) {
+    for (const char* sub : {"depth", "points", "labels", "gripper", ".graspforge"}) {
         const fs::path dir = out / sub;
         if (!fs::is_directory(dir, ec))
             continue;

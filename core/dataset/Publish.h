@@ -49,8 +49,8 @@ bool fileDigest(const std::filesystem::path& file, long long& size, std::string&
 /// True when `root / rec.path` exists with the recorded size and SHA-256.
 bool fileMatches(const std::filesystem::path& root, const FileRecord& rec);
 /// Remove the temporaries killed runs left in an output folder (under depth/, points/, labels/,
-/// .graspforge/ and beside the manifest); call it holding the folder's lock, so that no live run
-/// owns any. Returns how many were removed.
+/// gripper/, .graspforge/ and beside the manifest); call it holding the folder's lock, so that no
+/// live run owns any. Returns how many were removed.
 int removeStaleTemporaries(const std::filesystem::path& out);
 
 class ObjectPublisher {

@@ -757,9 +757,10 @@ ExportSummary runExport(const Config& cfg, const std::vector<ObjectSource>& obje
     refuseToLoseReview(cfg, objects, opts, format);
     sum.objects = int(objects.size());
     sum.dataset = opts.output / "dataset.json";
-    // Before any object's files change: a manifest that lists nothing and says incomplete.
+    // Before any object's files change: a manifest that lists nothing and says incomplete. The
+    // gripper mesh it records (size and SHA-256) is in place before it.
+    writeGripperMesh(opts.output, cfg, sum.dataset);
     writeEmptyManifest(sum.dataset, cfg, format, opts.shard);
-    writeGripperMesh(opts.output, cfg);
 
     sum.jobs = jobs;
     sum.setupSeconds = since(t0);

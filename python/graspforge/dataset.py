@@ -620,6 +620,10 @@ class Dataset:
             raise DatasetError(f"{manifest}: grippers holds {sorted(grippers)}, expected one type")
         self.gripper_type = next(iter(grippers))
         self.gripper = grippers[self.gripper_type]
+        if verify and self.gripper_mesh_record:
+            rec = self.gripper_mesh_record
+            self._verify_file(os.path.join(self.root, rec["path"]), rec,
+                              f"the {self.gripper_type} gripper's body")  # checked at open
         self.metrics = m.get("metrics", [])
         self.metric_names = [x["name"] for x in self.metrics]
         self.totals = m.get("totals", {})
@@ -646,6 +650,13 @@ class Dataset:
             raise KeyError(f"{self.manifest_path}: no object {object_id!r}") from None
 
     @property
+    def gripper_mesh_record(self):
+        """The gripper's body mesh (export.gripper_mesh) as the manifest records it: {path, size,
+        sha256}, the path relative to the dataset folder; None for an export without it."""
+        body = self.gripper.get("body") if isinstance(self.gripper, dict) else None
+        return body.get("mesh") if isinstance(body, dict) else None
+
+    @property
     def gripper_dimensions(self):
         """The gripper's dimensions: the manifest's numbers, completed from the config."""
         dims = {k: v for k, v in self.gripper.items() if isinstance(v, (int, float))}
@@ -667,7 +678,7 @@ class Dataset:
             return lab
         path = os.path.join(self.root, obj.label_path)
         if self.verify:
-            self._verify_file(path, obj.entry["labels"], obj.id)
+            self._verify_file(path, obj.entry["labels"], repr(obj.id))
         lab = read_labels(path)
         if lab.get("id") is not None and lab["id"] != obj.id:
             raise DatasetError(f"{path}: holds object {lab['id']!r}, the manifest lists it for "
@@ -677,26 +688,28 @@ class Dataset:
                                f"{self.gripper_type!r}")
         if self.verify:
             for rec in lab["files"]:
-                self._verify_file(os.path.join(self.root, rec["path"]), rec, obj.id)
+                self._verify_file(os.path.join(self.root, rec["path"]), rec, repr(obj.id))
         self._cache[obj.id] = lab
         while len(self._cache) > self._cache_size:
             self._cache.popitem(last=False)
         return lab
 
     @staticmethod
-    def _verify_file(path, rec, object_id):
+    def _verify_file(path, rec, owner):
+        """`owner` says whose file it is in the messages (an object's quoted id)."""
         try:
             size = os.path.getsize(path)
         except OSError:
-            raise FileNotFoundError(f"{path}: listed for {object_id!r} but missing") from None
+            raise FileNotFoundError(f"{path}: listed for {owner} but missing") from None
         if size != int(rec["size"]) or _sha256(path) != rec["sha256"]:
             raise DatasetError(f"{path}: size or SHA-256 differs from its record for "
-                               f"{object_id!r} (the file changed after the export)")
+                               f"{owner} (the file changed after the export)")
 
 
 def open(path, cache_size=16, verify=False):  # noqa: A001 (the package's entry point)
     """Open a dataset: its folder or its dataset.json. Reads only the manifest. verify=True
-    checks each label file and image against its recorded size and SHA-256 when it is read."""
+    checks the gripper's body mesh at once, and each label file and image when it is read, against
+    its recorded size and SHA-256."""
     return Dataset(path, cache_size=cache_size, verify=verify)
 
 

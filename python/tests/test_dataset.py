@@ -1,6 +1,7 @@
 """The reader against real exports: every value is compared with the files read independently
 (json, h5py, PIL), and the geometric conventions of docs/DATASET.md are checked."""
 
+import hashlib
 import json
 import os
 import shutil
@@ -297,6 +298,36 @@ def test_verify_detects_a_changed_image(tmp_path, exports):
         graspforge.open(root, verify=True).object("sphere").views
 
 
+def test_gripper_mesh_is_a_recorded_file(tmp_path, export):
+    # The body mesh has a file record like the label files and images: its size and SHA-256 are
+    # the file's, verify=True checks it when the dataset opens, and a changed or missing mesh is
+    # named.
+    root = tmp_path / "ds"
+    shutil.copytree(export, root)
+    ds = graspforge.open(root, verify=True)
+    rec = ds.gripper_mesh_record
+    assert rec == ds.gripper["body"]["mesh"]
+    assert rec["path"] == f"gripper/{ds.gripper_type}.obj"
+    mesh = root / rec["path"]
+    data = bytearray(mesh.read_bytes())
+    assert rec["size"] == len(data)
+    assert rec["sha256"] == hashlib.sha256(data).hexdigest()
+    # One digit changed, same size: only the digest can tell.
+    i = data.index(b"\nv ") + 3
+    while not chr(data[i]).isdigit():
+        i += 1
+    data[i] = ord("1") if data[i] != ord("1") else ord("2")
+    mesh.write_bytes(bytes(data))
+    assert len(graspforge.open(root).objects) == len(ds.objects)  # not read without verify
+    with pytest.raises(graspforge.DatasetError,
+                       match=rf"{ds.gripper_type}\.obj: size or SHA-256 differs from its record "
+                             rf"for the {ds.gripper_type} gripper's body"):
+        graspforge.open(root, verify=True)
+    mesh.unlink()
+    with pytest.raises(FileNotFoundError, match="gripper's body but missing"):
+        graspforge.open(root, verify=True)
+
+
 def test_view_dataset_protocol(exports):
     ds = graspforge.open(exports["parallel_jaw_json"])
     vd = graspforge.ViewDataset(ds)
@@ -435,7 +466,7 @@ def test_exported_gripper_body_sits_on_every_grasp(export):
     from graspforge import geometry
     ds = graspforge.open(export)
     body = ds.gripper["body"]
-    parts, faces = read_obj(os.path.join(export, body["mesh"]))
+    parts, faces = read_obj(os.path.join(export, body["mesh"]["path"]))
     assert list(parts) == [p["role"] for p in body["parts"]]
     assert faces.min() == 1 and faces.max() == sum(len(v) for v in parts.values())
     for p in body["parts"]:

@@ -5,6 +5,7 @@
 // a failed object; it refuses mismatched configs, duplicated objects, missing, duplicated and
 // incomplete shards, writing nothing; `status` names what is done, failed and missing, and the
 // commands it prints finish the run.
+#include "core/common/Sha256.h"
 #include "core/mesh/Primitives.h"
 #include "support/CliRun.h"
 #include "support/DatasetReader.h"
@@ -144,8 +145,16 @@ private slots:
         QVERIFY2(r.code == 0, qPrintable(r.err));
         QVERIFY2(r.err.contains("failed in shard 1: broken: "), qPrintable(r.err));
         QCOMPARE(compareDatasets(dir(tag + "-single"), merged), QString());
-        // The gripper's body mesh came along (export.gripper_mesh is on by default).
-        QVERIFY(QFileInfo(merged + "/gripper/parallel_jaw.obj").size() > 100);
+        // The gripper's body mesh came along (export.gripper_mesh is on by default), with its
+        // record: the size and SHA-256 of the file (verifyDataset checks every record).
+        const json mesh =
+            loadJson(merged + "/dataset.json")["grippers"]["parallel_jaw"]["body"]["mesh"];
+        QCOMPARE(mesh["path"].get<std::string>(), std::string("gripper/parallel_jaw.obj"));
+        const std::string meshBytes =
+            slurpFile((merged + "/gripper/parallel_jaw.obj").toStdString());
+        QVERIFY(meshBytes.size() > 100);
+        QCOMPARE(mesh["size"].get<long long>(), (long long)meshBytes.size());
+        QCOMPARE(mesh["sha256"].get<std::string>(), gf::sha256Hex(meshBytes));
         QVERIFY(!loadJson(merged + "/dataset.json").contains("shard"));
         QCOMPARE(schemaProblems(loadJson(merged + "/dataset.json")), QString());
         QCOMPARE(verifyDataset(merged.toStdString()), std::vector<std::string>());
@@ -155,6 +164,32 @@ private slots:
         r = runApp({"merge", merged, shards[0], shards[1], shards[2]});
         QVERIFY2(r.code == 0, qPrintable(r.err));
         QVERIFY2(r.err.contains("7 objects already in place"), qPrintable(r.err));
+        QCOMPARE(compareDatasets(dir(tag + "-single"), merged), QString());
+
+        // A damaged mesh in the merged folder is replaced from the shard; a damaged one in a
+        // shard is refused, naming it, and the merged dataset stays as it was.
+        const QString mergedMesh = merged + "/gripper/parallel_jaw.obj";
+        QFile::remove(mergedMesh); // (a hard link to the shard's: break it first)
+        std::string damaged = meshBytes;
+        damaged[damaged.find("\nv ") + 4] ^= 1;
+        writeText(mergedMesh.toStdString(), damaged);
+        QVERIFY(!verifyDataset(merged.toStdString()).empty());
+        r = runApp({"merge", merged, shards[0], shards[1], shards[2]});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        QCOMPARE(compareDatasets(dir(tag + "-single"), merged), QString());
+        QCOMPARE(verifyDataset(merged.toStdString()), std::vector<std::string>());
+        const QString shardMesh = shards[0] + "/gripper/parallel_jaw.obj";
+        QFile::remove(mergedMesh);
+        QVERIFY(QFile::copy(shardMesh, mergedMesh)); // unlink the merged copy from the shard's
+        QFile::remove(shardMesh);
+        writeText(shardMesh.toStdString(), damaged);
+        r = runApp({"merge", merged, shards[0], shards[1], shards[2]});
+        QCOMPARE(r.code, 2);
+        QVERIFY2(r.err.contains("shard 0 (") &&
+                     r.err.contains("the gripper mesh gripper/parallel_jaw.obj is missing or does "
+                                    "not match the manifest's size and SHA-256") &&
+                     r.err.contains("nothing was written"),
+                 qPrintable(r.err));
         QCOMPARE(compareDatasets(dir(tag + "-single"), merged), QString());
     }
 

@@ -402,6 +402,12 @@ inline std::vector<std::string> verifyDataset(const std::filesystem::path& out) 
         if (listed != o.at("images").get<std::vector<std::string>>())
             problems.push_back(L.id + ": manifest image list differs from the label's");
     }
+    // The gripper's body mesh, a recorded file like the label files and images.
+    for (const auto& g : m.at("grippers"))
+        if (g.contains("body")) {
+            const auto& mesh = g.at("body").at("mesh");
+            check(mesh.at("path"), mesh.at("size"), mesh.at("sha256"));
+        }
     return problems;
 }
 

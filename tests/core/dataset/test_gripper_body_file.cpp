@@ -4,6 +4,7 @@
 // selection swept, finger for finger, on real candidates of the parallel jaw and the three-finger
 // hand. Also: no file when export.gripper_mesh is off, an unwritable folder is named.
 #include "core/common/Error.h"
+#include "core/common/Sha256.h"
 #include "core/dataset/GripperBodyFile.h"
 #include "core/grippers/Gripper.h"
 #include "core/mesh/Primitives.h"
@@ -15,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <sys/stat.h>
 #include <unistd.h>
 
 using namespace gf;
@@ -99,8 +101,16 @@ private slots:
             cfg.gripper.type = type;
             const json rec = gripperBodyRecord(cfg);
             QVERIFY2(rec.is_object(), type.c_str());
-            QCOMPARE(rec["mesh"].get<std::string>(), "gripper/" + type + ".obj");
-            const std::vector<ObjPart> parts = parseObj(gripperObj(cfg));
+            // The mesh's file record: the path, size and SHA-256 of the text written.
+            const std::string obj = gripperObj(cfg);
+            QCOMPARE(rec["mesh"].size(), std::size_t(3));
+            QCOMPARE(rec["mesh"]["path"].get<std::string>(), "gripper/" + type + ".obj");
+            QCOMPARE(rec["mesh"]["size"].get<long long>(), (long long)obj.size());
+            QCOMPARE(rec["mesh"]["sha256"].get<std::string>(), sha256Hex(obj));
+            const FileRecord fr = gripperMeshRecord(cfg);
+            QVERIFY(fr == (FileRecord{"gripper/" + type + ".obj", (long long)obj.size(),
+                                      sha256Hex(obj)}));
+            const std::vector<ObjPart> parts = parseObj(obj);
             QCOMPARE(parts.size(), rec["parts"].size());
             int vertexBase = 0;
             for (std::size_t k = 0; k < parts.size(); ++k) {
@@ -226,9 +236,11 @@ private slots:
         fs::remove_all(dir);
         fs::create_directories(dir);
         Config cfg;
-        writeGripperMesh(dir, cfg);
+        const fs::path manifest = dir / "dataset.json";
+        writeGripperMesh(dir, cfg, manifest);
         const fs::path file = dir / "gripper" / "parallel_jaw.obj";
         QVERIFY(fs::is_regular_file(file));
+        QVERIFY(fileMatches(dir, gripperMeshRecord(cfg)));
         std::ifstream in(file);
         std::stringstream ss;
         ss << in.rdbuf();
@@ -246,19 +258,64 @@ private slots:
         QVERIFY(gripperBodyRecord(cfg).is_null());
         const fs::path other = dir / "off";
         fs::create_directories(other);
-        writeGripperMesh(other, cfg);
+        std::ofstream(other / "dataset.json") << "{}";
+        writeGripperMesh(other, cfg, other / "dataset.json");
         QVERIFY(!fs::exists(other / "gripper"));
+        QVERIFY(fs::exists(other / "dataset.json"));
         // A file where the folder must go: the error names it.
         cfg.export_.gripper_mesh = true;
         const fs::path blocked = dir / "blocked";
         fs::create_directories(blocked);
         std::ofstream(blocked / "gripper") << "x";
         try {
-            writeGripperMesh(blocked, cfg);
+            writeGripperMesh(blocked, cfg, blocked / "dataset.json");
             QFAIL("no error");
         } catch (const Error& e) {
             QVERIFY2(std::string(e.what()).find("gripper") != std::string::npos, e.what());
         }
+        fs::remove_all(dir);
+    }
+
+    /// The mesh is written before the run's first manifest: a manifest on disk never names a mesh
+    /// other than the one in place. The same bytes are left alone (an earlier manifest stays); a
+    /// mesh that must change (another gripper size, a damaged file) takes the earlier manifest,
+    /// which records the old one, away first.
+    void inPlaceBeforeAnyManifestNamesIt() {
+        const fs::path dir =
+            fs::temp_directory_path() / ("gf_gripper_order_" + std::to_string(::getpid()));
+        fs::remove_all(dir);
+        fs::create_directories(dir);
+        const fs::path manifest = dir / "dataset.json";
+        const fs::path file = dir / "gripper" / "parallel_jaw.obj";
+        Config cfg;
+        writeGripperMesh(dir, cfg, manifest);
+        std::ofstream(manifest) << "{\"earlier\": true}";
+        const auto inode = [](const fs::path& f) {
+            struct stat st {};
+            return ::stat(f.c_str(), &st) == 0 ? st.st_ino : ino_t(0);
+        };
+        const ino_t first = inode(file);
+        // Unchanged: neither the mesh nor the manifest is touched.
+        writeGripperMesh(dir, cfg, manifest);
+        QCOMPARE(inode(file), first);
+        QVERIFY(fs::exists(manifest));
+        // Another size: the manifest goes, then the new mesh is in place with its record.
+        Config wider = cfg;
+        wider.gripper.parallel_jaw.max_width += 0.01;
+        QVERIFY(gripperMeshRecord(wider).sha256 != gripperMeshRecord(cfg).sha256);
+        QVERIFY(!fileMatches(dir, gripperMeshRecord(wider)));
+        writeGripperMesh(dir, wider, manifest);
+        QVERIFY(!fs::exists(manifest));
+        QVERIFY(fileMatches(dir, gripperMeshRecord(wider)));
+        // A damaged mesh of the same size is rewritten too.
+        std::ofstream(manifest) << "{}";
+        std::string bytes = gripperObj(wider);
+        bytes[bytes.find("\nv ") + 4] ^= 1;
+        std::ofstream(file, std::ios::binary | std::ios::trunc) << bytes;
+        QVERIFY(!fileMatches(dir, gripperMeshRecord(wider)));
+        writeGripperMesh(dir, wider, manifest);
+        QVERIFY(!fs::exists(manifest));
+        QVERIFY(fileMatches(dir, gripperMeshRecord(wider)));
         fs::remove_all(dir);
     }
 };
