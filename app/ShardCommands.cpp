@@ -12,6 +12,7 @@
 #include <iostream>
 #include <map>
 #include <ostream>
+#include <set>
 
 namespace gf::cli {
 
@@ -153,9 +154,17 @@ int runStatus(const Arguments& a) {
                 unreadable = true;
                 continue;
             }
+            // An incomplete run's manifest is refreshed at most every 30 s (and a resumed run
+            // starts from an empty one): the label files present are what is done.
+            std::set<std::string> done(s.done.begin(), s.done.end());
+            done.insert(s.committed.begin(), s.committed.end());
             std::cout << "dataset  " << (s.complete ? "complete" : "incomplete") << "  "
-                      << s.done.size() << " done, " << s.failed.size() << " failed  " << show(s.dir)
+                      << done.size() << " done, " << s.failed.size() << " failed  " << show(s.dir)
                       << "\n";
+            if (done.size() > s.done.size())
+                std::cout << "    " << done.size() - s.done.size()
+                          << " of them finished after the manifest was last written (their label "
+                             "files are present)\n";
             for (const auto& f : s.failed)
                 std::cout << "    failed: " << f.id << ": " << f.error << "\n";
             failed = failed || !s.failed.empty();

@@ -92,6 +92,31 @@ bool linkOrCopy(const fs::path& from, const fs::path& to) {
     return false;
 }
 
+/// The ids whose label files (of format `f`) are under dir/labels, sorted; temporaries and other
+/// files are passed over.
+std::vector<std::string> committedLabelIds(const fs::path& dir, LabelFormat f) {
+    std::vector<std::string> ids;
+    const std::string ext = labelExtension(f);
+    std::error_code ec;
+    const fs::path labels = dir / "labels";
+    if (!fs::is_directory(labels, ec))
+        return ids;
+    for (auto it = fs::recursive_directory_iterator(labels, ec);
+         !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        std::error_code e2;
+        if (!it->is_regular_file(e2))
+            continue;
+        const std::string rel = it->path().lexically_relative(dir).generic_string();
+        if (rel.size() <= 7 + ext.size() || rel.compare(rel.size() - ext.size(), ext.size(), ext))
+            continue;
+        const std::string id = rel.substr(7, rel.size() - 7 - ext.size()); // "labels/" <id> ext
+        if (isValidObjectId(id) && labelPath(id, f) == rel)
+            ids.push_back(id);
+    }
+    std::sort(ids.begin(), ids.end());
+    return ids;
+}
+
 } // namespace
 
 DatasetManifest readDatasetManifest(const fs::path& dir) {
@@ -245,6 +270,8 @@ StatusReport analyse(const std::vector<fs::path>& dirs,
                     conflict(shardName(st) +
                              ": lists objects that are not its own: " + listIds(foreign));
             } else {
+                if (!m.complete)
+                    st.committed = committedLabelIds(dir, m.header.labels);
                 st.owned = (long long)(st.done.size() + st.failed.size());
                 conflict(show(dir) + ": not a shard (its manifest has no shard record; export "
                                      "shards with --shard K/N)");

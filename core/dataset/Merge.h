@@ -51,6 +51,10 @@ struct ShardState {
     std::vector<FailureRecord> failed;
     std::vector<std::string> missing; ///< owned ids neither exported nor failed
     std::vector<std::string> command; ///< the arguments that rerun it (from its record)
+    /// A dataset that is not a shard and not complete (a killed or running single run): the ids
+    /// of the label files present under labels/ (the commit records of finished objects), which
+    /// a manifest refreshed at most every 30 s may not list yet. Empty otherwise.
+    std::vector<std::string> committed;
 };
 
 struct StatusReport {

@@ -432,6 +432,35 @@ private slots:
         QVERIFY2(r.out.startsWith("dataset  complete  6 done, 0 failed"), qPrintable(r.out));
     }
 
+    // A killed single run: its manifest (refreshed at most every 30 s; a resumed run starts from
+    // an empty one) lists fewer objects than are finished. status counts the label files present
+    // (nested ids too, temporaries not); a complete manifest is taken as it is.
+    void statusOfAKilledPlainRunCountsItsLabelFiles() {
+        const QString in = dir("kp-in");
+        makeInputs(in, 3, false);
+        const QString cfg = writeConfig(tmp_.path(), {}, "kp.json");
+        const QString out = dir("kp-out");
+        QCOMPARE(runApp(exportArgs(cfg, in, out, 1)).code, 0);
+        QVERIFY(QFileInfo::exists(out + "/labels/sub/box1.json"));
+        Run r = runApp({"status", out});
+        QCOMPARE(r.code, 0);
+        QVERIFY2(r.out.startsWith("dataset  complete  3 done, 0 failed"), qPrintable(r.out));
+        json m = loadJson(out + "/dataset.json");
+        m["complete"] = false;
+        m["objects"] = json::array({m["objects"][0]});
+        saveJson(out + "/dataset.json", m);
+        writeText((out + "/labels/box7.json.tmp.999").toStdString(), "{");
+        r = runApp({"status", out});
+        QCOMPARE(r.code, 3);
+        QVERIFY2(r.out.startsWith("dataset  incomplete  3 done, 0 failed"), qPrintable(r.out));
+        QVERIFY2(r.out.contains("2 of them finished after the manifest was last written"),
+                 qPrintable(r.out));
+        m["complete"] = true;
+        saveJson(out + "/dataset.json", m);
+        r = runApp({"status", out});
+        QVERIFY2(r.out.startsWith("dataset  complete  1 done, 0 failed"), qPrintable(r.out));
+    }
+
     // --single-json after the merge is export-json's document.
     void mergeWritesTheSingleJsonOnRequest() {
         const QString in = dir("sj-in");
