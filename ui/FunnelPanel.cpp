@@ -13,6 +13,14 @@
 
 namespace gf::ui {
 
+QString candidateCountText(const SelectionResult& sel) {
+    long long pruned = 0;
+    for (const GraspCandidate& c : sel.candidates)
+        pruned += c.status == "pruned" ? 1 : 0;
+    const QString all = QObject::tr("%1 candidates").arg(sel.candidates.size());
+    return pruned == 0 ? all : QObject::tr("%1, %2 pruned").arg(all).arg(pruned);
+}
+
 Histogram::Histogram(QWidget* parent) : QWidget(parent) {
     setObjectName("histogram");
     setMinimumHeight(110);
@@ -41,15 +49,18 @@ void Histogram::setValues(std::vector<double> values, const QString& title) {
     update();
 }
 
+QString Histogram::caption() const {
+    return values_.empty() ? tr("%1: no candidates").arg(title_)
+                           : tr("%1 over %2 candidates").arg(title_).arg(values_.size());
+}
+
 void Histogram::paintEvent(QPaintEvent*) {
     QPainter p(this);
     p.setRenderHint(QPainter::Antialiasing, false);
     p.fillRect(rect(), palette().base());
     const QRect area = rect().adjusted(40, 18, -10, -22);
     p.setPen(palette().text().color());
-    p.drawText(QRect(0, 0, width(), 16), Qt::AlignCenter,
-               values_.empty() ? tr("%1: no kept candidates").arg(title_)
-                               : tr("%1 over %2 kept candidates").arg(title_).arg(values_.size()));
+    p.drawText(QRect(0, 0, width(), 16), Qt::AlignCenter, caption());
     if (values_.empty())
         return;
     const int maxCount = std::max(1, *std::max_element(bins_.begin(), bins_.end()));
@@ -92,6 +103,10 @@ FunnelPanel::FunnelPanel(QWidget* parent) : QWidget(parent) {
     l->addWidget(histogram_, 1);
 }
 
+QString FunnelPanel::headerText() const {
+    return header_->text();
+}
+
 void FunnelPanel::setSelection(std::shared_ptr<const SelectionResult> sel,
                                const std::string& metric, const QString& objectName) {
     if (!sel) {
@@ -102,13 +117,12 @@ void FunnelPanel::setSelection(std::shared_ptr<const SelectionResult> sel,
         return;
     }
     kept_ = int(sel->candidates.size());
-    header_->setText(tr("<b>%1</b> (%2): <b>%3</b> kept candidates, %4 passed every filter%5, "
-                        "selection %6 ms")
-                         .arg(objectName, QString::fromStdString(sel->gripper))
-                         .arg(kept_)
-                         .arg(sel->survivedBeforeCap)
-                         .arg(sel->earlyStopped ? tr(" (early stop)") : QString())
-                         .arg(sel->seconds * 1000, 0, 'f', 1));
+    header_->setText(
+        tr("<b>%1</b> (%2): %3, %4 passed every filter%5, selection %6 ms")
+            .arg(objectName, QString::fromStdString(sel->gripper), candidateCountText(*sel))
+            .arg(sel->survivedBeforeCap)
+            .arg(sel->earlyStopped ? tr(" (early stop)") : QString())
+            .arg(sel->seconds * 1000, 0, 'f', 1));
     table_->setRowCount(int(sel->funnel.size()));
     for (int i = 0; i < int(sel->funnel.size()); ++i) {
         const FilterStats& f = sel->funnel[std::size_t(i)];

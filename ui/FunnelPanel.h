@@ -15,12 +15,18 @@ class QTableWidget;
 
 namespace gf::ui {
 
+/// "1000 candidates", or with some pruned by the review "1000 candidates, 12 pruned": the count
+/// the funnel, the object list and the status bar show (every candidate, whatever its status).
+QString candidateCountText(const SelectionResult& sel);
+
 class Histogram : public QWidget {
     Q_OBJECT
 public:
     explicit Histogram(QWidget* parent = nullptr);
     void setValues(std::vector<double> values, const QString& title);
     const std::vector<int>& bins() const { return bins_; }
+    /// The line drawn above the bars.
+    QString caption() const;
     QSize sizeHint() const override { return {320, 150}; }
 
 protected:
@@ -39,8 +45,10 @@ public:
     explicit FunnelPanel(QWidget* parent = nullptr);
     void setSelection(std::shared_ptr<const SelectionResult> sel, const std::string& metric,
                       const QString& objectName);
-    /// The kept-candidate count currently displayed (-1 when nothing is shown).
+    /// The candidate count currently displayed, pruned ones included (-1 when nothing is shown).
     int keptShown() const { return kept_; }
+    QString headerText() const;
+    const Histogram* histogram() const { return histogram_; }
 
 private:
     QLabel* header_;

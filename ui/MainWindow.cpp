@@ -500,7 +500,7 @@ void MainWindow::refreshObjectList() {
             text += mesh->status == MeshStatus::Missing ? tr(" — mesh not found")
                                                         : tr(" — mesh changed");
             if (o.selection)
-                text += tr(", %1 candidates").arg(o.selection->candidates.size());
+                text += ", " + candidateCountText(*o.selection);
             it->setForeground(QColor(176, 110, 0));
             it->setToolTip(QString::fromStdString(mesh->describe()));
         } else if (!o.error.isEmpty()) {
@@ -508,7 +508,7 @@ void MainWindow::refreshObjectList() {
             it->setForeground(QColor(200, 50, 40));
             it->setToolTip(o.error);
         } else if (o.selection) {
-            text += tr(" — %1 candidates").arg(o.selection->candidates.size());
+            text += tr(" — %1").arg(candidateCountText(*o.selection));
             if (o.prepared)
                 it->setToolTip(
                     tr("%1\n%2 triangles, %3")
@@ -624,13 +624,11 @@ void MainWindow::showCurrent() {
                 measuring_ = false;
                 awaitingFrame_ = true; // the next paintGL shows the new candidates
             }
-            status_->setText(
-                tr("%1: %2 kept candidates (sample %3 ms, select %4 ms, metrics %5 ms)")
-                    .arg(name)
-                    .arg(o.selection->candidates.size())
-                    .arg(o.timing.sample * 1000, 0, 'f', 0)
-                    .arg(o.timing.select * 1000, 0, 'f', 0)
-                    .arg(o.timing.evaluate * 1000, 0, 'f', 0));
+            status_->setText(tr("%1: %2 (sample %3 ms, select %4 ms, metrics %5 ms)")
+                                 .arg(name, candidateCountText(*o.selection))
+                                 .arg(o.timing.sample * 1000, 0, 'f', 0)
+                                 .arg(o.timing.select * 1000, 0, 'f', 0)
+                                 .arg(o.timing.evaluate * 1000, 0, 'f', 0));
         }
     }
     QStringList views;

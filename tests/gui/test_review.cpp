@@ -9,6 +9,7 @@
 #include "ui/CandidateTable.h"
 #include "ui/Controller.h"
 #include "ui/DepthView.h"
+#include "ui/FunnelPanel.h"
 #include "ui/GuiMain.h"
 #include "ui/MainActions.h"
 #include "ui/MainWindow.h"
@@ -21,6 +22,7 @@
 #include <QDialogButtonBox>
 #include <QLabel>
 #include <QLineEdit>
+#include <QListWidget>
 #include <QMessageBox>
 #include <QPushButton>
 #include <QTableView>
@@ -128,6 +130,10 @@ private slots:
         QVERIFY(progress);
         const int n = int(current().selection->candidates.size());
         QCOMPARE(progress->text(), QString("0 of %1 reviewed, 0 pruned").arg(n));
+        // None pruned yet: the funnel counts the candidates and names no status.
+        QTRY_VERIFY2(w_->funnel()->headerText().contains(QString(": %1 candidates, ").arg(n)),
+                     qPrintable(w_->funnel()->headerText()));
+        QVERIFY(!w_->funnel()->headerText().contains("pruned"));
     }
 
     void prunesThreeByClicksARuleByTheDialogUndoRedoAndSaves() {
@@ -156,6 +162,19 @@ private slots:
         const int n = int(current().selection->candidates.size());
         auto* progress = w_->findChild<QLabel*>("reviewProgress");
         QTRY_COMPARE(progress->text(), QString("3 of %1 reviewed, 3 pruned").arg(n));
+        // The funnel's header, its histogram and the object list count every candidate and say
+        // how many are pruned (they called all of them kept).
+        const QString count = QString("%1 candidates, 3 pruned").arg(n);
+        QTRY_VERIFY2(w_->funnel()->headerText().contains(": " + count + ", "),
+                     qPrintable(w_->funnel()->headerText()));
+        QVERIFY(!w_->funnel()->headerText().contains("kept"));
+        QVERIFY2(!w_->funnel()->histogram()->caption().contains("kept"),
+                 qPrintable(w_->funnel()->histogram()->caption()));
+        auto* list = w_->findChild<QListWidget*>("objectList");
+        QVERIFY(list);
+        const int cur = w_->controller()->current();
+        QTRY_VERIFY2(list->item(cur)->text().endsWith(" " + count),
+                     qPrintable(list->item(cur)->text()));
         // The table strikes them out; the 3D view draws them grey (and hides them on request).
         for (CandidateId id : clicked) {
             const int row = w_->table()->model()->rowOfId(id);
