@@ -242,8 +242,17 @@ void MainWindow::connectActions() {
         if (!d.isEmpty())
             setMeshFolder(d);
     });
-    connect(a->closeObject, &QAction::triggered, this,
-            [this] { controller_->removeObject(controller_->current()); });
+    connect(a->closeObject, &QAction::triggered, this, [this] {
+        const int cur = controller_->current();
+        // The review finds a dataset's objects by their place in it, which is their place in the
+        // window: closing one would shift every later one onto another object's labels.
+        if (cur >= 0 && controller_->object(cur).frozen) {
+            status_->setText(tr("The objects of a dataset under review stay open together; open "
+                                "another dataset or meshes to leave it"));
+            return;
+        }
+        controller_->removeObject(cur);
+    });
     connect(a->saveReview, &QAction::triggered, this, &MainWindow::saveReview);
     connect(a->prune, &QAction::triggered, this, [this] { pruneSelected(true); });
     connect(a->keep, &QAction::triggered, this, [this] { pruneSelected(false); });

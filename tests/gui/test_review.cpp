@@ -136,6 +136,21 @@ private slots:
         QVERIFY(!w_->funnel()->headerText().contains("pruned"));
     }
 
+    void closeObjectKeepsTheDatasetsNumbering() {
+        // The review addresses a dataset's objects by their place in the window; Ctrl+W on one
+        // would shift every later object onto another's labels. It is refused, saying why.
+        const int cur = w_->controller()->current();
+        w_->actions()->closeObject->trigger();
+        QCOMPARE(w_->controller()->objectCount(), 3);
+        QCOMPARE(w_->controller()->current(), cur);
+        for (int i = 0; i < 3; ++i)
+            QCOMPARE(w_->controller()->object(i).source.datasetId(),
+                     w_->review()->dataset().objects()[std::size_t(i)].id);
+        auto* status = w_->findChild<QLabel*>("statusText");
+        QVERIFY(status);
+        QVERIFY2(status->text().contains("stay open together"), qPrintable(status->text()));
+    }
+
     void prunesThreeByClicksARuleByTheDialogUndoRedoAndSaves() {
         const std::string key = current().source.datasetId();
         std::set<CandidateId> clicked;
