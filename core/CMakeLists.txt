@@ -97,7 +97,7 @@ gf_add_module(options DEPS common
 gf_add_module(grasp DEPS common
   PRIVATE_LIBS Qhull::qhull_r)
 gf_add_module(mesh DEPS common
-  PRIVATE_LIBS CGAL::CGAL assimp::assimp)
+  PRIVATE_LIBS CGAL::CGAL assimp::assimp TBB::tbb)
 gf_add_module(geometry DEPS common mesh
   PRIVATE_LIBS embree)
 gf_add_module(sampling DEPS common options mesh geometry

@@ -30,12 +30,16 @@
 #include <assimp/defs.h>
 #include <assimp/vector3.h>
 #include <assimp/vector3.inl>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <exception>
 #include <functional>
 #include <limits>
 #include <string>
@@ -853,6 +857,131 @@ TriMesh stlMesh(Joiner<6>& join) {
     return emit(join, std::move(faces), join.ids().data());
 }
 
+/// ASCII STL bodies of at least two chunks are parsed in chunks in parallel; smaller ones in one
+/// piece on the calling thread (a 15k-triangle file is ~3 MB).
+constexpr std::size_t kStlChunkBytesDefault = std::size_t(16) << 20;
+std::atomic<std::size_t> stlChunkBytes{kStlChunkBytesDefault};
+
+} // namespace
+
+/// Where the chunks of the ASCII STL body [from, end) start: `from`, then about every
+/// kStlChunkBytes the next line whose first word is "facet". Every such line is where a
+/// sequential parse that got that far stands between two facets: anywhere else the word
+/// "facet" is a keyword or number out of place, which declines the file; "endsolid" ends
+/// the statements on its own line. So the chunks parse to the same keys, and the first failure
+/// in chunk order is the sequential parse's first failure. The cuts depend on the file alone,
+/// not on the number of threads.
+std::vector<const char*> stlChunkStarts(const char* from, const char* end) {
+    const std::size_t kStlChunkBytes = stlChunkBytes.load(std::memory_order_relaxed);
+    std::vector<const char*> cuts{from};
+    if (std::size_t(end - from) / 2 < kStlChunkBytes)
+        return cuts;
+    // The last chunk is at least kStlChunkBytes long too.
+    const char* stop = end - kStlChunkBytes;
+    const char* p = from + kStlChunkBytes;
+    while (p < stop) {
+        p = static_cast<const char*>(std::memchr(p, '\n', std::size_t(stop - p)));
+        if (p == nullptr)
+            break;
+        ++p;
+        const char* w = p;
+        while (w < end && isBlank(*w))
+            ++w;
+        if (end - w > 5 && std::memcmp(w, "facet", 5) == 0 && isSpace(w[5])) {
+            cuts.push_back(p);
+            if (std::size_t(stop - p) <= kStlChunkBytes)
+                break;
+            p += kStlChunkBytes;
+        }
+    }
+    return cuts;
+}
+
+namespace {
+
+/// One chunk of an ASCII STL body: its facets in file order (the normal, then the three
+/// corners; a third less memory than the corners' keys), or why it stopped.
+struct StlChunk {
+    BigVector<std::array<float, 12>> facets;
+    std::exception_ptr failure; ///< Decline, MeshError or Cancelled
+};
+
+/// The word w at s after spaces, advancing past it; false (s unchanged beyond the spaces) if the
+/// next word is anything else. Compared in place: no string_view of the word is built and
+/// compared, as word() would.
+template <std::size_t N> bool takeWord(Text& s, const char (&w)[N]) {
+    constexpr std::size_t n = N - 1;
+    s.skipSpaces();
+    if (std::size_t(s.end - s.p) < n || std::memcmp(s.p, w, n) != 0)
+        return false;
+    if (s.p + n < s.end && !isSpace(s.p[n]))
+        return false;
+    s.p += n;
+    return true;
+}
+
+/// Parses the facets of one chunk into c.facets. Reaching the end of a chunk between facets is
+/// its normal end except for the last chunk, whose statements must end with "endsolid" and
+/// nothing after it; "endsolid" in any other chunk has facets after it, i.e. several solids.
+void parseStlChunk(const std::filesystem::path& file, Text s, bool last, const TaskContext& task,
+                   StlChunk& c) {
+    try {
+        // At least ~150 bytes per facet in practice ("facet normal", three "vertex" lines and
+        // the closing words with numbers); the vector grows past that if need be.
+        c.facets.reserve(std::size_t(s.end - s.p) / 150);
+        auto expect = [&](const auto& w) {
+            if (!takeWord(s, w))
+                decline(std::string("an ASCII STL without the expected \"") + w + "\"");
+        };
+        auto triple = [&]() {
+            std::array<float, 3> x{};
+            for (float& v : x) {
+                s.skipBlanks();
+                if (!parseReal(s.p, v))
+                    decline("a number assimp reads differently");
+            }
+            return x;
+        };
+        std::size_t facets = 0;
+        for (;;) {
+            pollCancel(task, ++facets);
+            s.skipSpaces();
+            if (s.atEnd()) {
+                if (!last)
+                    return;
+                throw MeshError(file.string() + ": the ASCII STL ends without \"endsolid\" "
+                                                "(truncated file?)");
+            }
+            if (!takeWord(s, "facet")) {
+                const std::string_view w = s.word();
+                if (w == "endsolid")
+                    break;
+                decline("an ASCII STL statement \"" + std::string(w.substr(0, 16)) + "\"");
+            }
+            std::array<float, 12> facet;
+            expect("normal");
+            const Point normal = triple();
+            std::copy(normal.begin(), normal.end(), facet.begin());
+            expect("outer");
+            expect("loop");
+            for (std::size_t k = 1; k < 4; ++k) {
+                expect("vertex");
+                const Point p = triple();
+                std::copy(p.begin(), p.end(), facet.begin() + std::ptrdiff_t(3 * k));
+            }
+            c.facets.push_back(facet);
+            expect("endloop");
+            expect("endfacet");
+        }
+        s.skipLine();
+        s.skipSpaces();
+        if (!last || !s.atEnd())
+            decline("several solids in one ASCII STL");
+    } catch (...) {
+        c.failure = std::current_exception();
+    }
+}
+
 TriMesh parseStl(const std::filesystem::path& file, const FileBytes& data,
                  const TaskContext& task) {
     const std::string& b = data.bytes;
@@ -890,56 +1019,35 @@ TriMesh parseStl(const std::filesystem::path& file, const FileBytes& data,
     if (s.end - s.p < 6 || std::strncmp(s.p, "solid", 5) != 0)
         decline("neither an ASCII STL nor a binary STL of matching size");
     s.skipLine(); // "solid <name>"
-    // At least ~150 bytes per facet in practice ("facet normal", three "vertex" lines and the
-    // closing words with numbers); the vector grows past that if need be.
-    BigVector<JoinKey<6>> keys;
-    keys.reserve(b.size() / 150 * 3);
-    auto expect = [&](const char* w) {
-        s.skipSpaces();
-        if (s.word() != w)
-            decline(std::string("an ASCII STL without the expected \"") + w + "\"");
+    const std::vector<const char*> cuts = stlChunkStarts(s.p, s.end);
+    std::vector<StlChunk> chunks(cuts.size());
+    auto parseChunk = [&](std::size_t i) {
+        const bool last = i + 1 == cuts.size();
+        parseStlChunk(file, Text{cuts[i], last ? s.end : cuts[i + 1]}, last, task, chunks[i]);
     };
-    auto triple = [&]() {
-        std::array<float, 3> x{};
-        for (float& c : x) {
-            s.skipBlanks();
-            if (!parseReal(s.p, c))
-                decline("a number assimp reads differently");
-        }
-        return x;
-    };
-    std::size_t facets = 0;
-    for (;;) {
-        pollCancel(task, ++facets);
-        s.skipSpaces();
-        if (s.atEnd())
-            throw MeshError(file.string() + ": the ASCII STL ends without \"endsolid\" "
-                                            "(truncated file?)");
-        const std::string_view w = s.word();
-        if (w == "endsolid")
-            break;
-        if (w != "facet")
-            decline("an ASCII STL statement \"" + std::string(w.substr(0, 16)) + "\"");
-        expect("normal");
-        const Point normal = triple();
-        expect("outer");
-        expect("loop");
-        for (int k = 0; k < 3; ++k) {
-            expect("vertex");
-            const Point p = triple();
-            keys.push_back({p[0], p[1], p[2], normal[0], normal[1], normal[2]});
-        }
-        expect("endloop");
-        expect("endfacet");
+    if (chunks.size() == 1)
+        parseChunk(0);
+    else // isolated: a thread waiting here takes no unrelated work (another object's export)
+        tbb::this_task_arena::isolate(
+            [&] { tbb::parallel_for(std::size_t(0), chunks.size(), parseChunk); });
+    // The first chunk that did not run to its end decides, as the first failure of a
+    // sequential parse would (every chunk starts where the sequential parse would be).
+    std::size_t total = 0;
+    for (const StlChunk& c : chunks) {
+        if (c.failure)
+            std::rethrow_exception(c.failure);
+        total += 3 * c.facets.size();
     }
-    s.skipLine();
-    s.skipSpaces();
-    if (!s.atEnd())
-        decline("several solids in one ASCII STL");
-    if (keys.empty())
+    if (total == 0)
         decline("an ASCII STL without facets");
-    Joiner<6> join(keys.size());
-    join.pushAll(keys, task);
+    Joiner<6> join(total);
+    std::size_t i = 0;
+    for (const StlChunk& c : chunks)
+        for (const std::array<float, 12>& f : c.facets) {
+            pollCancel(task, i++);
+            for (std::size_t k = 3; k < 12; k += 3)
+                join.push({f[k], f[k + 1], f[k + 2], f[0], f[1], f[2]});
+        }
     return stlMesh(join);
 }
 
@@ -1401,6 +1509,10 @@ TriMesh parsePly(const std::filesystem::path& file, const FileBytes& data,
 }
 
 } // namespace
+
+std::size_t setAsciiStlChunkBytes(std::size_t bytes) {
+    return stlChunkBytes.exchange(bytes == 0 ? kStlChunkBytesDefault : bytes);
+}
 
 std::optional<TriMesh> parseNative(const std::filesystem::path& file, const FileBytes& data,
                                    const TaskContext& task, std::string* declined) {

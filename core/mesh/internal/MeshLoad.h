@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace gf::detail {
 
@@ -35,6 +36,17 @@ std::string nativeFormat(const std::filesystem::path& file, std::string_view hea
 /// bounded by the file size, every index checked; polls `task` for cancellation.
 std::optional<TriMesh> parseNative(const std::filesystem::path& file, const FileBytes& data,
                                    const TaskContext& task, std::string* declined);
+
+/// Where the chunks of the parallel ASCII STL parse start in the body [from, end) (the text
+/// after the "solid" line): `from`, then the line start of every first "facet" line about a
+/// chunk size after the previous cut; only `from` for bodies shorter than two chunks.
+std::vector<const char*> stlChunkStarts(const char* from, const char* end);
+
+/// The chunk size of the parallel ASCII STL parse: bodies of at least two chunks are split
+/// into chunks of about this many bytes at facet boundaries (0 restores the default, 16 MiB).
+/// Returns the previous size. For tests, which take the chunked path on small files with it;
+/// the result does not depend on it.
+std::size_t setAsciiStlChunkBytes(std::size_t bytes);
 
 /// assimp in this process (the loader process and tests only): the merged scene, no checks of
 /// the result beyond the scene structure.

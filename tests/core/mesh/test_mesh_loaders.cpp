@@ -8,6 +8,9 @@
 #include "core/mesh/internal/JoinHash.h"
 #include "core/mesh/internal/MeshLoad.h"
 
+// Before Qt, whose "emit" macro clashes with a TBB function name.
+#include <tbb/task_arena.h>
+
 #include <QtTest>
 
 #include <atomic>
@@ -18,6 +21,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <thread>
 #include <unordered_map>
@@ -343,6 +347,64 @@ std::vector<std::string> mutations(const std::string& base, int flips, int cuts)
     return out;
 }
 
+/// What parseNative makes of a file, as text: the mesh (every coordinate and index), the
+/// reason it declines or the MeshError, so that two parses can be compared outcome for outcome.
+std::string nativeOutcome(const fs::path& f) {
+    const detail::FileBytes bytes = detail::readMeshFile(f);
+    std::string why;
+    try {
+        const std::optional<TriMesh> m = detail::parseNative(f, bytes, noTask(), &why);
+        if (!m)
+            return "declined: " + why;
+        std::ostringstream s;
+        s.precision(17);
+        s << "mesh " << m->vertices.size() << " " << m->faces.size() << "\n";
+        for (const Vec3& v : m->vertices)
+            s << v.x() << " " << v.y() << " " << v.z() << "\n";
+        for (const Face& t : m->faces)
+            s << t[0] << " " << t[1] << " " << t[2] << "\n";
+        return s.str();
+    } catch (const MeshError& e) {
+        return std::string("error: ") + e.what();
+    }
+}
+
+/// Sets the ASCII STL chunk size for a scope (SIZE_MAX: one chunk, the sequential parse).
+struct StlChunkSize {
+    std::size_t before;
+    explicit StlChunkSize(std::size_t bytes) : before(detail::setAsciiStlChunkBytes(bytes)) {}
+    ~StlChunkSize() { detail::setAsciiStlChunkBytes(before); }
+};
+constexpr std::size_t kOneChunk = std::numeric_limits<std::size_t>::max();
+
+/// parseNative's outcome of `text` written to `f`, chunked with `chunk` bytes, and the same
+/// parsed in one piece; also chunked on a single thread.
+struct ChunkedAndWhole {
+    std::string chunked, whole, oneThread;
+};
+ChunkedAndWhole parseBothWays(const fs::path& f, const std::string& text, std::size_t chunk) {
+    writeBytes(f, text);
+    ChunkedAndWhole r;
+    {
+        const StlChunkSize size(chunk);
+        r.chunked = nativeOutcome(f);
+        tbb::task_arena single(1);
+        single.execute([&] { r.oneThread = nativeOutcome(f); });
+    }
+    const StlChunkSize size(kOneChunk);
+    r.whole = nativeOutcome(f);
+    return r;
+}
+
+/// The chunk starts of an ASCII STL text (its body after the "solid" line).
+std::vector<std::size_t> chunkOffsets(const std::string& text) {
+    const char* body = text.c_str() + text.find('\n') + 1;
+    std::vector<std::size_t> out;
+    for (const char* p : detail::stlChunkStarts(body, text.c_str() + text.size()))
+        out.push_back(std::size_t(p - text.c_str()));
+    return out;
+}
+
 LoadOptions quickLimits() {
     LoadOptions o;
     o.timeoutSeconds = 2.0;
@@ -516,6 +578,103 @@ private slots:
                 a ^= a << 17;
                 QCOMPARE(mod(a), a % d);
             }
+        }
+    }
+
+    void asciiStlChunksParseAsOnePiece() {
+        // The chunked parse of a large ASCII STL gives assimp's mesh, whatever the thread count;
+        // a tiny chunk size takes that path on a small file (dozens of chunks).
+        const std::string text = stlAscii(primitives::sphere(0.05, 3));
+        const std::size_t chunk = 4096;
+        const std::vector<std::size_t> cuts = chunkOffsets(text);
+        {
+            const StlChunkSize size(chunk);
+            const std::vector<std::size_t> small = chunkOffsets(text);
+            QVERIFY2(small.size() > 20, qPrintable(QString::number(small.size())));
+            for (std::size_t i = 1; i < small.size(); ++i) {
+                // Each cut is a line start whose first word is "facet", about a chunk apart.
+                QCOMPARE(text[small[i] - 1], '\n');
+                QCOMPARE(text.substr(small[i], 7), std::string(" facet "));
+                QVERIFY(small[i] - small[i - 1] >= chunk);
+            }
+            QVERIFY(text.size() - small.back() >= chunk);
+        }
+        QCOMPARE(cuts.size(), std::size_t(1)); // below the default size: one piece
+        const fs::path f = dir() / "chunked.stl";
+        const ChunkedAndWhole r = parseBothWays(f, text, chunk);
+        QVERIFY(r.chunked.rfind("mesh ", 0) == 0);
+        QCOMPARE(r.chunked, r.whole);
+        QCOMPARE(r.oneThread, r.whole);
+        std::string diff;
+        const detail::FileBytes bytes = detail::readMeshFile(f);
+        const StlChunkSize size(chunk);
+        std::string why;
+        const std::optional<TriMesh> native = detail::parseNative(f, bytes, noTask(), &why);
+        QVERIFY2(native, why.c_str());
+        QVERIFY2(sameMesh(*native, detail::readWithAssimp(f), diff), diff.c_str());
+    }
+
+    void asciiStlChunksAtTheDefaultSize() {
+        // A 39 MB file (the same facets twice) is cut at the default size and parses to the
+        // mesh of the one-piece parse.
+        const std::string one = stlAscii(primitives::sphere(0.05, 6));
+        const std::size_t body = one.find('\n') + 1, tail = one.rfind("endsolid");
+        const std::string text = one.substr(0, tail) + one.substr(body);
+        QVERIFY2(text.size() > 35'000'000, qPrintable(QString::number(text.size())));
+        const std::vector<std::size_t> cuts = chunkOffsets(text);
+        QVERIFY2(cuts.size() == 2, qPrintable(QString::number(cuts.size())));
+        QCOMPARE(text.substr(cuts[1] - 1, 8), std::string("\n facet "));
+        const ChunkedAndWhole r = parseBothWays(dir() / "big_ascii.stl", text, 0);
+        QVERIFY(r.whole.rfind("mesh 245760 163840\n", 0) == 0);
+        QCOMPARE(r.chunked, r.whole);
+        QCOMPARE(r.oneThread, r.whole);
+    }
+
+    void hostileAsciiStlChunks() {
+        // Broken files fail the same way chunked as in one piece: the first failure in file
+        // order decides (decline reason or MeshError text), wherever the chunks are cut.
+        const std::string text = stlAscii(primitives::sphere(0.05, 3));
+        const std::size_t chunk = 4096;
+        std::vector<std::size_t> cuts;
+        {
+            const StlChunkSize size(chunk);
+            cuts = chunkOffsets(text);
+        }
+        QVERIFY(cuts.size() > 5);
+        const fs::path f = dir() / "hostile.stl";
+        auto same = [&](const std::string& t, const char* expect) {
+            const ChunkedAndWhole r = parseBothWays(f, t, chunk);
+            QCOMPARE(r.chunked, r.whole);
+            QCOMPARE(r.oneThread, r.whole);
+            QVERIFY2(r.whole.find(expect) != std::string::npos,
+                     qPrintable(QString::fromStdString(r.whole.substr(0, 200) + " / " + expect)));
+        };
+        // Truncated in the middle of the second chunk, between two facets (no "endsolid") and
+        // inside a number.
+        const std::size_t mid = (cuts[1] + cuts[2]) / 2;
+        same(text.substr(0, text.find("endfacet\n", mid) + 9), "ends without \"endsolid\"");
+        same(text.substr(0, text.find("vertex", mid) + 9), "a number assimp reads differently");
+        // "endsolid" in the first chunk, with facets after it; a second solid after the first.
+        const std::size_t second = text.find(" facet", text.find(" facet") + 1);
+        same(text.substr(0, second) + "endsolid generated\n" + text.substr(second),
+             "several solids");
+        same(text + "solid two\n" + text.substr(text.find('\n') + 1), "several solids");
+        // Two broken facets in different chunks: the earlier one's reason.
+        std::string two = text;
+        two.replace(two.find("outer loop", cuts[4]), 10, "outer lopp");
+        two.replace(two.find("endloop", cuts[2]), 7, "endlooq");
+        same(two, "without the expected \"endloop\"");
+        // An unknown statement where a chunk starts; an empty solid.
+        std::string odd = text;
+        odd.replace(odd.find("facet", cuts[3]), 5, "facer");
+        same(odd, "statement \"facer\"");
+        same("solid empty\nendsolid empty\n", "without facets");
+        // Every truncation point, a prime stride apart.
+        for (std::size_t end = 50; end < text.size(); end += 997) {
+            const ChunkedAndWhole r = parseBothWays(f, text.substr(0, end), chunk);
+            QVERIFY2(r.chunked == r.whole && r.oneThread == r.whole,
+                     qPrintable(QString::number(end)));
+            QVERIFY(r.whole.rfind("mesh ", 0) != 0);
         }
     }
 
