@@ -278,14 +278,24 @@ template <int K> bool nearlyEqual(const JoinKey<K>& a, const JoinKey<K>& b) {
 }
 
 /// libstdc++'s bucket count for an std::unordered_map constructed with and reserved for `n`
-/// elements (what assimp's table has). The probe's bucket array is 8 bytes per bucket; it gets
-/// huge pages like the other large buffers.
+/// elements (what assimp's table has): from the rehash policy (internal/JoinHash.h) when that
+/// agrees with real tables on a few sizes (checked once), else from a real table (its bucket
+/// array is 8 bytes per bucket; it gets huge pages like the other large buffers).
 std::size_t tableBuckets(std::size_t n) {
-    std::unordered_map<int, int, std::hash<int>, std::equal_to<int>,
-                       BigAllocator<std::pair<const int, int>>>
-        probe(n);
-    probe.reserve(n);
-    return probe.bucket_count();
+    auto probe = [](std::size_t k) {
+        std::unordered_map<int, int, std::hash<int>, std::equal_to<int>,
+                           BigAllocator<std::pair<const int, int>>>
+            table(k);
+        table.reserve(k);
+        return table.bucket_count();
+    };
+    static const bool policyAgrees = [&] {
+        for (std::size_t k : {1, 2, 3, 10, 97, 1000, 45000, 100003})
+            if (libstdcxxBucketCount(k) != probe(k))
+                return false;
+        return true;
+    }();
+    return policyAgrees ? libstdcxxBucketCount(n) : probe(n);
 }
 
 /// The table of JoinIdenticalVertices: buckets of unique vertices, newest first in each bucket,

@@ -1,14 +1,17 @@
 // The arithmetic of the vertex joiner's table (core/mesh/MeshNative.cpp, docs/ARCHITECTURE.md
 // "Loading"), inline so that the joiner does not pay a library call per coordinate and a 64-bit
-// division per vertex. Both are checked against what they replace (std::hash<float> of
-// libstdc++, the % operator) in tests/core/mesh/test_mesh_loaders.cpp. Include only from
+// division per vertex, nor a table of buckets to learn their count. All are checked against
+// what they replace (std::hash<float> and std::unordered_map of libstdc++, the % operator) in
+// tests/core/mesh/test_mesh_loaders.cpp. Include only from
 // core/mesh as "internal/JoinHash.h" (tests may include it too).
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <functional>
+#include <unordered_map>
 
 namespace gf::detail {
 
@@ -40,6 +43,23 @@ inline std::size_t floatHash(float x) {
         return libstdcxxFloatHash(-0.0f) == std::hash<float>()(-0.0f);
     }();
     return same ? libstdcxxFloatHash(x) : std::hash<float>()(x);
+}
+
+/// The bucket count libstdc++'s std::unordered_map has when constructed with and reserved for
+/// `n` elements (max_load_factor 1), from its rehash policy without allocating the buckets:
+/// the constructor takes _M_next_bkt(n) buckets and reserve(n) rehashes to _M_next_bkt(max(
+/// _M_bkt_for_elements(1), _M_bkt_for_elements(n))), which is the final count either way. The
+/// table itself would be 8 bytes per bucket of fresh, zeroed memory (51 MB for 6M keys).
+/// 0 for another standard library.
+inline std::size_t libstdcxxBucketCount(std::size_t n) {
+#ifdef __GLIBCXX__
+    const std::__detail::_Prime_rehash_policy policy;
+    return policy._M_next_bkt(
+        std::max(policy._M_bkt_for_elements(1), policy._M_bkt_for_elements(n)));
+#else
+    (void)n;
+    return 0;
+#endif
 }
 
 /// a % d for a fixed d by multiplication (Lemire, Kaser, Kurz, "Faster remainder by direct

@@ -557,6 +557,20 @@ private slots:
         }
     }
 
+    void bucketCountIsTheStandardLibrarys() {
+        // The joiner's bucket count from libstdc++'s rehash policy against real tables, up to
+        // the 6M corners of a 2M-triangle STL and past it.
+        std::vector<std::size_t> sizes = {1, 2, 3, 4, 5, 7, 8, 11, 12, 13, 100, 1000, 4096};
+        for (std::size_t n = 17; n < 20'000'000; n = n * 3 / 2 + 1)
+            sizes.push_back(n);
+        sizes.push_back(6'000'000);
+        for (std::size_t n : sizes) {
+            std::unordered_map<int, int> table(n);
+            table.reserve(n);
+            QCOMPARE(detail::libstdcxxBucketCount(n), table.bucket_count());
+        }
+    }
+
     void fastModIsTheRemainder() {
         // Bucket counts of std::unordered_map (primes), powers of two, 1, and the extremes.
         std::vector<std::uint64_t> divisors = {
