@@ -125,9 +125,9 @@ void setRay(RTCRay& r, const Rays& rays, std::size_t k) {
     r.flags = 0;
 }
 
-/// Cast every ray of one view through packets of N (N = 1: rtcIntersect1), rows in parallel.
-/// Returns the number of hits (kept so that the compiler cannot drop the work).
-template <int N> long long castPackets(RTCScene scene, const Rays& rays) {
+/// Cast every ray of one view with rtcIntersect1, rows in parallel. Returns the number of hits
+/// (kept so that the compiler cannot drop the work).
+long long castSingle(RTCScene scene, const Rays& rays) {
     const int w = rays.r.i1 - rays.r.i0, h = rays.r.j1 - rays.r.j0;
     std::atomic<long long> hits{0};
     tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
@@ -135,59 +135,21 @@ template <int N> long long castPackets(RTCScene scene, const Rays& rays) {
         rtcInitIntersectContext(&ctx);
         ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
         long long local = 0;
-        for (int j = rows.begin(); j != rows.end(); ++j) {
-            const std::size_t row = std::size_t(j) * std::size_t(w);
-            for (int base = 0; base < w; base += N) {
-                const int m = std::min(N, w - base);
-                if constexpr (N == 1) {
-                    RTCRayHit rh;
-                    setRay(rh.ray, rays, row + std::size_t(base));
-                    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                    rtcIntersect1(scene, &ctx, &rh);
-                    local += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-                } else {
-                    using Packet =
-                        std::conditional_t<N == 4, RTCRayHit4,
-                                           std::conditional_t<N == 8, RTCRayHit8, RTCRayHit16>>;
-                    alignas(64) Packet p;
-                    alignas(64) int valid[N];
-                    for (int k = 0; k < N; ++k) {
-                        RTCRay r;
-                        const std::size_t idx = row + std::size_t(base + std::min(k, m - 1));
-                        setRay(r, rays, idx);
-                        valid[k] = k < m ? -1 : 0;
-                        p.ray.org_x[k] = r.org_x;
-                        p.ray.org_y[k] = r.org_y;
-                        p.ray.org_z[k] = r.org_z;
-                        p.ray.dir_x[k] = r.dir_x;
-                        p.ray.dir_y[k] = r.dir_y;
-                        p.ray.dir_z[k] = r.dir_z;
-                        p.ray.tnear[k] = r.tnear;
-                        p.ray.tfar[k] = r.tfar;
-                        p.ray.time[k] = 0.f;
-                        p.ray.mask[k] = r.mask;
-                        p.ray.id[k] = r.id;
-                        p.ray.flags[k] = 0;
-                        p.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-                    }
-                    if constexpr (N == 4)
-                        rtcIntersect4(valid, scene, &ctx, &p);
-                    else if constexpr (N == 8)
-                        rtcIntersect8(valid, scene, &ctx, &p);
-                    else
-                        rtcIntersect16(valid, scene, &ctx, &p);
-                    for (int k = 0; k < m; ++k)
-                        local += p.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
-                }
+        for (int j = rows.begin(); j != rows.end(); ++j)
+            for (int i = 0; i < w; ++i) {
+                RTCRayHit rh;
+                setRay(rh.ray, rays, std::size_t(j) * std::size_t(w) + std::size_t(i));
+                rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+                rtcIntersect1(scene, &ctx, &rh);
+                local += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
             }
-        }
         hits += local;
     });
     return hits.load();
 }
 
-/// Packets of N = TW x TH neighbouring pixels (tiles of TH rows of TW) instead of N pixels of
-/// one row: rays closer together in both directions.
+/// Packets of N = TW x TH neighbouring pixels (tiles of TH rows of TW; TH = 1: N pixels of one
+/// row), bands of TH rows in parallel. Returns the number of hits.
 template <int TW, int TH> long long castTiles(RTCScene scene, const Rays& rays) {
     constexpr int N = TW * TH;
     using Packet =
@@ -324,13 +286,13 @@ int main(int argc, char** argv) {
                     cast(scene, v);
             });
         };
-        // The six ways to cast the same rays, timed round-robin (one pass of each per round,
+        // The eight ways to cast the same rays, timed round-robin (one pass of each per round,
         // median over `reps` rounds) so that a change in the machine's load during the run
         // affects every column alike and the ratios stay meaningful.
-        const std::vector<std::function<void()>> ways = {all(castPackets<1>),
-                                                         all(castPackets<4>),
-                                                         all(castPackets<8>),
-                                                         all(castPackets<16>),
+        const std::vector<std::function<void()>> ways = {all(castSingle),
+                                                         all(castTiles<4, 1>),
+                                                         all(castTiles<8, 1>),
+                                                         all(castTiles<16, 1>),
                                                          all(castStream),
                                                          all(castTiles<4, 2>),
                                                          all(castTiles<4, 4>),
